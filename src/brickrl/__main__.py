@@ -1,0 +1,3 @@
+from brickrl.cli import main
+
+main(prog_name="brickrl")

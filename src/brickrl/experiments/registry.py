@@ -1,0 +1,49 @@
+"""Agent names as the CLI and experiment files spell them, and how to build each.
+
+``make_agent("soq", n_states=1000, n_actions=8, rng=rng, alpha=0.2)`` builds a core
+agent from a name and keyword parameters; unknown names and parameters get a
+``ValueError`` that suggests the closest match.
+"""
+
+import difflib
+import inspect
+
+from brickrl import core
+
+AGENTS = {
+    "q-learning": (core.QLearning, "tabular Q-learning (Watkins; SOQ paper, Algorithm 1)"),
+    "soq": (core.SOQ, "simplified online Q-learning: best action and value per state (Xu, Wu, Zhao)"),
+    "sarsa": (core.Sarsa, "tabular one-step Sarsa (Vamplew, Section 3)"),
+    "sarsa-lambda": (core.SarsaLambda, "tabular Sarsa(lambda), replacing or accumulating traces"),
+    "linear-sarsa": (core.LinearSarsa, "Sarsa with a linear approximator per action (Vamplew), TD(0) or traces"),
+}
+
+
+def _unknown(kind, name, options):
+    close = difflib.get_close_matches(name, list(options), n=1)
+    hint = " (did you mean {!r}?)".format(close[0]) if close else ""
+    return ValueError("unknown {} {!r}{}; choose from: {}".format(kind, name, hint, ", ".join(options)))
+
+
+def agent_class(name):
+    """The core class of an agent name."""
+    if name not in AGENTS:
+        raise _unknown("agent", name, AGENTS)
+    return AGENTS[name][0]
+
+
+def agent_parameters(name):
+    """The keyword parameters an agent takes beyond its sizes and generator."""
+    signature = inspect.signature(agent_class(name).__init__)
+    return [p for p in signature.parameters
+            if p not in ("self", "n_states", "n_features", "n_actions", "rng", "table", "approximator")]
+
+
+def make_agent(name, size, n_actions, rng, **params):
+    """Build the agent ``name`` over ``size`` states (or features for linear agents)."""
+    cls = agent_class(name)
+    allowed = agent_parameters(name)
+    for key in params:
+        if key not in allowed:
+            raise _unknown("parameter of {}".format(name), key, allowed)
+    return cls(size, n_actions, rng=rng, **params)

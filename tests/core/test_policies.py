@@ -1,0 +1,50 @@
+from support import raises
+
+from brickrl.core import BestActionTable, EpsilonGreedy, Greedy, Random, UntriedFirst, from_dict
+from brickrl.core.policies import greedy
+
+
+def test_greedy_breaks_ties_at_random():
+    rng = Random(0)
+    picks = [greedy([1.0, 3.0, 3.0, 0.0], rng) for _ in range(200)]
+    assert set(picks) == {1, 2}
+    assert greedy([0.0, 5.0, 1.0], rng) == 1
+
+
+def test_epsilon_greedy_explores_at_its_rate():
+    rng = Random(1)
+    policy = EpsilonGreedy(0.2)
+    picks = [policy.select([0.0, 1.0, 0.0, 0.0], 0.2, rng) for _ in range(4000)]
+    off = sum(1 for a in picks if a != 1) / len(picks)
+    assert 0.12 < off < 0.18  # 0.2 * 3/4
+
+
+def test_epsilon_schedule_decays_to_its_floor():
+    policy = EpsilonGreedy(0.5, decay=0.5, minimum=0.1)
+    assert [policy.epsilon_at(k) for k in range(4)] == [0.5, 0.25, 0.125, 0.1]
+    assert Greedy().epsilon_at(10) == 0.0
+
+
+def test_untried_first_prefers_untried_actions():
+    rng = Random(2)
+    policy = UntriedFirst(1.0)
+    table = BestActionTable(2, 4)
+    table.set_best(0, 0, 1.0)
+    table.mark_tried(0, 0)
+    table.mark_tried(0, 1)
+    assert all(policy.select_best(table, 0, 1.0, rng) in (2, 3) for _ in range(50))
+    assert policy.select_best(table, 0, 0.0, rng) == 0
+    table.mark_tried(1, 0)
+    assert set(policy.select_best(table, 1, 0.0, rng) for _ in range(50)) == {1, 2, 3}
+    for a in (2, 3):
+        table.mark_tried(0, a)
+    assert set(policy.select_best(table, 0, 1.0, rng) for _ in range(100)) == {0, 1, 2, 3}
+
+
+def test_bad_rates_are_refused_and_round_trips():
+    assert "epsilon" in raises(ValueError, EpsilonGreedy, 1.5)
+    assert "decay" in raises(ValueError, EpsilonGreedy, 0.1, -0.1)
+    assert "epsilon" in raises(ValueError, EpsilonGreedy, float("nan"))
+    for p in (EpsilonGreedy(0.3, 0.9, 0.05), Greedy(), UntriedFirst(0.1)):
+        q = from_dict(p.to_dict())
+        assert type(q) is type(p) and q.to_dict() == p.to_dict()
