@@ -1,0 +1,104 @@
+"""Gymnasium environments over the simulated tasks, for interoperability.
+
+``brickrl/LineFollow-v0`` and ``brickrl/BeaconSeek-v0`` are registered when
+``brickrl.sim`` is imported (or use ``gymnasium.make("brickrl.sim:brickrl/LineFollow-v0")``).
+Time limits come from the registration's ``max_episode_steps`` (a ``TimeLimit``
+wrapper), not from the dynamics. brickrl's own trainer drives the core tasks
+directly, without these wrappers, for speed.
+
+Each env owns its generator (``self.np_random``); ``reset(seed=...)`` reseeds the
+world's noise and the start pose from it, so a seeded rollout repeats exactly.
+"""
+
+import random
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from brickrl.core.rng import Random
+
+from .beacon import BeaconSim
+from .line_follow import LineFollowSim
+
+
+class _SimEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(self, render_mode=None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError("render_mode must be None or 'rgb_array', got {!r}".format(render_mode))
+        self.render_mode = render_mode
+        self._rng = Random(0)
+
+    def _reseed(self):
+        self.sim.world.rng = random.Random(int(self.np_random.integers(2 ** 63)))
+        self._rng = Random(int(self.np_random.integers(2 ** 32)))
+
+    def render(self):
+        """An RGB picture of the mat (4 mm per pixel) with the robot as a red disc."""
+        if self.render_mode != "rgb_array":
+            return None
+        mat = self.sim.mat
+        step = max(1, int(round(4.0 / mat.mm_per_px)))
+        grey = mat.reflectance[::step, ::step].astype(np.float32) * 2.5
+        image = np.repeat(np.clip(grey, 0, 255).astype(np.uint8)[::-1, :, None], 3, axis=2)
+        w = self.sim.world
+        rows, cols = image.shape[:2]
+        cy = rows - 1 - int(w.y / mat.mm_per_px / step)
+        cx = int(w.x / mat.mm_per_px / step)
+        r = int(w.robot.body_radius_mm / mat.mm_per_px / step / 2)
+        yy, xx = np.ogrid[:rows, :cols]
+        image[(yy - cy) ** 2 + (xx - cx) ** 2 <= r * r] = (220, 30, 30)
+        return image
+
+
+class LineFollowEnv(_SimEnv):
+    """Vamplew's line follower: obs = two calibrated light readings in [-0.5, 0.5];
+    3 actions (forward, left, right); ``info`` carries the truth (progress, bends,
+    on-track). Options are those of ``sim.line_follow.LineFollowSim``."""
+
+    def __init__(self, render_mode=None, **options):
+        super().__init__(render_mode)
+        self.sim = LineFollowSim(**options)
+        self.observation_space = spaces.Box(-0.5, 0.5, shape=(2,), dtype=np.float32)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self._reseed()
+        obs = self.sim.reset(self._rng)
+        return np.asarray(obs, dtype=np.float32), self.sim.info()
+
+    def step(self, action):
+        obs, reward, terminated = self.sim.step(int(action))
+        return np.asarray(obs, dtype=np.float32), float(reward), bool(terminated), False, self.sim.info()
+
+
+class BeaconSeekEnv(_SimEnv):
+    """The SOQ paper's beacon search: obs = one of ``n_states`` discrete IR states;
+    8 actions for the tracked robot. Options are those of ``sim.beacon.BeaconSim``."""
+
+    def __init__(self, render_mode=None, **options):
+        super().__init__(render_mode)
+        self.sim = BeaconSim(**options)
+        self.observation_space = spaces.Discrete(self.sim.n_states)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self._reseed()
+        state = self.sim.reset(self._rng)
+        return int(state), self.sim.info()
+
+    def step(self, action):
+        state, reward, terminated = self.sim.step(int(action))
+        return int(state), float(reward), bool(terminated), False, self.sim.info()
+
+
+def register():
+    """Register the environments with Gymnasium (once)."""
+    for env_id, entry, steps in (("brickrl/LineFollow-v0", "LineFollowEnv", 5000),
+                                 ("brickrl/BeaconSeek-v0", "BeaconSeekEnv", 500)):
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point="brickrl.sim.envs:" + entry, max_episode_steps=steps)

@@ -1,0 +1,149 @@
+"""Vamplew's line-following task in the simulator: the core task plus the truth.
+
+``LineFollowSim`` runs ``core.tasks.line_follow.LineFollowTask`` over a ``SimBrick``
+and also tracks what the robot cannot sense (``info()``): its signed progress along
+the circuit, the bends negotiated, and whether it is on the line. That is what makes
+reward hacking visible: a robot that reverses down a straight earns ``on-track``
+reward while its progress falls.
+
+An episode ends when the robot leaves the mat or completes a lap (Vamplew ended
+episodes by hand when the robot left the prepared surface or finished).
+"""
+
+import math
+import random
+
+from brickrl.core.features import Calibration
+from brickrl.core.tasks.line_follow import LineFollowTask
+
+from .brick import SimBrick
+from .mats import make_mat
+from .sensors import LightModel
+from .world import World
+
+CALIBRATION_SAMPLES = 20
+
+
+class LineFollowSim:
+    """The line follower on a mat with a track.
+
+    Args:
+        mat: a mat name or ``Mat`` (it must have a track for progress and laps).
+        robot: a robot name or spec with "left" and "right" light sensors.
+        reward: "on-track", "forward-on-track" or a callable (obs, action, next_obs).
+        period_ms: decision period (the papers' delay loop).
+        seed: seeds the world's noise and slip.
+        light: the light sensors' ``LightModel``.
+        start_jitter: random start offset, (mm, degrees), per episode.
+    """
+
+    def __init__(self, mat="vamplew", robot="roverbot", reward="forward-on-track", period_ms=30,
+                 seed=0, light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, powers=(15, 15, 6)):
+        self.mat = make_mat(mat) if isinstance(mat, str) else mat
+        self.track = self.mat.track
+        self.world = World(self.mat, robot, random.Random(seed), light=light, substep_ms=substep_ms)
+        for role in ("left", "right"):
+            if role not in self.world.robot.light_sensors:
+                raise ValueError("line following needs a {!r} light sensor on robot {}".format(
+                    role, self.world.robot.name))
+        self.brick = SimBrick(self.world)
+        self.start_jitter = start_jitter
+        self.calibration = self.calibrate()
+        self.task = LineFollowTask(self.brick, self.calibration, self.episode_over, reward,
+                                   period_ms, powers)
+        self.n_actions = self.task.n_actions
+        self.n_features = self.task.n_features
+        self.heuristic = self.task.heuristic
+        self._top_speed = self.world.robot.max_speed_dps * self.world._mm_per_deg / 1000.0  # mm/ms
+        self.reset_truth()
+
+    def calibrate(self):
+        """Sample both sensors over white paper and over the line, as a user would."""
+        w = self.world
+        if self.track is None:
+            return Calibration(light=75, dark=8)
+        samples = {}
+        for place, offset in (("light", 3 * self.track.width), ("dark", 0.0)):
+            x, y, th = self._start_pose()
+            w.set_pose(x - math.sin(th) * offset, y + math.cos(th) * offset, th)
+            reads = [w.light(s) for _ in range(CALIBRATION_SAMPLES) for s in ("left", "right")]
+            samples[place] = sum(reads) / len(reads)
+        return Calibration(light=samples["light"], dark=samples["dark"])
+
+    def _start_pose(self):
+        """On the line at its start, facing along it, sensors over the line."""
+        forward = self.world.robot.light_sensors["left"][0]
+        th = self.track.heading_at(0)
+        x0, y0 = self.track.points[0]
+        return x0 - forward * math.cos(th), y0 - forward * math.sin(th), th
+
+    def reset(self, rng):
+        """Place the robot at the start (with jitter from ``rng``) and read the first obs."""
+        x, y, th = self._start_pose() if self.track else (self.mat.width / 2, self.mat.height / 2, 0.0)
+        mm, deg = self.start_jitter
+        x += (rng.random() - 0.5) * 2 * mm
+        y += (rng.random() - 0.5) * 2 * mm
+        th += math.radians((rng.random() - 0.5) * 2 * deg)
+        self.world.set_pose(x, y, th)
+        self.reset_truth()
+        return self.task.reset(rng)
+
+    def step(self, action):
+        return self.task.step(action)
+
+    # -- the truth ------------------------------------------------------------------
+
+    def reset_truth(self):
+        self.progress = 0.0
+        self.best_progress = 0.0
+        self.on_track = True
+        self.lap = False
+        self._seen_ms = self.world.time_ms
+        self._s = self._start_s = self._locate()[0] if self.track else 0.0
+
+    def _locate(self):
+        w = self.world
+        fl, ll = w.robot.light_sensors["left"]
+        fr, lr = w.robot.light_sensors["right"]
+        x, y = w.point((fl + fr) / 2.0, (ll + lr) / 2.0)
+        return self.track.locate(x, y)
+
+    def _update_truth(self):
+        if self.track is None or self.world.time_ms == self._seen_ms:
+            return
+        # Farther than the robot could travel since the last look: a shortcut across
+        # the mat (or a lost line found again elsewhere), not progress.
+        jump = 2 * self._top_speed * (self.world.time_ms - self._seen_ms) + 2 * self.track.width
+        self._seen_ms = self.world.time_ms
+        s, d = self._locate()
+        self.on_track = d <= self.track.width / 2
+        if s is None:  # far from the line: no position along it
+            return
+        L = self.track.length
+        delta = (s - self._s + L / 2) % L - L / 2
+        if abs(delta) <= jump:
+            self.progress += delta
+        self._s = s
+        self.best_progress = max(self.best_progress, self.progress)
+        self.lap = self.progress >= L
+
+    def episode_over(self):
+        """Off the mat, or a lap completed."""
+        self._update_truth()
+        return self.world.off_mat() or self.lap
+
+    def info(self):
+        """The truth the robot cannot sense."""
+        self._update_truth()
+        L = self.track.length if self.track else float("nan")
+        return {
+            "progress": self.progress / L,
+            "best_progress": self.best_progress / L,
+            "bends": self.track.bends_before(self.best_progress, self._start_s) if self.track else 0,
+            "on_track": self.on_track,
+            "lap": self.lap,
+            "off_mat": self.world.off_mat(),
+            "x": self.world.x,
+            "y": self.world.y,
+            "theta": self.world.theta,
+        }

@@ -1,0 +1,138 @@
+"""Mats: reflectance images with a physical size, as the robot's light sensors see them.
+
+A mat stores reflected light in EV3 percent (0..100) at ``mm_per_px`` (1 mm by
+default), with y pointing up the mat. White paper reads about ``WHITE`` and black
+tape about ``BLACK`` in the EV3's reflected-light mode. Built in:
+
+- ``vamplew``: a closed black circuit on white with 10 left and right bends of varying
+  sharpness, the line 40 mm wide so that both light sensors fit over it (Vamplew,
+  Section 3.2);
+- ``gradient``: a smooth sheet from black (x = 0) to white, for the walking task
+  (Vamplew, Section 3.1);
+- ``arena``: a plain floor with walls on its four edges, for the beacon task.
+
+``load_mat(path, width_cm, height_cm)`` reads a PNG (any image Pillow reads); its grey
+levels map linearly from BLACK (0) to WHITE (255).
+"""
+
+import functools
+import math
+import os
+
+import numpy as np
+from PIL import Image, ImageDraw, UnidentifiedImageError
+
+from .track import VAMPLEW_LAYOUT, turtle_track
+
+WHITE = 75
+BLACK = 8
+LINE_WIDTH_MM = 40.0
+MAT_NAMES = ("vamplew", "gradient", "arena")
+
+
+class Mat:
+    """A reflectance image and its size.
+
+    Args:
+        reflectance: (rows, cols) array of 0..100; row 0 is the mat's bottom edge (y=0).
+        mm_per_px: pixel size in mm.
+        name: for messages and reports.
+        track: the line's centerline (``track.Track``) if the mat has one.
+        walls: whether the mat's edges are walls (a robot there has crashed).
+    """
+
+    def __init__(self, reflectance, mm_per_px=1.0, name="custom", track=None, walls=False):
+        reflectance = np.asarray(reflectance)
+        if reflectance.ndim != 2 or min(reflectance.shape) < 2:
+            raise ValueError("reflectance must be a 2-D image, got shape {}".format(reflectance.shape))
+        if not mm_per_px > 0:
+            raise ValueError("mm_per_px must be > 0, got {!r}".format(mm_per_px))
+        self.reflectance = np.clip(reflectance, 0, 100).astype(np.uint8)
+        self.mm_per_px = float(mm_per_px)
+        self.rows, self.cols = self.reflectance.shape
+        self.width = self.cols * self.mm_per_px
+        self.height = self.rows * self.mm_per_px
+        self.name = name
+        self.track = track
+        self.walls = walls
+
+    def contains(self, x, y, margin=0.0):
+        """Whether (x, y) in mm lies on the mat, at least ``margin`` mm inside its edges."""
+        return margin <= x <= self.width - margin and margin <= y <= self.height - margin
+
+    @functools.lru_cache(maxsize=8)
+    def blurred_rows(self, footprint_mm):
+        """The mat as a light sensor of spot radius ``footprint_mm`` sees it, one
+        ``bytes`` row per pixel row (fast to index from Python)."""
+        image = Image.fromarray(self.reflectance)
+        if footprint_mm > 0:
+            from PIL import ImageFilter
+
+            # A Gaussian of sigma r/2 puts most of the weight inside the spot.
+            image = image.filter(ImageFilter.GaussianBlur(footprint_mm / 2.0 / self.mm_per_px))
+        data = np.asarray(image, dtype=np.uint8)
+        return [bytes(row) for row in data]
+
+    def to_png(self, path):
+        """Save the mat as a greyscale PNG (white paper = 255), top edge up."""
+        grey = (self.reflectance.astype(float) - BLACK) / (WHITE - BLACK) * 255
+        Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path)
+
+
+@functools.lru_cache(maxsize=4)
+def make_mat(name):
+    """A built-in mat by name (cached: mats are read-only)."""
+    if name == "vamplew":
+        return _vamplew()
+    if name == "gradient":
+        return _gradient()
+    if name == "arena":
+        return _arena()
+    raise ValueError("unknown mat {!r}; choose from: {}".format(name, ", ".join(MAT_NAMES)))
+
+
+def _vamplew(margin=220.0):
+    probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0))
+    low = probe.points.min(axis=0)
+    high = probe.points.max(axis=0)
+    size = (float(math.ceil(high[0] - low[0] + 2 * margin)), float(math.ceil(high[1] - low[1] + 2 * margin)))
+    start = (margin - low[0], margin - low[1])
+    track = turtle_track(VAMPLEW_LAYOUT, start, 0.0, LINE_WIDTH_MM, size)
+    image = Image.new("L", (int(size[0]), int(size[1])), WHITE)
+    draw = ImageDraw.Draw(image)
+    r = LINE_WIDTH_MM / 2
+    for x, y in track.points:
+        draw.ellipse([x - r, y - r, x + r, y + r], fill=BLACK)
+    return Mat(np.asarray(image), 1.0, "vamplew", track=track)
+
+
+def _gradient(width=2000, height=600):
+    row = np.linspace(BLACK, WHITE, width)
+    return Mat(np.tile(row, (height, 1)), 1.0, "gradient")
+
+
+def _arena(width=2000, height=1600, floor=50):
+    return Mat(np.full((height, width), floor), 1.0, "arena", walls=True)
+
+
+def load_mat(path, width_cm, height_cm, mm_per_px=1.0):
+    """A mat from an image file and its physical size.
+
+    Raises:
+        ValueError: the file is missing or not an image, or a size is not positive.
+    """
+    for name, value in (("width_cm", width_cm), ("height_cm", height_cm), ("mm_per_px", mm_per_px)):
+        if not isinstance(value, (int, float)) or not value > 0 or not math.isfinite(value):
+            raise ValueError("{} must be a positive number, got {!r}".format(name, value))
+    if not os.path.isfile(path):
+        raise ValueError("mat file not found: {}".format(path))
+    try:
+        with Image.open(path) as image:
+            grey = image.convert("L")
+    except (UnidentifiedImageError, OSError) as e:
+        raise ValueError("mat file {} is not an image Pillow can read ({})".format(path, e)) from None
+    cols = max(2, int(round(width_cm * 10 / mm_per_px)))
+    rows = max(2, int(round(height_cm * 10 / mm_per_px)))
+    grey = np.asarray(grey.resize((cols, rows), Image.BILINEAR), dtype=float)[::-1]
+    name = os.path.splitext(os.path.basename(path))[0]
+    return Mat(BLACK + grey / 255.0 * (WHITE - BLACK), mm_per_px, name)

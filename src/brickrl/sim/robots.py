@@ -1,0 +1,68 @@
+"""The two robots of the papers, as geometry and drive parameters.
+
+Positions are in the robot's frame, in mm: ``forward`` from the drive axle's centre,
+``left`` of the centre line. Motor speed at full power is the EV3 large motor's
+``max_speed`` in ev3dev2, about 1050 deg/s (EV3_FACTS.md).
+"""
+
+from dataclasses import dataclass, field
+
+EV3_LARGE_MOTOR_DPS = 1050.0
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A differential-drive robot.
+
+    Attributes:
+        name: for messages.
+        wheel_diameter_mm: wheel (or track sprocket) diameter.
+        axle_mm: distance between the two wheels or tracks.
+        body_radius_mm: the body's reach from the axle centre, for collisions.
+        light_sensors: role -> (forward, left) position of each light sensor.
+        ir_sensor: (forward, left) position of the infrared sensor, or None.
+        max_speed_dps: motor speed at 100% power, deg/s.
+        turn_efficiency: fraction of the ideal turn rate achieved; tracks skid when
+            they turn, wheels hardly do.
+        slip: each sub-step, each side loses a random fraction up to this of its motion.
+    """
+
+    name: str
+    wheel_diameter_mm: float
+    axle_mm: float
+    body_radius_mm: float
+    light_sensors: dict = field(default_factory=dict)
+    ir_sensor: tuple = None
+    max_speed_dps: float = EV3_LARGE_MOTOR_DPS
+    turn_efficiency: float = 1.0
+    slip: float = 0.0
+
+    def check_sensors(self):
+        """Refuse sensors placed outside the body: they could not be mounted."""
+        places = dict(self.light_sensors)
+        if self.ir_sensor is not None:
+            places["ir"] = self.ir_sensor
+        for role, (forward, left) in places.items():
+            if (forward ** 2 + left ** 2) ** 0.5 > self.body_radius_mm:
+                raise ValueError("sensor {!r} at ({}, {}) mm lies outside the robot (reach {} mm)".format(
+                    role, forward, left, self.body_radius_mm))
+        return self
+
+
+# Vamplew's Roverbot with two light sensors side by side at the front, 20 mm apart,
+# so that both fit over the 40 mm line; EV3 tyres of 56 mm.
+ROVERBOT = RobotSpec("roverbot", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
+                     light_sensors={"left": (100.0, 10.0), "right": (100.0, -10.0)})
+
+# The SOQ paper's tracked EV3 robot with an infrared sensor at the front.
+TRACKED = RobotSpec("tracked", wheel_diameter_mm=40.0, axle_mm=140.0, body_radius_mm=120.0,
+                    ir_sensor=(90.0, 0.0), turn_efficiency=0.75, slip=0.05)
+
+ROBOTS = {"roverbot": ROVERBOT, "tracked": TRACKED}
+
+
+def robot_spec(name):
+    """A built-in robot by name."""
+    if name not in ROBOTS:
+        raise ValueError("unknown robot {!r}; choose from: {}".format(name, ", ".join(ROBOTS)))
+    return ROBOTS[name]

@@ -1,0 +1,55 @@
+"""EV3 sensor models, each quirk a switchable parameter (facts from EV3_FACTS.md).
+
+Light: reflected light 0..100, the mat averaged over the spot (``Mat.blurred_rows``),
+plus uniform noise spanning ``noise`` % of the range (Vamplew saw up to 10% on a still
+surface), plus an optional height term (readings fall as the sensor rises).
+
+Infrared beacon: distance rises linearly to 100 at ``full_scale_cm`` (about 80 cm, SOQ
+paper) and stays at 100 up to ``max_range_cm`` (200 cm, the EV3 guide), beyond which,
+or outside the field of view, the beacon is not seen (None). Heading is the bearing in
+units of about 3 degrees, -25..25 (negative: to the left). Quirks, off by default
+where the facts are uncertain: unreliable readings nearer than 35 cm
+(ev3dev-lang-python #520); sticking at heading 0 / distance 100 after 20-30 s
+(ev3dev #1299).
+"""
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class LightModel:
+    footprint_mm: float = 4.0
+    noise: float = 10.0
+    height_gain: float = 0.0  # fraction of the reading lost per mm of height
+
+
+@dataclass(frozen=True)
+class InfraredModel:
+    full_scale_cm: float = 80.0
+    max_range_cm: float = 200.0
+    fov_deg: float = 75.0
+    degrees_per_unit: float = 3.0
+    distance_noise: float = 2.0
+    heading_noise: float = 1.0
+    near_quirk_cm: float = 0.0  # e.g. 35: nearer than this, readings scatter
+    stick_after_ms: float = 0.0  # e.g. 25000: then reads heading 0, distance 100
+
+    def read(self, dx_mm, dy_mm, theta, time_ms, rng):
+        """(distance, heading) of a beacon at (dx, dy) mm from the sensor, for a sensor
+        facing ``theta``; (None, None) when not seen."""
+        if self.stick_after_ms and time_ms >= self.stick_after_ms:
+            return 100, 0
+        d_cm = math.hypot(dx_mm, dy_mm) / 10.0
+        bearing = math.degrees(math.atan2(dy_mm, dx_mm) - theta)
+        bearing = (bearing + 180.0) % 360.0 - 180.0
+        if d_cm > self.max_range_cm or abs(bearing) > self.fov_deg:
+            return None, None
+        dn, hn = self.distance_noise, self.heading_noise
+        if self.near_quirk_cm and d_cm < self.near_quirk_cm:
+            dn, hn = dn * 5, hn * 4
+        distance = d_cm * 100.0 / self.full_scale_cm + (rng.random() - 0.5) * 2 * dn
+        heading = -bearing / self.degrees_per_unit + (rng.random() - 0.5) * 2 * hn
+        distance = min(100, max(0, int(round(distance))))
+        heading = min(25, max(-25, int(round(heading))))
+        return distance, heading

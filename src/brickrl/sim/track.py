@@ -1,0 +1,166 @@
+"""The line-following circuit: a closed centerline, its bends, and where a point is on it.
+
+The circuit is drawn like a turtle: straights and arcs, with the turn angles chosen to
+sum to one full turn; the small remaining gap in position is spread along the path so
+that the loop closes. ``locate`` answers, for a point on the mat, the nearest
+centerline position (arc length) and the distance to it, from maps precomputed per
+2 mm cell, so it costs two lookups per call.
+"""
+
+import bisect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# (straight before the bend in mm, turn in degrees (+ left), radius in mm): Vamplew's
+# circuit had 10 left and right bends of varying sharpness; turns sum to +360.
+VAMPLEW_LAYOUT = (
+    (300, 90, 180), (200, 60, 110), (120, -70, 140), (150, 100, 90), (180, 45, 260),
+    (250, -45, 200), (160, 110, 120), (100, -80, 100), (220, 70, 170), (140, 80, 130),
+)
+SPACING_MM = 4.0
+CELL_MM = 2.0
+BAND_MM = 100.0
+
+
+@dataclass(frozen=True)
+class Bend:
+    start: float  # arc length where the bend begins (mm)
+    end: float
+    turn: float  # degrees, + left
+
+
+class Track:
+    """A closed centerline (an (N, 2) array of points in mm, ``SPACING_MM`` apart).
+
+    Args:
+        points: the closed polyline (first point not repeated at the end).
+        bends: the bends, in arc length along the line.
+        width: line width in mm.
+        size: (width, height) of the mat in mm, for the lookup map.
+    """
+
+    def __init__(self, points, bends, width, size):
+        self.points = np.asarray(points, dtype=float)
+        self.bends = list(bends)
+        self.width = float(width)
+        seg = np.diff(np.vstack([self.points, self.points[:1]]), axis=0)
+        self.seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)[:-1]])
+        self.length = float(self.seg_len.sum())
+        self._bend_ends = sorted(b.end for b in self.bends)
+        arc, dist = _truth_maps(self.points, self.s, self.length, size)
+        self._arc = [[None if v != v else v for v in row] for row in arc.tolist()]
+        self._dist = dist.tolist()
+        self._rows, self._cols = arc.shape
+
+    def heading_at(self, i):
+        """Direction of the line at point ``i``, in radians."""
+        (x0, y0), (x1, y1) = self.points[i], self.points[(i + 1) % len(self.points)]
+        return math.atan2(y1 - y0, x1 - x0)
+
+    def locate(self, x, y):
+        """(arc length of the nearest centerline position, distance to it), in mm, to
+        within a cell (``CELL_MM``); (None, inf) far from the line. Two list lookups."""
+        cx = min(max(int(x / CELL_MM), 0), self._cols - 1)
+        cy = min(max(int(y / CELL_MM), 0), self._rows - 1)
+        return self._arc[cy][cx], self._dist[cy][cx]
+
+    def bends_before(self, progress, start):
+        """Bends whose end lies within ``progress`` mm of travel forward from ``start``."""
+        if progress <= 0:
+            return 0
+        laps, rest = divmod(progress, self.length)
+        count = int(laps) * len(self._bend_ends)
+        for end in self._bend_ends:
+            ahead = (end - start) % self.length
+            if 0 < ahead <= rest:
+                count += 1
+        return count
+
+
+def _truth_maps(points, s, length, size):
+    """Per CELL_MM cell of the mat, at its centre: the arc length of the nearest point
+    of the centerline (projected onto its segments) and the distance to it. Cells
+    farther than BAND_MM from the line get (None, inf): there the robot has lost the
+    line and its position along it means nothing."""
+    cols = int(math.ceil(size[0] / CELL_MM))
+    rows = int(math.ceil(size[1] / CELL_MM))
+    arc = np.full((rows, cols), np.nan)
+    dist = np.full((rows, cols), np.inf)
+    reach = int(math.ceil(BAND_MM / CELL_MM))
+    n = len(points)
+    for i in range(n):
+        a, b = points[i], points[(i + 1) % n]
+        ab = b - a
+        ab2 = float(ab @ ab)
+        c0 = max(0, int(min(a[0], b[0]) / CELL_MM) - reach)
+        c1 = min(cols, int(max(a[0], b[0]) / CELL_MM) + reach + 1)
+        r0 = max(0, int(min(a[1], b[1]) / CELL_MM) - reach)
+        r1 = min(rows, int(max(a[1], b[1]) / CELL_MM) + reach + 1)
+        if c0 >= c1 or r0 >= r1:
+            continue
+        xs = (np.arange(c0, c1) + 0.5) * CELL_MM - a[0]
+        ys = (np.arange(r0, r1) + 0.5) * CELL_MM - a[1]
+        px, py = np.meshgrid(xs, ys)
+        t = np.clip((px * ab[0] + py * ab[1]) / ab2, 0.0, 1.0)
+        d = np.hypot(px - t * ab[0], py - t * ab[1])
+        box = dist[r0:r1, c0:c1]
+        closer = (d < box) & (d <= BAND_MM)
+        box[closer] = d[closer]
+        arc[r0:r1, c0:c1][closer] = ((s[i] + t * math.sqrt(ab2)) % length)[closer]
+    return arc, dist
+
+
+def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
+    """Build a closed ``Track`` from (straight, turn, radius) steps, starting at ``start``
+    facing ``heading`` (radians)."""
+    x, y = start
+    th = heading
+    pts = [(x, y)]
+    bends = []
+    s = 0.0
+    for straight, turn, radius in layout:
+        n = max(1, int(round(straight / spacing)))
+        for _ in range(n):
+            x += math.cos(th) * straight / n
+            y += math.sin(th) * straight / n
+            pts.append((x, y))
+        s += straight
+        arc = abs(math.radians(turn)) * radius
+        n = max(2, int(round(arc / spacing)))
+        sign = 1.0 if turn > 0 else -1.0
+        for _ in range(n):
+            dth = sign * arc / n / radius
+            # chord of the arc step
+            x += math.cos(th + dth / 2) * 2 * radius * math.sin(abs(dth) / 2)
+            y += math.sin(th + dth / 2) * 2 * radius * math.sin(abs(dth) / 2)
+            th += dth
+            pts.append((x, y))
+        bends.append(Bend(s, s + arc, float(turn)))
+        s += arc
+    pts = np.array(pts)
+    total = sum(abs(math.radians(t)) * r + st for st, t, r in layout)
+    gap = pts[-1] - pts[0]
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    pts = pts - np.outer(along / along[-1], gap)
+    pts = pts[:-1]
+    # Resample at even spacing so arc length and index agree.
+    closed = np.vstack([pts, pts[:1]])
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    n = int(cum[-1] // spacing)
+    at = np.linspace(0, cum[-1], n, endpoint=False)
+    even = np.column_stack([np.interp(at, cum, closed[:, 0]), np.interp(at, cum, closed[:, 1])])
+    scale = cum[-1] / total
+    bends = [Bend(b.start * scale, b.end * scale, b.turn) for b in bends]
+    return Track(even, bends, width, size)
+
+
+def bend_index(track, s):
+    """Index of the bend containing arc length ``s``, or None on a straight."""
+    starts = [b.start for b in track.bends]
+    i = bisect.bisect_right(starts, s) - 1
+    if i >= 0 and track.bends[i].start <= s <= track.bends[i].end:
+        return i
+    return None

@@ -1,0 +1,152 @@
+"""A robot on a mat: kinematics, motors and sensor readings, in mm, ms and degrees.
+
+Motion: each side's speed follows its motor power (``power / 100 * max_speed``, no
+acceleration lag), and the pose is advanced in ``substep_ms`` sub-steps of exact
+arc motion over a decision period (the papers' delay loop). Optional slip takes a
+random fraction off each side's travel per sub-step; a tracked robot's turns also
+lose ``turn_efficiency`` to skidding. Motor encoders count the motors' own rotation,
+slip or not, as real encoders do.
+
+All randomness (noise, slip) comes from one injected ``random.Random``.
+"""
+
+import math
+
+from .robots import robot_spec
+from .sensors import InfraredModel, LightModel
+
+
+class World:
+    """One robot on one mat.
+
+    Args:
+        mat: a ``mats.Mat``.
+        robot: a ``RobotSpec`` or a robot name.
+        rng: a ``random.Random`` for noise and slip.
+        light: the ``LightModel`` of every light sensor.
+        infrared: the ``InfraredModel``.
+        substep_ms: integration step.
+        beacon: (x, y) of the IR beacon in mm, or None.
+    """
+
+    def __init__(self, mat, robot, rng, light=LightModel(), infrared=InfraredModel(),
+                 substep_ms=10, beacon=None):
+        self.mat = mat
+        self.robot = (robot_spec(robot) if isinstance(robot, str) else robot).check_sensors()
+        if not substep_ms > 0:
+            raise ValueError("substep_ms must be > 0, got {!r}".format(substep_ms))
+        self.rng = rng
+        self.light_model = light
+        self.infrared = infrared
+        self.substep_ms = substep_ms
+        self.beacon_at = beacon
+        self._rows = mat.blurred_rows(light.footprint_mm)
+        self._px = 1.0 / mat.mm_per_px
+        r = self.robot
+        self._mm_per_deg = math.pi * r.wheel_diameter_mm / 360.0
+        self.set_pose(mat.width / 2, mat.height / 2, 0.0)
+
+    def set_pose(self, x, y, theta):
+        """Place the robot (mm, mm, radians), motors stopped, encoders and clock at 0."""
+        self.x, self.y, self.theta = float(x), float(y), float(theta)
+        self._cos, self._sin = math.cos(self.theta), math.sin(self.theta)
+        self.powers = (0.0, 0.0)
+        self.angles = [0.0, 0.0]
+        self.time_ms = 0.0
+        self.height_mm = 0.0
+        self._dps = (0.0, 0.0)
+
+    def drive(self, left, right):
+        """Set motor powers, -100..100 %."""
+        for side, p in (("left", left), ("right", right)):
+            if isinstance(p, bool) or not isinstance(p, (int, float)) or not -100 <= p <= 100:
+                raise ValueError("{} motor power must be a number in -100..100, got {!r}".format(side, p))
+        self.powers = (float(left), float(right))
+        k = self.robot.max_speed_dps / 100.0
+        self._dps = (left * k, right * k)
+
+    def advance(self, ms):
+        """Let ``ms`` milliseconds pass."""
+        if not ms >= 0:
+            raise ValueError("ms must be >= 0, got {!r}".format(ms))
+        r = self.robot
+        left_dps, right_dps = self._dps
+        # Without slip the wheel speeds are constant over the period and one exact arc
+        # is the same motion as any number of sub-steps.
+        steps = max(1, int(math.ceil(ms / self.substep_ms))) if r.slip else 1
+        dt = ms / 1000.0 / steps
+        slip, rand = r.slip, self.rng.random
+        mm = self._mm_per_deg
+        x, y, th = self.x, self.y, self.theta
+        for _ in range(steps):
+            dl = left_dps * dt
+            dr = right_dps * dt
+            self.angles[0] += dl
+            self.angles[1] += dr
+            sl, sr = dl * mm, dr * mm
+            if slip:
+                sl *= 1.0 - slip * rand()
+                sr *= 1.0 - slip * rand()
+            ds = (sl + sr) / 2.0
+            dth = (sr - sl) / r.axle_mm * r.turn_efficiency
+            if abs(dth) < 1e-9:
+                x += ds * math.cos(th)
+                y += ds * math.sin(th)
+            else:
+                # Exact arc: the chord of the turn, at the mean heading.
+                chord = 2.0 * ds / dth * math.sin(dth / 2.0)
+                x += chord * math.cos(th + dth / 2.0)
+                y += chord * math.sin(th + dth / 2.0)
+            th += dth
+        self.x, self.y, self.theta = x, y, (th + math.pi) % (2 * math.pi) - math.pi
+        self._cos, self._sin = math.cos(self.theta), math.sin(self.theta)
+        self.time_ms += ms
+
+    def point(self, forward, left):
+        """A point of the robot's frame, on the mat (mm)."""
+        c, s = self._cos, self._sin
+        return self.x + c * forward - s * left, self.y + s * forward + c * left
+
+    def light(self, sensor):
+        """Reflected light 0..100 of the named light sensor."""
+        place = self.robot.light_sensors.get(sensor)
+        if place is None:
+            raise ValueError("robot {} has no light sensor {!r}; it has: {}".format(
+                self.robot.name, sensor, ", ".join(self.robot.light_sensors) or "none"))
+        forward, left = place
+        c, s = self._cos, self._sin
+        col = int((self.x + c * forward - s * left) * self._px)
+        row = int((self.y + s * forward + c * left) * self._px)
+        if 0 <= row < self.mat.rows and 0 <= col < self.mat.cols:
+            value = self._rows[row][col]
+        else:
+            value = 0  # off the mat: nothing reflects
+        m = self.light_model
+        if m.height_gain:
+            value *= max(0.0, 1.0 - m.height_gain * self.height_mm)
+        value += (self.rng.random() - 0.5) * m.noise
+        return 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+
+    def beacon(self):
+        """The IR beacon reading (distance, heading) or (None, None)."""
+        if self.robot.ir_sensor is None:
+            raise ValueError("robot {} has no infrared sensor".format(self.robot.name))
+        if self.beacon_at is None:
+            return None, None
+        sx, sy = self.point(*self.robot.ir_sensor)
+        return self.infrared.read(self.beacon_at[0] - sx, self.beacon_at[1] - sy, self.theta,
+                                  self.time_ms, self.rng)
+
+    def angle(self, motor):
+        """Encoder angle of the "left" or "right" motor, whole degrees."""
+        if motor not in ("left", "right"):
+            raise ValueError("motor must be 'left' or 'right', got {!r}".format(motor))
+        return int(round(self.angles[0 if motor == "left" else 1]))
+
+    def off_mat(self):
+        """Whether the robot's centre has left the mat."""
+        return not self.mat.contains(self.x, self.y)
+
+    def crashed(self):
+        """Whether the body touches a wall (on a mat whose edges are walls)."""
+        return self.mat.walls and not self.mat.contains(self.x, self.y, self.robot.body_radius_mm)

@@ -1,0 +1,91 @@
+import math
+import random
+
+import pytest
+
+from brickrl.sim import World, make_mat
+from brickrl.sim.robots import ROVERBOT, TRACKED, RobotSpec
+from brickrl.sim.sensors import LightModel
+
+
+def _world(robot=ROVERBOT, **kw):
+    return World(make_mat("gradient"), robot, random.Random(0), **kw)
+
+
+def test_straight_drive_covers_the_motor_speed():
+    w = _world()
+    w.set_pose(500, 300, 0.0)
+    w.drive(50, 50)
+    w.advance(1000)
+    expected = 0.5 * 1050 / 360 * math.pi * 56  # mm in one second at half power
+    assert w.x - 500 == pytest.approx(expected)
+    assert w.y == pytest.approx(300) and w.angle("left") == w.angle("right") == 525
+
+
+def test_spin_turns_in_place_and_a_full_turn_comes_back():
+    w = _world()
+    w.set_pose(500, 300, 0.0)
+    w.drive(-30, 30)
+    # Time for a full turn: the wheels travel pi * axle.
+    ms = math.pi * 120 / (0.3 * 1050 / 360 * math.pi * 56) * 1000
+    w.advance(ms)
+    assert (w.x, w.y) == pytest.approx((500, 300))
+    assert abs(math.sin(w.theta)) < 1e-6 and math.cos(w.theta) > 0.999
+
+
+def test_sub_steps_match_the_exact_arc():
+    arcs = []
+    for substep in (1, 30):
+        w = _world(substep_ms=substep)
+        w.set_pose(500, 300, 0.3)
+        w.drive(20, 45)
+        w.advance(900)
+        arcs.append((w.x, w.y, w.theta))
+    assert arcs[0] == pytest.approx(arcs[1])
+
+
+def test_tracks_slip_and_skid():
+    w = _world(TRACKED)
+    w.set_pose(500, 300, 0.0)
+    w.drive(60, 60)
+    w.advance(1000)
+    ideal = 0.6 * 1050 / 360 * math.pi * TRACKED.wheel_diameter_mm
+    assert 0.9 * ideal < w.x - 500 < ideal  # up to 5% slip per side
+    assert w.angle("left") == 630  # encoders count the motor, not the ground
+
+
+def test_light_noise_spans_ten_percent_of_range():
+    w = _world()
+    w.set_pose(1000, 300, 0.0)
+    reads = [w.light("left") for _ in range(2000)]
+    assert max(reads) - min(reads) <= 10 and max(reads) - min(reads) >= 8
+    quiet = _world(light=LightModel(noise=0.0))
+    quiet.set_pose(1000, 300, 0.0)
+    assert len(set(quiet.light("left") for _ in range(20))) == 1
+
+
+def test_footprint_averages_across_the_line_edge():
+    mat = make_mat("vamplew")
+    w = World(mat, ROVERBOT, random.Random(0), light=LightModel(noise=0.0))
+    x, y = mat.track.points[0]
+    readings = []
+    for offset in range(0, 40, 2):  # slide the left sensor from the line onto the paper
+        w.set_pose(x - 100, y - 10 + offset, 0.0)
+        readings.append(w.light("left"))
+    assert readings[0] < 15 and readings[-1] > 70
+    assert any(20 < r < 60 for r in readings)
+
+
+def test_bad_commands_and_robots_are_refused():
+    w = _world()
+    for bad in (float("nan"), 101, -150, "50", True):
+        with pytest.raises(ValueError, match="power"):
+            w.drive(bad, 0)
+    with pytest.raises(ValueError, match="no light sensor 'middle'"):
+        w.light("middle")
+    with pytest.raises(ValueError, match="no infrared"):
+        w.beacon()
+    with pytest.raises(ValueError, match="outside the robot"):
+        _world(RobotSpec("bad", 56, 120, 100, light_sensors={"left": (300, 0)}))
+    with pytest.raises(ValueError, match="unknown robot"):
+        _world("walker9000")
