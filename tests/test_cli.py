@@ -40,3 +40,15 @@ def test_bad_option_is_one_line_and_exit_code_2():
     assert result.exit_code == 2
     assert "Error: Invalid value for '--episodes'" in result.output
     assert "Traceback" not in result.output
+
+
+def test_bench_prints_figures_and_json():
+    import json
+
+    result = _run("bench", "--json", "--steps", "2000")
+    assert result.exit_code == 0, result.output
+    figures = json.loads(result.output)
+    assert figures["line_follow_linear_sarsa_steps_per_s"] > 0
+    assert figures["beacon_vs_cartpole"] == figures["beacon_soq_steps_per_s"] / figures["cartpole_random_steps_per_s"]
+    table = _run("bench", "--steps", "2000")
+    assert "x CartPole" in table.output and "beacon, SOQ learning" in table.output

@@ -15,3 +15,11 @@ def test_unknown_names_suggest_the_closest():
         make_agent("sarsa-lamda", 10, 3, Random(0))
     with pytest.raises(ValueError, match="did you mean 'epsilon'"):
         make_agent("soq", 10, 3, Random(0), epsilo=0.1)
+
+
+def test_numpy_integers_are_accepted_as_sizes_and_indices():
+    np = pytest.importorskip("numpy")
+    agent = make_agent("q-learning", np.int64(5), np.int32(2), Random(0))
+    assert type(agent.n_states) is int
+    agent.learn(np.int64(1), np.int64(0), 1.0, np.int64(2), np.int64(1), False)
+    assert agent.act(np.int64(1)) in (0, 1)

@@ -46,3 +46,25 @@ def demo(seed, episodes):
         click.echo("{:<14} {:>22} {:>18} {:>12}".format(
             r["agent"], first if first is not None else "not within budget", r["final_greedy_steps"],
             r["table_bytes"]))
+
+
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
+@click.option("--steps", default=30000, show_default=True, type=click.IntRange(min=1000),
+              help="Steps per workload.")
+def bench(as_json, steps):
+    """Simulator speed: line-follow and beacon steps/s against Gymnasium CartPole."""
+    import json
+
+    from brickrl.sim.bench import measure
+
+    figures = measure(steps)
+    if as_json:
+        click.echo(json.dumps(figures, indent=2))
+        return
+    ref = figures["cartpole_random_steps_per_s"]
+    click.echo("{:<44} {:>12} {:>8}".format("workload", "steps/s", "x CartPole"))
+    for label, key in (("CartPole-v1, random policy (reference)", "cartpole_random_steps_per_s"),
+                       ("line-follow, linear Sarsa learning", "line_follow_linear_sarsa_steps_per_s"),
+                       ("beacon, SOQ learning", "beacon_soq_steps_per_s")):
+        click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))

@@ -26,7 +26,8 @@ def test_heuristic_lap_takes_about_2300_decisions_as_in_the_paper():
 def test_ratio_heuristic_turns_toward_the_darker_side():
     assert ratio_heuristic([-0.5, 0.5]) == LEFT
     assert ratio_heuristic([0.5, -0.5]) == RIGHT
-    assert ratio_heuristic([-0.5, -0.45]) == FORWARD
+    assert ratio_heuristic([-0.5, -0.49]) == FORWARD
+    assert ratio_heuristic([0.4, 0.5]) == FORWARD
 
 
 def test_reversing_shows_as_negative_progress_while_on_track_pays():

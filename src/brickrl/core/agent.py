@@ -39,7 +39,7 @@ class Agent:
     default_policy = EpsilonGreedy
 
     def __init__(self, n_actions, alpha, gamma, epsilon, rng):
-        checks.count("n_actions", n_actions)
+        n_actions = checks.count("n_actions", n_actions)
         self.step_size = as_step_size(alpha)
         self.gamma = checks.unit_interval("gamma", gamma)
         self.policy = self.default_policy(epsilon) if isinstance(epsilon, (int, float)) else epsilon
@@ -149,7 +149,7 @@ class TabularAgent(Agent):
 
     def __init__(self, n_states, n_actions, alpha, gamma, epsilon, rng, table):
         Agent.__init__(self, n_actions, alpha, gamma, epsilon, rng)
-        checks.count("n_states", n_states)
+        n_states = checks.count("n_states", n_states)
         if (table.n_states, table.n_actions) != (n_states, n_actions):
             raise ValueError("table is {}x{}, the agent needs {}x{}".format(
                 table.n_states, table.n_actions, n_states, n_actions))

@@ -34,16 +34,24 @@ def step_size(name, value):
     return value
 
 
+def _integral(value):
+    # bool is an int but never a size or an index; numpy integers are not ints but
+    # have __index__ (CPython only: MicroPython's ints have no __index__).
+    if isinstance(value, int):
+        return not isinstance(value, bool)
+    return hasattr(value, "__index__")
+
+
 def count(name, value, minimum=1):
-    """An int of at least ``minimum`` (sizes, bins, episode counts)."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+    """An integer of at least ``minimum`` (sizes, bins, episode counts), as an int."""
+    if not _integral(value) or value < minimum:
         _fail(name, value, "an int >= {}".format(minimum))
-    return value
+    return int(value)
 
 
 def index(name, value, size):
-    """An int in range(size) (a state or an action)."""
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < size:
+    """An integer in range(size) (a state or an action)."""
+    if not _integral(value) or not 0 <= value < size:
         _fail(name, value, "an int in 0..{}".format(size - 1))
     return value
 

@@ -36,7 +36,7 @@ class Discretizer:
 
     def __init__(self, low, high, bins, missing=False):
         _check_bounds(low, high)
-        checks.count("bins", bins)
+        bins = checks.count("bins", bins)
         self.low = low
         self.high = high
         self.bins = bins
@@ -163,8 +163,8 @@ class TileCoder:
             raise ValueError("lows must have at least one bound, got []")
         for low, high in zip(lows, highs):
             _check_bounds(low, high)
-        checks.count("tiles", tiles)
-        checks.count("tilings", tilings)
+        tiles = checks.count("tiles", tiles)
+        tilings = checks.count("tilings", tilings)
         self.lows = list(lows)
         self.highs = list(highs)
         self.tiles = tiles

@@ -25,8 +25,8 @@ class LinearApproximator:
     VERSION = 1
 
     def __init__(self, n_features, n_actions, init_scale=0.0, rng=None):
-        checks.count("n_features", n_features)
-        checks.count("n_actions", n_actions)
+        n_features = checks.count("n_features", n_features)
+        n_actions = checks.count("n_actions", n_actions)
         checks.number("init_scale", init_scale)
         if init_scale < 0:
             raise ValueError("init_scale must be >= 0, got {!r}".format(init_scale))

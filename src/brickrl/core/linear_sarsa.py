@@ -36,7 +36,7 @@ class LinearSarsa(Agent):
         checks.unit_interval("lam", lam)
         checks.choice("trace", trace, TRACES)
         Agent.__init__(self, n_actions, alpha, gamma, epsilon, rng)
-        checks.count("n_features", n_features)
+        n_features = checks.count("n_features", n_features)
         if approximator is None:
             approximator = LinearApproximator(n_features, n_actions, init_scale, self.rng)
         if (approximator.n_features, approximator.n_actions) != (n_features, n_actions):

@@ -23,7 +23,7 @@ def run_episode(task, agent, rng, max_steps, greedy=False):
         dict with ``return`` (sum of rewards), ``steps`` and ``terminated``
         (False when truncated by ``max_steps``).
     """
-    checks.count("max_steps", max_steps)
+    max_steps = checks.count("max_steps", max_steps)
     agent.greedy = greedy
     agent.reset_episode()
     obs = task.reset(rng)

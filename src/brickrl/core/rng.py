@@ -14,10 +14,6 @@ from . import checks
 _MASK = 0xFFFFFFFF
 
 
-def _rotl(x, k):
-    return ((x << k) | (x >> (32 - k))) & _MASK
-
-
 def _mix32(x):
     # lowbias32 (C. Wellons): spreads a small seed over all 32 bits.
     x ^= x >> 16
@@ -35,24 +31,25 @@ class Random:
     """
 
     def __init__(self, seed=0):
-        checks.count("seed", seed, minimum=0)
+        seed = checks.count("seed", seed, minimum=0)
         s = [_mix32((seed + 0x9E3779B9 * (i + 1)) & _MASK) for i in range(4)]
         if s == [0, 0, 0, 0]:
             s[0] = 1
-        self._s = s
+        self._s = tuple(s)
 
     def next32(self):
         """The next 32-bit unsigned int."""
-        s = self._s
-        result = (_rotl((s[1] * 5) & _MASK, 7) * 9) & _MASK
-        t = (s[1] << 9) & _MASK
-        s[2] ^= s[0]
-        s[3] ^= s[1]
-        s[1] ^= s[2]
-        s[0] ^= s[3]
-        s[2] ^= t
-        s[3] = _rotl(s[3], 11)
-        return result
+        s0, s1, s2, s3 = self._s
+        r = (s1 * 5) & _MASK
+        r = ((((r << 7) | (r >> 25)) & _MASK) * 9) & _MASK
+        t = (s1 << 9) & _MASK
+        s2 ^= s0
+        s3 ^= s1
+        s1 ^= s2
+        s0 ^= s3
+        s2 ^= t
+        self._s = (s0, s1, s2, ((s3 << 11) | (s3 >> 21)) & _MASK)
+        return r
 
     def random(self):
         """A float in [0, 1), in steps of 2**-32."""
@@ -83,4 +80,4 @@ class Random:
         """Restore a state from ``getstate``."""
         if len(state) != 4 or state == [0, 0, 0, 0]:
             raise ValueError("state must be four ints, not all zero, got {!r}".format(state))
-        self._s = [int(x) & _MASK for x in state]
+        self._s = tuple(int(x) & _MASK for x in state)

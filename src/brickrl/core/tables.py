@@ -27,8 +27,8 @@ class QTable:
     VERSION = 1
 
     def __init__(self, n_states, n_actions, initial=0.0):
-        checks.count("n_states", n_states)
-        checks.count("n_actions", n_actions)
+        n_states = checks.count("n_states", n_states)
+        n_actions = checks.count("n_actions", n_actions)
         checks.number("initial", initial)
         self.n_states = n_states
         self.n_actions = n_actions
@@ -89,8 +89,8 @@ class BestActionTable:
     VERSION = 1
 
     def __init__(self, n_states, n_actions, initial=0.0, track_tried=True):
-        checks.count("n_states", n_states)
-        checks.count("n_actions", n_actions)
+        n_states = checks.count("n_states", n_states)
+        n_actions = checks.count("n_actions", n_actions)
         if n_actions >= NO_ACTION:
             raise ValueError("n_actions must be below 255 for a one-byte index, got {}".format(n_actions))
         checks.number("initial", initial)

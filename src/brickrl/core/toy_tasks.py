@@ -57,8 +57,8 @@ class Grid(_Task):
     n_actions = 4
 
     def __init__(self, width=5, height=4, walls=((1, 0), (1, 1), (3, 2), (3, 3))):
-        checks.count("width", width, minimum=2)
-        checks.count("height", height, minimum=2)
+        width = checks.count("width", width, minimum=2)
+        height = checks.count("height", height, minimum=2)
         self.width = width
         self.height = height
         self.walls = set(tuple(w) for w in walls)

@@ -33,7 +33,7 @@ class BeaconSim:
     """
 
     def __init__(self, mat="arena", robot="tracked", beacon=None, seed=0, infrared=InfraredModel(),
-                 period_ms=100, arrive_mm=150.0, arrive_deg=20.0, substep_ms=10, **task_options):
+                 period_ms=100, arrive_mm=150.0, arrive_deg=20.0, substep_ms=25, **task_options):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         if beacon is None:
             beacon = (self.mat.width - 300.0, self.mat.height / 2.0)
@@ -44,6 +44,7 @@ class BeaconSim:
         if self.world.robot.ir_sensor is None:
             raise ValueError("the beacon task needs a robot with an infrared sensor")
         self.brick = SimBrick(self.world)
+        self._bearing_at = (None, None, None)
         self.arrive_mm = arrive_mm
         self.arrive_deg = arrive_deg
         self.task = BeaconTask(self.brick, self.episode_over, self.arrived, self.world.crashed,
@@ -53,11 +54,17 @@ class BeaconSim:
         self.heuristic = self.task.heuristic
 
     def _bearing(self):
+        """(distance in mm, bearing in degrees) from the IR sensor to the beacon, once
+        per moment of simulated time (the task and the episode end both ask)."""
         w = self.world
+        if self._bearing_at[0] == w.time_ms and self._bearing_at[1] == (w.x, w.y, w.theta):
+            return self._bearing_at[2]
         sx, sy = w.point(*w.robot.ir_sensor)
         bx, by = w.beacon_at
         angle = math.degrees(math.atan2(by - sy, bx - sx) - w.theta)
-        return math.hypot(bx - sx, by - sy), (angle + 180.0) % 360.0 - 180.0
+        result = math.hypot(bx - sx, by - sy), (angle + 180.0) % 360.0 - 180.0
+        self._bearing_at = (w.time_ms, (w.x, w.y, w.theta), result)
+        return result
 
     def arrived(self):
         """Close to the beacon and facing it."""

@@ -19,9 +19,11 @@ from brickrl.core.tasks.line_follow import LineFollowTask
 from .brick import SimBrick
 from .mats import make_mat
 from .sensors import LightModel
+from .track import SPACING_MM
 from .world import World
 
 CALIBRATION_SAMPLES = 20
+START_MM = 150.0
 
 
 class LineFollowSim:
@@ -71,10 +73,12 @@ class LineFollowSim:
         return Calibration(light=samples["light"], dark=samples["dark"])
 
     def _start_pose(self):
-        """On the line at its start, facing along it, sensors over the line."""
+        """On the line half way along its first straight, facing along it, sensors
+        over the line (no bend ends near the start, so a lap counts each bend once)."""
         forward = self.world.robot.light_sensors["left"][0]
-        th = self.track.heading_at(0)
-        x0, y0 = self.track.points[0]
+        i = int(START_MM / SPACING_MM)
+        th = self.track.heading_at(i)
+        x0, y0 = self.track.points[i]
         return x0 - forward * math.cos(th), y0 - forward * math.sin(th), th
 
     def reset(self, rng):

@@ -47,7 +47,7 @@ class BeaconTask:
 
     def __init__(self, brick, episode_over, arrived, crashed, heading_bins=25, distance_bins=40,
                  period_ms=100, arrival_reward=10.0, step_cost=0.1, crash_cost=1.0):
-        checks.count("period_ms", period_ms)
+        period_ms = checks.count("period_ms", period_ms)
         for name, value in (("arrival_reward", arrival_reward), ("step_cost", step_cost),
                             ("crash_cost", crash_cost)):
             checks.number(name, value)

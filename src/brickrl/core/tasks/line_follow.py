@@ -76,7 +76,7 @@ class LineFollowTask:
 
     def __init__(self, brick, calibration, episode_over, reward="forward-on-track",
                  period_ms=30, powers=(15, 15, 6)):
-        checks.count("period_ms", period_ms)
+        period_ms = checks.count("period_ms", period_ms)
         if len(powers) != 3:
             raise ValueError("powers must be (forward, turn_fast, turn_slow), got {!r}".format(powers))
         for p in powers:
@@ -118,15 +118,17 @@ class LineFollowTask:
         return ratio_heuristic(obs)
 
 
-def ratio_heuristic(obs, ratio=1.5):
+def ratio_heuristic(obs, ratio=1.5, floor=0.05):
     """Vamplew's hand-written follower: the ratio of the two readings picks the action.
 
-    Calibrated readings are taken back to a raw-like scale on which the dark line reads
-    about 12% of white paper (EV3 reflected light: about 8 against 75), so the ratio
-    behaves as it would on raw readings; when one side is ``ratio`` times darker than
-    the other, turn toward it, else go forward.
+    Calibrated readings (-0.5..0.5) are shifted to ``floor``..1 + ``floor`` (the dark
+    line then reads about 5% of white paper), and when one side is ``ratio`` times
+    darker than the other the robot turns toward it, else goes forward. The paper
+    gives no thresholds; with these defaults and the simulator's default Roverbot the
+    heuristic takes about 2200 decisions per lap of the ``vamplew`` mat, against the
+    paper's "around 2300".
     """
-    left, right = obs[0] + 0.62, obs[1] + 0.62
+    left, right = obs[0] + 0.5 + floor, obs[1] + 0.5 + floor
     if right > ratio * left:
         return LEFT
     if left > ratio * right:
