@@ -17,18 +17,46 @@ AGENTS = {
     "sarsa-lambda": (core.SarsaLambda, "tabular Sarsa(lambda), replacing or accumulating traces"),
     "linear-sarsa": (core.LinearSarsa, "Sarsa with a linear approximator per action (Vamplew), TD(0) or traces"),
 }
+HEURISTIC = "heuristic"
+HEURISTIC_DOC = "the task's hand-written controller (Vamplew's ratio follower; a beacon seeker)"
+TABULAR = ("q-learning", "soq", "sarsa", "sarsa-lambda")
 
 
-def _unknown(kind, name, options):
+class HeuristicAgent:
+    """A task's heuristic with the agent interface, so it runs wherever agents do; it
+    learns nothing."""
+
+    def __init__(self, policy):
+        self.policy = policy
+        self.greedy = False
+        self.episodes = 0
+        self.table = None
+
+    def act(self, obs):
+        return self.policy()
+
+    def learn(self, obs, action, reward, next_obs, next_action, terminated):
+        pass
+
+    def reset_episode(self):
+        if not self.greedy:
+            self.episodes += 1
+
+
+def unknown_name(kind, name, options):
     close = difflib.get_close_matches(name, list(options), n=1)
     hint = " (did you mean {!r}?)".format(close[0]) if close else ""
     return ValueError("unknown {} {!r}{}; choose from: {}".format(kind, name, hint, ", ".join(options)))
 
 
+def agent_names():
+    return list(AGENTS) + [HEURISTIC]
+
+
 def agent_class(name):
     """The core class of an agent name."""
     if name not in AGENTS:
-        raise _unknown("agent", name, AGENTS)
+        raise unknown_name("agent", name, agent_names())
     return AGENTS[name][0]
 
 
@@ -45,5 +73,5 @@ def make_agent(name, size, n_actions, rng, **params):
     allowed = agent_parameters(name)
     for key in params:
         if key not in allowed:
-            raise _unknown("parameter of {}".format(name), key, allowed)
+            raise unknown_name("parameter of {}".format(name), key, allowed)
     return cls(size, n_actions, rng=rng, **params)

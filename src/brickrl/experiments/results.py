@@ -1,0 +1,117 @@
+"""The results database: every run and every episode, in one SQLite file.
+
+Standard-library ``sqlite3`` in WAL mode, so that readers never block the workers and
+parallel workers can write to one file: each write is one short ``BEGIN IMMEDIATE``
+transaction, and a busy database is waited for (``busy_timeout``), never skipped. A
+run is inserted as ``running`` before its first episode and becomes ``complete``
+only with its summary, in the same transaction; a run that raises becomes
+``failed`` with its error, so nothing half-done looks complete.
+"""
+
+import json
+import sqlite3
+import time
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS runs (
+    id INTEGER PRIMARY KEY,
+    task TEXT NOT NULL,
+    agent TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    config TEXT NOT NULL,
+    run_dir TEXT,
+    status TEXT NOT NULL CHECK (status IN ('running', 'complete', 'failed')),
+    started REAL NOT NULL,
+    finished REAL,
+    error TEXT,
+    summary TEXT
+);
+CREATE TABLE IF NOT EXISTS episodes (
+    run_id INTEGER NOT NULL REFERENCES runs(id),
+    episode INTEGER NOT NULL,
+    mode TEXT NOT NULL CHECK (mode IN ('train', 'test')),
+    return REAL NOT NULL,
+    steps INTEGER NOT NULL,
+    metrics TEXT NOT NULL,
+    PRIMARY KEY (run_id, episode, mode)
+);
+"""
+
+
+class ResultsDB:
+    """A connection to a results file (created if missing).
+
+    Args:
+        path: the SQLite file.
+        timeout_s: how long a writer waits for another to finish.
+    """
+
+    def __init__(self, path, timeout_s=60.0):
+        self.path = str(path)
+        self.conn = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None)
+        self.conn.execute("PRAGMA busy_timeout = {}".format(int(timeout_s * 1000)))
+        self.conn.execute("PRAGMA journal_mode = WAL")
+        self.conn.execute("PRAGMA foreign_keys = ON")
+        self._write(lambda c: [c.execute(statement) for statement in SCHEMA.split(";") if statement.strip()])
+
+    def _write(self, body):
+        c = self.conn
+        c.execute("BEGIN IMMEDIATE")
+        try:
+            result = body(c)
+        except BaseException:
+            c.execute("ROLLBACK")
+            raise
+        c.execute("COMMIT")
+        return result
+
+    def start_run(self, task, agent, seed, config, run_dir=None):
+        """Insert a run as running; returns its id."""
+        return self._write(lambda c: c.execute(
+            "INSERT INTO runs (task, agent, seed, config, run_dir, status, started) VALUES (?, ?, ?, ?, ?, 'running', ?)",
+            (task, agent, seed, json.dumps(config, sort_keys=True), run_dir, time.time())).lastrowid)
+
+    def add_episodes(self, run_id, rows):
+        """Record episodes: (episode, mode, return, steps, metrics dict) tuples."""
+        data = [(run_id, e, m, float(r), int(s), json.dumps(x, sort_keys=True)) for e, m, r, s, x in rows]
+        self._write(lambda c: c.executemany(
+            "INSERT OR REPLACE INTO episodes (run_id, episode, mode, return, steps, metrics) VALUES (?, ?, ?, ?, ?, ?)",
+            data))
+
+    def finish_run(self, run_id, summary):
+        self._write(lambda c: c.execute(
+            "UPDATE runs SET status = 'complete', finished = ?, summary = ? WHERE id = ?",
+            (time.time(), json.dumps(summary, sort_keys=True), run_id)))
+
+    def fail_run(self, run_id, error):
+        self._write(lambda c: c.execute(
+            "UPDATE runs SET status = 'failed', finished = ?, error = ? WHERE id = ?",
+            (time.time(), str(error), run_id)))
+
+    def runs(self, status=None):
+        """All runs as dicts (config and summary decoded), oldest first."""
+        query = "SELECT id, task, agent, seed, config, run_dir, status, error, summary FROM runs"
+        args = ()
+        if status:
+            query += " WHERE status = ?"
+            args = (status,)
+        out = []
+        for row in self.conn.execute(query + " ORDER BY id", args):
+            rid, task, agent, seed, config, run_dir, st, error, summary = row
+            out.append({"id": rid, "task": task, "agent": agent, "seed": seed, "config": json.loads(config),
+                        "run_dir": run_dir, "status": st, "error": error,
+                        "summary": json.loads(summary) if summary else None})
+        return out
+
+    def episodes(self, run_id, mode=None):
+        """A run's episodes as dicts, in order."""
+        query = "SELECT episode, mode, return, steps, metrics FROM episodes WHERE run_id = ?"
+        args = [run_id]
+        if mode:
+            query += " AND mode = ?"
+            args.append(mode)
+        return [{"episode": e, "mode": m, "return": r, "steps": s, **json.loads(x)}
+                for e, m, r, s, x in self.conn.execute(query + " ORDER BY episode, mode", args)]
+
+    def close(self):
+        self.conn.close()

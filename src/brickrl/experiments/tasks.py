@@ -1,0 +1,115 @@
+"""Task names as the CLI spells them, and how each becomes something an agent can learn on.
+
+``make_task("line-follow", seed, params, reward)`` builds the simulated task; ``view``
+adapts its observations to an agent: tabular agents need a state index (the line
+follower's two readings are binned), linear agents a feature vector (the beacon's
+state is one-hot coded; the line follower's readings are used raw, or tile coded with
+``features=tiles``). The heuristic of each task acts on the task's own observation.
+"""
+
+from brickrl.core.features import Discretizer, StateIndex, TileCoder
+
+from .registry import unknown_name
+
+TASK_DOCS = {
+    "line-follow": "Vamplew's two-sensor line follower on the vamplew mat (3 actions)",
+    "beacon": "the SOQ paper's tracked robot finding an IR beacon (1002 states, 8 actions)",
+}
+# Options a user may set with --param task.NAME=VALUE, per task, and the defaults.
+TASK_OPTIONS = {
+    "line-follow": {"period_ms": 30, "max_steps": 4000, "features": "raw", "bins": 5, "tiles": 4,
+                    "tilings": 4, "mat": "vamplew"},
+    "beacon": {"period_ms": 100, "max_steps": 500, "heading_bins": 25, "distance_bins": 40},
+}
+REWARDS = {"line-follow": ("forward-on-track", "on-track"), "beacon": ("arrival",)}
+
+
+def task_names():
+    return list(TASK_DOCS)
+
+
+def task_options(name, params):
+    """The task's options with the user's overrides; unknown names suggest the closest."""
+    if name not in TASK_OPTIONS:
+        raise unknown_name("task", name, TASK_OPTIONS)
+    options = dict(TASK_OPTIONS[name])
+    for key, value in params.items():
+        if key not in options:
+            raise unknown_name("option of task {}".format(name), key, options)
+        options[key] = value
+    return options
+
+
+def make_task(name, seed, params=None, reward=None):
+    """The simulated task ``name`` seeded with ``seed``; returns (task, options)."""
+    options = task_options(name, params or {})
+    if name == "line-follow":
+        from brickrl.sim import LineFollowSim
+
+        task = LineFollowSim(mat=options["mat"], reward=reward or "forward-on-track",
+                             period_ms=options["period_ms"], seed=seed)
+    else:
+        from brickrl.sim import BeaconSim
+
+        if reward not in (None, "arrival"):
+            raise ValueError("the beacon task's reward is fixed ('arrival'); got {!r}".format(reward))
+        task = BeaconSim(seed=seed, period_ms=options["period_ms"],
+                         heading_bins=options["heading_bins"], distance_bins=options["distance_bins"])
+    return task, options
+
+
+class TaskView:
+    """A task seen as an agent needs it: ``reset``/``step`` with converted observations,
+    ``size`` (states or features) for building the agent, ``heuristic`` on the raw obs."""
+
+    def __init__(self, task, encode, size):
+        self.task = task
+        self.encode = encode
+        self.size = size
+        self.n_actions = task.n_actions
+        self.raw_obs = None
+
+    def reset(self, rng):
+        self.raw_obs = self.task.reset(rng)
+        return self.encode(self.raw_obs)
+
+    def step(self, action):
+        obs, reward, done = self.task.step(action)
+        self.raw_obs = obs
+        return self.encode(obs), reward, done
+
+    def info(self):
+        return self.task.info()
+
+
+def view(task, options, tabular):
+    """Adapt ``task`` for a tabular (state index) or linear (feature vector) agent."""
+    if hasattr(task, "n_states"):  # discrete states
+        if tabular:
+            return TaskView(task, lambda s: s, task.n_states)
+        n = task.n_states
+
+        def one_hot(s):
+            x = [0.0] * n
+            x[s] = 1.0
+            return x
+
+        return TaskView(task, one_hot, n)
+    if tabular:
+        bins = options["bins"]
+        index = StateIndex([Discretizer(-0.5, 0.5, bins), Discretizer(-0.5, 0.5, bins)])
+        return TaskView(task, index.index, index.n_states)
+    if options["features"] == "tiles":
+        coder = TileCoder([-0.5, -0.5], [0.5, 0.5], options["tiles"], options["tilings"])
+        return TaskView(task, coder.features, coder.n_features)
+    if options["features"] != "raw":
+        raise ValueError("features must be 'raw' or 'tiles', got {!r}".format(options["features"]))
+    return TaskView(task, list, task.n_features)
+
+
+def episode_metrics(name, info):
+    """The task's own per-episode figures, from its truth at the episode's end."""
+    if name == "line-follow":
+        return {"progress": info["progress"], "best_progress": info["best_progress"],
+                "bends": info["bends"], "lap": bool(info["lap"])}
+    return {"arrived": bool(info["arrived"]), "crashed": bool(info["crashed"])}
