@@ -142,7 +142,7 @@ def _put_rng(out, rng):
         out.append(_RNG_WORDS)
         out.extend(struct.pack("<4I", *rng))
     else:
-        text = json.dumps(rng).encode()
+        text = json.dumps(rng, separators=(",", ":")).encode()
         out.append(_RNG_JSON)
         _varint(out, len(text))
         out.extend(text)
@@ -200,7 +200,7 @@ def _sorted_visits(visits):
 
 def encode_snapshot(generation, seq, meta, state, codes):
     """The bytes of a snapshot file."""
-    text = json.dumps(meta).encode()
+    text = json.dumps(meta, separators=(",", ":")).encode()
     out = bytearray(MAGIC)
     out.append(VERSION)
     out.append(_SNAPSHOT)
