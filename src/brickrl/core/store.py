@@ -163,8 +163,9 @@ class Store:
         self.strategy = strategy
         self.fs = Files() if fs is None else fs
         self.compact_ratio = compact_ratio
-        self.codes = store_tables.codes(agent.table)
-        self.shape = store_tables.shape(agent.table)
+        table = getattr(agent, "table", None)
+        self.shape = store_tables.shape(table)
+        self.codes = store_tables.codes(table)
         self.seq = 0
         self.bytes_written = 0
         self.write_calls = 0
