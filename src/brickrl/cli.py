@@ -1,15 +1,55 @@
 """The ``brickrl`` command: a thin layer over the library.
 
-User mistakes (a bad name, a bad value) print one line and exit with code 2.
+A user's mistake (a bad name, value or file) prints one line, ``Error: ...``, and
+exits with code 2; nothing that looks like a complete result is left behind.
 """
+
+import functools
+import json
+import os
 
 import click
 
 from brickrl import __version__
 
 
-def _fail(message):
-    raise click.UsageError(message)
+class BadInput(click.ClickException):
+    exit_code = 2
+
+
+def friendly(fn):
+    """Turn the library's ValueErrors into one line and exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ValueError as e:
+            raise BadInput(str(e)) from None
+
+    return wrapper
+
+
+def parse_params(pairs):
+    """``key=value`` pairs into (agent params, task params); values are JSON or strings."""
+    agent, task = {}, {}
+    for pair in pairs:
+        if "=" not in pair:
+            raise ValueError("--param needs key=value, got {!r}".format(pair))
+        key, text = pair.split("=", 1)
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = text
+        if key.startswith("task."):
+            task[key[5:]] = value
+        else:
+            agent[key] = value
+    return agent, task
+
+
+def _echo_json(data):
+    click.echo(json.dumps(data, indent=2, sort_keys=True))
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -21,31 +61,148 @@ def main():
 @main.command()
 def agents():
     """List the learning agents and where each comes from."""
-    from brickrl.experiments.registry import AGENTS, agent_parameters
+    from brickrl.experiments.registry import AGENTS, HEURISTIC, HEURISTIC_DOC, agent_parameters
 
     for name, (_cls, description) in AGENTS.items():
         click.echo("{:<14} {}".format(name, description))
         click.echo("{:<14} parameters: {}".format("", ", ".join(agent_parameters(name))))
+    click.echo("{:<14} {}".format(HEURISTIC, HEURISTIC_DOC))
 
 
 @main.command()
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0), help="Random seed.")
-@click.option("--episodes", default=200, show_default=True, type=click.IntRange(min=10),
-              help="Training episodes per agent.")
-def demo(seed, episodes):
-    """Train every agent on a small grid and print how fast each found the shortest path."""
-    from brickrl.experiments.toy_demo import run_toy_demo
+def tasks():
+    """List the tasks, their options (--param task.NAME=VALUE) and rewards."""
+    from brickrl.experiments.tasks import REWARDS, TASK_DOCS, TASK_OPTIONS
 
-    results = run_toy_demo(seed=seed, episodes=episodes)
-    click.echo("Toy grid 5x4 with walls, shortest path {} steps, seed {}, {} episodes each".format(
-        results[0]["shortest_path"], seed, episodes))
-    click.echo("{:<14} {:>22} {:>18} {:>12}".format("agent", "optimal after episode", "final greedy steps",
-                                                   "table bytes"))
-    for r in results:
-        first = r["first_optimal_episode"]
-        click.echo("{:<14} {:>22} {:>18} {:>12}".format(
-            r["agent"], first if first is not None else "not within budget", r["final_greedy_steps"],
-            r["table_bytes"]))
+    for name, doc in TASK_DOCS.items():
+        click.echo("{:<12} {}".format(name, doc))
+        click.echo("{:<12} options: {}".format("", ", ".join(
+            "{}={}".format(k, v) for k, v in TASK_OPTIONS[name].items())))
+        click.echo("{:<12} rewards: {}".format("", ", ".join(REWARDS[name])))
+
+
+@main.command()
+@click.option("--out", default="reports/demo", show_default=True, help="Report folder.")
+@click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1))
+@click.option("--episodes", default=15, show_default=True, type=click.IntRange(min=1))
+@friendly
+def demo(out, seeds, episodes):
+    """Learn Vamplew's line follower in the simulator and compare it with the heuristic."""
+    from brickrl.experiments.demo import run_demo
+
+    s = run_demo(out, seeds, episodes)
+    click.echo("Line following on the vamplew mat, {} seeds x {} episodes (Vamplew's linear Sarsa)".format(
+        seeds, episodes))
+    click.echo("  heuristic lap:               {:.0f} steps".format(s["heuristic_lap_steps"]))
+    first, lap, ratio = s["first_test_lap_episode"], s["final_test_lap_steps"], s["ratio_to_heuristic"]
+    click.echo("  first greedy lap (median):   episode {}".format(first["median"]))
+    click.echo("  learned greedy lap (median): {} steps".format(
+        "{:.0f}".format(lap["median"]) if lap["median"] else "none"))
+    click.echo("  learned / heuristic:         {}".format(
+        "{:.2f}".format(ratio["median"]) if ratio["median"] else "n/a"))
+    click.echo("Report: {}".format(os.path.abspath(out)))
+
+
+@main.command()
+@click.argument("task")
+@click.option("--agent", required=True, help="Agent name (brickrl agents).")
+@click.option("--episodes", default=30, show_default=True, type=click.IntRange(min=1))
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
+@click.option("--reward", default=None, help="A reward name or file.py:function.")
+@click.option("--param", "params", multiple=True, help="key=value for the agent, task.key=value for the task.")
+@click.option("--out", default=None, help="Run directory (default runs/TASK-AGENT-sSEED).")
+@click.option("--store", default="journal", show_default=True, type=click.Choice(["journal", "full", "best-action"]))
+@click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
+@click.option("--test-every", default=1, show_default=True, type=click.IntRange(min=1))
+@click.option("--db", default=None, help="Also record the run in this results database.")
+@friendly
+def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db):
+    """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
+    from brickrl.experiments.results import ResultsDB
+    from brickrl.experiments.trainer import RunConfig, train as train_run
+
+    agent_params, task_params = parse_params(params)
+    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store)
+    out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
+    results = ResultsDB(db) if db else None
+    summary = train_run(config, out, results, resume=resume)
+    _echo_json(summary)
+    click.echo("Run: {}".format(os.path.abspath(out)))
+
+
+@main.command()
+@click.argument("run_dir")
+@click.option("--episodes", default=10, show_default=True, type=click.IntRange(min=1))
+@friendly
+def evaluate(run_dir, episodes):
+    """Greedy test episodes of a run's learned agent."""
+    from brickrl.experiments.trainer import evaluate as evaluate_run
+
+    result = evaluate_run(run_dir, episodes)
+    result.pop("rows")
+    _echo_json(result)
+
+
+@main.command()
+@click.argument("spec")
+@click.option("--db", required=True, help="Results database (SQLite file).")
+@click.option("--workers", default=None, type=click.IntRange(min=1), help="Parallel workers.")
+@click.option("--scheduler", default=None, help="A Dask scheduler address, or local-cluster.")
+@click.option("--out", default=None, help="Also keep each run's directory under this folder.")
+@friendly
+def sweep(spec, db, workers, scheduler, out):
+    """Run every configuration of a TOML SPEC over its seeds, into --db."""
+    from brickrl.experiments.sweep import run_sweep
+
+    results = run_sweep(spec, db, workers, scheduler, out)
+    failed = [r for r in results if "error" in r]
+    click.echo("{} runs: {} complete, {} failed; results in {}".format(
+        len(results), len(results) - len(failed), len(failed), db))
+    for r in failed:
+        click.echo("  failed: {} {} seed {}: {}".format(r["config"]["task"], r["config"]["agent"],
+                                                        r["config"]["seed"], r["error"]))
+    if failed:
+        raise SystemExit(1)
+
+
+@main.command()
+@click.argument("source")
+@click.option("--out", required=True, help="Report folder.")
+@friendly
+def report(source, out):
+    """Plots (learning curves with bands over seeds; lap steps) from a database or run directory."""
+    from brickrl.experiments.report import report as make_report
+
+    summary = make_report(source, out)
+    click.echo("{} groups reported in {}".format(len(summary["groups"]), os.path.abspath(out)))
+
+
+@main.command()
+@click.argument("name")
+@click.option("--seeds", default=None, type=click.IntRange(min=1), help="Seeds (default per reproduction).")
+@click.option("--out", default=None, help="Output folder (default reproduce-NAME).")
+@click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run.")
+@click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
+@friendly
+def reproduce(name, seeds, out, episodes, as_json):
+    """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage."""
+    from brickrl.experiments.reproduce import REPRODUCTIONS, summarize
+    from brickrl.experiments.registry import unknown_name
+
+    if name not in REPRODUCTIONS:
+        raise unknown_name("reproduction", name, REPRODUCTIONS)
+    kwargs = {}
+    if seeds is not None:
+        kwargs["seeds"] = seeds
+    if episodes is not None:
+        kwargs["episodes"] = episodes
+    if out is not None:
+        kwargs["out_dir"] = out
+    result = REPRODUCTIONS[name](**kwargs)
+    if as_json:
+        _echo_json(result)
+    else:
+        click.echo(summarize(name, result))
 
 
 @main.command()
@@ -54,13 +211,11 @@ def demo(seed, episodes):
               help="Steps per workload.")
 def bench(as_json, steps):
     """Simulator speed: line-follow and beacon steps/s against Gymnasium CartPole."""
-    import json
-
     from brickrl.sim.bench import measure
 
     figures = measure(steps)
     if as_json:
-        click.echo(json.dumps(figures, indent=2))
+        _echo_json(figures)
         return
     ref = figures["cartpole_random_steps_per_s"]
     click.echo("{:<44} {:>12} {:>8}".format("workload", "steps/s", "x CartPole"))

@@ -1,0 +1,41 @@
+"""``brickrl demo``: Vamplew's line follower learned in the simulator, against the heuristic.
+
+The paper's agent (linear Sarsa, epsilon 0.05, alpha 0.1, gamma 0.9, the
+``forward-on-track`` reward) trains for a few episodes on a few seeds, in parallel;
+the result is printed and written as a report folder (learning curves and lap steps
+as PNG, ``summary.json``, and the runs in ``results.db``).
+"""
+
+import json
+import os
+import shutil
+
+from . import registry
+from .reproduce import PAPER_AGENT, _line_seed, _run_all
+from .report import report
+from .stats import describe
+from .trainer import RunConfig
+
+
+def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
+    """Train, compare, report; returns the summary dict (also in ``summary.json``)."""
+    if os.path.exists(os.path.join(out_dir, "results.db")):
+        shutil.rmtree(out_dir)  # the demo's own previous output
+    jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s)) for s in range(seeds)]
+    jobs += [("paper", RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
+                                 reward="forward-on-track")) for s in range(seeds)]
+    grouped = _run_all(jobs, out_dir, workers)
+    heuristic = sum(rows[-1]["steps"] for _, rows in grouped["heuristic"]) / seeds
+    per_seed = [_line_seed(rows, heuristic) for _, rows in grouped["paper"]]
+    summary = {
+        "task": "line-follow", "agent": "linear-sarsa (Vamplew: epsilon 0.05, alpha 0.1, gamma 0.9)",
+        "seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic,
+        "first_test_lap_episode": describe([p["first_test_lap_episode"] for p in per_seed]),
+        "final_test_lap_steps": describe([p["final_test_lap_steps"] for p in per_seed]),
+        "ratio_to_heuristic": describe([p["ratio_to_heuristic"] for p in per_seed]),
+        "per_seed": per_seed,
+    }
+    report(os.path.join(out_dir, "results.db"), out_dir)
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    return summary

@@ -1,0 +1,119 @@
+"""Reports: PNG plots and a JSON summary from a results database or a run directory.
+
+``learning_curves.png``: per group of runs (same task, agent, parameters and reward,
+any seed), the training return and the task's test figure (line-follow: progress of
+the greedy lap, capped at one lap; beacon: greedy steps to the beacon) per episode,
+as the mean over seeds with a 95% band. ``lap_steps.png`` (line-follow): greedy lap
+steps of each group against the heuristic's.
+"""
+
+import json
+import os
+
+from .results import ResultsDB
+from .stats import band, describe
+from .trainer import load_run, read_rows
+
+
+def _plt():
+    try:
+        import matplotlib
+    except ImportError:
+        raise ValueError("plots need matplotlib: pip install matplotlib") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def label(config):
+    """A short name for a group of runs."""
+    parts = [config["agent"]]
+    parts += ["{}={}".format(k, v) for k, v in sorted(config.get("params", {}).items())]
+    parts += ["{}={}".format(k, v) for k, v in sorted(config.get("task_params", {}).items())]
+    if config.get("reward"):
+        parts.append(str(config["reward"]))
+    return " ".join(parts)
+
+
+def load_source(source):
+    """Runs (config dict, episode dicts) from a database file or a run directory."""
+    if os.path.isdir(source):
+        config, status, _ = load_run(source)
+        rows = [{"episode": e, "mode": m, "return": r, "steps": s, **x} for e, m, r, s, x in read_rows(source)]
+        return [(config.to_dict(), rows)]
+    if not os.path.isfile(source):
+        raise ValueError("no results database or run directory at {}".format(source))
+    with open(source, "rb") as f:
+        if f.read(16) != b"SQLite format 3\x00":
+            raise ValueError("{} is neither a run directory nor a results database".format(source))
+    db = ResultsDB(source)
+    try:
+        return [(r["config"], db.episodes(r["id"])) for r in db.runs(status="complete")]
+    finally:
+        db.close()
+
+
+def _test_figure(task, row):
+    if task == "line-follow":
+        return min(1.0, max(0.0, row["progress"]))
+    return row["steps"] if row["arrived"] else float("nan")
+
+
+def report(source, out_dir):
+    """Write the plots and ``report.json`` for ``source``; returns the report dict."""
+    runs = load_source(source)
+    if not runs:
+        raise ValueError("{} holds no complete runs to report".format(source))
+    plt = _plt()
+    os.makedirs(out_dir, exist_ok=True)
+    groups = {}
+    for config, rows in runs:
+        groups.setdefault((config["task"], label(config)), []).append(rows)
+    tasks = sorted(set(t for t, _ in groups))
+    fig, axes = plt.subplots(len(tasks), 2, figsize=(11, 4 * len(tasks)), squeeze=False)
+    summary = {"groups": []}
+    for row_axes, task in zip(axes, tasks):
+        for (t, name), runs_rows in sorted(groups.items()):
+            if t != task:
+                continue
+            train = [[r["return"] for r in rows if r["mode"] == "train"] for rows in runs_rows]
+            test = [[_test_figure(task, r) for r in rows if r["mode"] == "test"] for rows in runs_rows]
+            entry = {"task": task, "group": name, "seeds": len(runs_rows)}
+            for ax, curves, what in ((row_axes[0], train, "train return"), (row_axes[1], test, "test")):
+                n = min(len(c) for c in curves)
+                if n == 0:
+                    continue
+                mean, low, high = band([c[:n] for c in curves])
+                xs = list(range(1, n + 1))
+                ax.plot(xs, mean, label=name)
+                ax.fill_between(xs, low, high, alpha=0.2)
+            laps = [[r["steps"] for r in rows if r["mode"] == "test" and r.get("lap")] for rows in runs_rows]
+            if task == "line-follow":
+                entry["greedy_lap_steps"] = describe([l[-1] if l else None for l in laps])
+            summary["groups"].append(entry)
+        row_axes[0].set(title="{}: training return".format(task), xlabel="episode", ylabel="return")
+        row_axes[1].set(title="{}: greedy test".format(task), xlabel="episode",
+                        ylabel="lap progress" if task == "line-follow" else "steps to beacon")
+        for ax in row_axes:
+            ax.legend(fontsize=7)
+            ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "learning_curves.png"), dpi=110)
+    plt.close(fig)
+    line = [g for g in summary["groups"] if g["task"] == "line-follow" and g["greedy_lap_steps"]["n"]]
+    if line:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        names = [g["group"] for g in line]
+        medians = [g["greedy_lap_steps"]["median"] for g in line]
+        errors = [[m - g["greedy_lap_steps"]["q1"] for m, g in zip(medians, line)],
+                  [g["greedy_lap_steps"]["q3"] - m for m, g in zip(medians, line)]]
+        ax.barh(names, medians, xerr=errors, color=["tab:gray" if n.startswith("heuristic") else "tab:blue"
+                                                      for n in names])
+        ax.set(xlabel="greedy lap steps (median, interquartile range)", title="line-follow: lap steps")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "lap_steps.png"), dpi=110)
+        plt.close(fig)
+    with open(os.path.join(out_dir, "report.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    return summary

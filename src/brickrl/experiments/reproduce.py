@@ -1,0 +1,222 @@
+"""One command per paper result: ``brickrl reproduce NAME``.
+
+Each reproduction runs its configurations over seeds (in parallel local processes),
+records every run in ``OUT/results.db``, draws the report plots in ``OUT``, and
+returns a JSON-ready dict whose fields the README documents.
+"""
+
+import json
+import os
+
+from . import registry
+from .report import report
+from .results import ResultsDB
+from .stats import describe
+from .sweep import _local
+from .trainer import RunConfig
+
+PAPER_AGENT = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
+LINE_VARIANTS = (
+    # (name, agent, params, task_params, reward)
+    ("paper", "linear-sarsa", PAPER_AGENT, {}, "forward-on-track"),
+    ("paper-on-track", "linear-sarsa", PAPER_AGENT, {}, "on-track"),
+    ("traces", "linear-sarsa", dict(PAPER_AGENT, lam=0.8), {}, "forward-on-track"),
+    ("tiles", "linear-sarsa", dict(PAPER_AGENT, alpha=0.05, lam=0.8, trace="replacing"),
+     {"features": "tiles"}, "forward-on-track"),
+)
+BEACON_AGENTS = (
+    ("q-learning", {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}),
+    ("soq", {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}),
+)
+
+
+def _run_all(jobs, out_dir, workers):
+    """Run (name, RunConfig) jobs; returns {name: [(config, rows), ...]} in seed order."""
+    os.makedirs(out_dir, exist_ok=True)
+    db_path = os.path.join(out_dir, "results.db")
+    if os.path.exists(db_path):
+        raise ValueError("{} already holds results; choose another --out".format(db_path))
+    ResultsDB(db_path).close()
+    results = _local([c.to_dict() for _, c in jobs], db_path, workers, None)
+    failed = [r["error"] for r in results if "error" in r]
+    if failed:
+        raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
+    db = ResultsDB(db_path)
+    by_config = {}
+    for run in db.runs(status="complete"):
+        by_config[repr(sorted(run["config"].items()))] = db.episodes(run["id"])
+    db.close()
+    grouped = {}
+    for name, config in jobs:
+        grouped.setdefault(name, []).append((config, by_config[repr(sorted(config.to_dict().items()))]))
+    return grouped
+
+
+def _line_seed(rows, heuristic_steps):
+    train = [r for r in rows if r["mode"] == "train"]
+    test = [r for r in rows if r["mode"] == "test"]
+    first_train = next((r["episode"] + 1 for r in train if r["lap"]), None)
+    first_test = next((r for r in test if r["lap"]), None)
+    final = test[-1] if test else None
+    final_steps = final["steps"] if final and final["lap"] else None
+    return {
+        "first_train_lap_episode": first_train,
+        "first_test_lap_episode": first_test["episode"] + 1 if first_test else None,
+        "first_test_lap_steps": first_test["steps"] if first_test else None,
+        "final_test_lap_steps": final_steps,
+        "ratio_to_heuristic": final_steps / heuristic_steps if final_steps else None,
+        "mean_train_progress": sum(r["progress"] for r in train) / len(train),
+        "train_episodes_backwards": sum(1 for r in train if r["progress"] < 0),
+        "final_test_progress": final["progress"] if final else None,
+    }
+
+
+def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None):
+    """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
+
+    Fields: ``heuristic_lap_steps`` (mean over seeds); per variant, ``per_seed`` (first
+    training and first greedy test episode with a lap, 1-based; the first and the final
+    greedy lap steps; ratio of the final greedy lap to the heuristic; mean true
+    progress of training episodes; training episodes that ended going backwards), and
+    ``stats`` of each figure (median, quartiles, bootstrap 95% CI of the median, n),
+    ``success_rate`` (seeds with a greedy lap within the budget) and ``paper`` (Table
+    1's figures for comparison).
+    """
+    jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s))
+            for s in range(seeds)]
+    for name, agent, params, task_params, reward in LINE_VARIANTS:
+        jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
+                                  task_params=task_params, reward=reward)) for s in range(seeds)]
+    grouped = _run_all(jobs, out_dir, workers)
+    heuristic = [rows[-1]["steps"] for _, rows in grouped.pop("heuristic")]
+    heuristic_steps = sum(heuristic) / len(heuristic)
+    out = {"seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic_steps,
+           "paper": {"first_lap_episode": "12-17", "greedy_lap_steps": 1710, "heuristic_lap_steps": 2300,
+                     "ratio": 0.74}, "variants": {}}
+    for name, runs in grouped.items():
+        per_seed = [_line_seed(rows, heuristic_steps) for _, rows in runs]
+        keys = per_seed[0].keys()
+        out["variants"][name] = {
+            "config": runs[0][0].to_dict(),
+            "per_seed": per_seed,
+            "stats": {k: describe([p[k] for p in per_seed]) for k in keys},
+            "success_rate": sum(1 for p in per_seed if p["first_test_lap_episode"]) / len(per_seed),
+        }
+    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    return out
+
+
+def soq_beacon(seeds=10, episodes=300, out_dir="reproduce-soq-beacon", workers=None, test_every=10):
+    """Q-learning against SOQ and the heuristic on the beacon task (SOQ paper, Section IV).
+
+    Fields: per agent, ``greedy_steps_to_beacon`` and ``greedy_arrival_rate`` over the
+    last five greedy tests of each seed (stats over seeds), ``learning_curve`` (mean
+    greedy arrival rate per test, over seeds), ``table_bytes``, and
+    ``flash_minutes_per_episode`` under the ``lejos-paper`` cost for rewriting the
+    whole table after each episode (the paper's setting).
+    """
+    from brickrl.core.cost import preset
+
+    jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
+    for name, params in BEACON_AGENTS:
+        jobs += [(name, RunConfig("beacon", name, episodes=episodes, seed=s, params=params,
+                                  test_every=test_every, store="full" if name == "q-learning" else "best-action"))
+                 for s in range(seeds)]
+    grouped = _run_all(jobs, out_dir, workers)
+    lejos = preset("lejos-paper")
+    out = {"seeds": seeds, "episodes": episodes, "agents": {}}
+    for name, runs in grouped.items():
+        steps, rates, curves = [], [], []
+        for config, rows in runs:
+            test = [r for r in rows if r["mode"] == "test"][-5:]
+            rates.append(sum(r["arrived"] for r in test) / len(test))
+            arrived = [r["steps"] for r in test if r["arrived"]]
+            steps.append(sum(arrived) / len(arrived) if arrived else None)
+            curves.append([float(r["arrived"]) for r in rows if r["mode"] == "test"])
+        entry = {"greedy_steps_to_beacon": describe(steps), "greedy_arrival_rate": describe(rates)}
+        if name != "heuristic":
+            n = min(len(c) for c in curves)
+            entry["learning_curve"] = [sum(c[i] for c in curves) / len(curves) for i in range(n)]
+            table_bytes = _table_bytes(name)
+            entry["table_bytes"] = table_bytes
+            entry["flash_minutes_per_episode"] = lejos.seconds(table_bytes, 1) / 60.0
+        out["agents"][name] = entry
+    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    return out
+
+
+def _table_bytes(agent):
+    from .tasks import make_task
+
+    task, _ = make_task("beacon", 0)
+    from brickrl.core import Random
+
+    return registry.make_agent(agent, task.n_states, task.n_actions, Random(0)).table.nbytes()
+
+
+def soq_storage(seeds=1, episodes=50, out_dir=None):
+    """The storage experiment (``experiments.storage``) at the beacon task's size.
+
+    Fields: ``runs`` per seed, each ``storage_experiment``'s result (per strategy and
+    episode: bytes, write calls, simulated seconds per cost preset; ``ratios`` of the
+    journal to the whole rewrite), and ``table_bytes`` of Q-learning and SOQ.
+    """
+    from .storage import registry_agents, storage_experiment
+    from .tasks import make_task
+
+    results = []
+    for seed in range(seeds):
+        task, options = make_task("beacon", seed)
+        make = registry_agents(task.n_states, task.n_actions, alpha=0.2, gamma=0.95, epsilon=0.1)
+        results.append(storage_experiment(make, task, episodes=episodes, seed=seed,
+                                          max_steps=options["max_steps"]))
+    out = {"seeds": seeds, "episodes": episodes, "runs": results, "table_bytes": results[0]["table_bytes"]}
+    if out_dir:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "soq-storage.json"), "w") as f:
+            json.dump(out, f, indent=2)
+    return out
+
+
+REPRODUCTIONS = {
+    "vamplew-line": vamplew_line,
+    "soq-beacon": soq_beacon,
+    "soq-storage": soq_storage,
+}
+
+
+def _fmt(stats, digits=0):
+    if stats["median"] is None:
+        return "-"
+    return "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
+
+
+def summarize(name, result):
+    """A reproduction's result as a short text table (medians [quartiles] over seeds)."""
+    lines = []
+    if name == "vamplew-line":
+        lines.append("vamplew-line: {} seeds x {} episodes; heuristic lap {:.0f} steps (paper: ~2300)".format(
+            result["seeds"], result["episodes"], result["heuristic_lap_steps"]))
+        lines.append("{:<16} {:>8} {:>16} {:>20} {:>18} {:>14}".format(
+            "variant", "success", "first test lap", "final lap steps", "x heuristic", "train progress"))
+        for variant, v in result["variants"].items():
+            st = v["stats"]
+            lines.append("{:<16} {:>8.0%} {:>16} {:>20} {:>18} {:>14}".format(
+                variant, v["success_rate"], _fmt(st["first_test_lap_episode"]), _fmt(st["final_test_lap_steps"]),
+                _fmt(st["ratio_to_heuristic"], 2), _fmt(st["mean_train_progress"], 2)))
+        lines.append("paper (Table 1): first lap in training around episode 12-17, greedy lap 1710 steps, x0.74")
+    elif name == "soq-beacon":
+        lines.append("soq-beacon: {} seeds x {} episodes (last five greedy tests per seed)".format(
+            result["seeds"], result["episodes"]))
+        lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
+            "agent", "arrival rate", "steps to beacon", "table bytes", "flash min/ep"))
+        for agent, a in result["agents"].items():
+            lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
+                agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
+                a.get("table_bytes", "-"), "{:.2f}".format(a["flash_minutes_per_episode"])
+                if "flash_minutes_per_episode" in a else "-"))
+    else:
+        from .storage import format_report
+
+        lines = [format_report(r) for r in result["runs"]]
+    return "\n".join(lines)
