@@ -5,7 +5,7 @@ import struct
 from storekit import history, make
 from support import raises
 
-from brickrl.core import QLearning, Random, Sarsa
+from brickrl.core import LinearSarsa, QLearning, Random, Sarsa
 from brickrl.core.compat import crc32, crc32_pure
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
@@ -40,7 +40,6 @@ def test_a_store_of_another_shape_or_agent_is_refused_and_left_alone():
         _refused(fs.files, make(kind)[0], ["left untouched"])
     linear = MemoryFS()
     history("linear", linear, 3)
-    from brickrl.core import LinearSarsa
     _refused(linear.files, LinearSarsa(5, 2), ["n_features"])
 
 

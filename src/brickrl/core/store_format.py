@@ -29,7 +29,7 @@ import struct
 from .compat import crc32
 
 __all__ = ["MAGIC", "VERSION", "Corrupt", "State", "Delta", "looks_like_store",
-           "encode_snapshot", "decode_snapshot", "journal_header", "decode_journal_header",
+           "encode_snapshot", "decode_snapshot", "decode_state", "journal_header", "decode_journal_header",
            "encode_record", "next_record", "JOURNAL_HEADER_SIZE"]
 
 MAGIC = b"\x89BRL\r\n\x1a\n"
