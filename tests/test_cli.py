@@ -1,5 +1,6 @@
 """Smoke runs of every CLI command, through the installed console script."""
 
+import json
 import subprocess
 import sys
 
@@ -26,19 +27,22 @@ def test_agents_lists_every_agent_with_its_parameters():
     assert "challenger" in result.output
 
 
-def test_demo_trains_every_agent_and_is_reproducible():
-    first = _run("demo", "--episodes", "60", "--seed", "3")
-    assert first.exit_code == 0, first.output
-    assert first.output == _run("demo", "--episodes", "60", "--seed", "3").output
-    rows = first.output.strip().splitlines()[2:]
-    assert [r.split()[0] for r in rows] == ["q-learning", "soq", "sarsa", "sarsa-lambda", "linear-sarsa"]
-    assert rows[0].split()[-2] == "9"  # q-learning's final greedy path is the shortest
+def test_demo_learns_the_line_and_writes_a_report(tmp_path):
+    out = tmp_path / "demo"
+    result = _run("demo", "--out", str(out), "--seeds", "2", "--episodes", "6")
+    assert result.exit_code == 0, result.output
+    assert "heuristic lap" in result.output and "learned / heuristic" in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["seeds"] == 2 and summary["heuristic_lap_steps"] > 1500
+    assert summary["first_test_lap_episode"]["n"] >= 1  # at least one seed lapped within 6 episodes
+    for png in ("learning_curves.png", "lap_steps.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_bad_option_is_one_line_and_exit_code_2():
     result = _run("demo", "--episodes", "-4")
     assert result.exit_code == 2
-    assert "Error: Invalid value for '--episodes'" in result.output
+    assert "Invalid value for '--episodes'" in result.output
     assert "Traceback" not in result.output
 
 

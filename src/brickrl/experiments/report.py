@@ -9,6 +9,9 @@ steps of each group against the heuristic's.
 
 import json
 import os
+import warnings
+
+import numpy as np
 
 from .results import ResultsDB
 from .stats import band, describe
@@ -80,11 +83,22 @@ def report(source, out_dir):
             train = [[r["return"] for r in rows if r["mode"] == "train"] for rows in runs_rows]
             test = [[_test_figure(task, r) for r in rows if r["mode"] == "test"] for rows in runs_rows]
             entry = {"task": task, "group": name, "seeds": len(runs_rows)}
-            for ax, curves, what in ((row_axes[0], train, "train return"), (row_axes[1], test, "test")):
+            for ax, curves in ((row_axes[0], train), (row_axes[1], test)):
                 n = min(len(c) for c in curves)
+                values = [v for c in curves for v in c if v == v]
+                if name.startswith("heuristic") and values:
+                    # It does not learn: one reference line, the mean over all its episodes.
+                    ax.axhline(sum(values) / len(values), color="gray", linestyle="--", label=name)
+                    continue
                 if n == 0:
                     continue
-                mean, low, high = band([c[:n] for c in curves])
+                trimmed = np.array([c[:n] for c in curves], dtype=float)
+                mean, low, high = band(trimmed)
+                # The normal band is clipped to what the seeds actually reached.
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    low = np.fmax(low, np.nanmin(trimmed, axis=0))
+                    high = np.fmin(high, np.nanmax(trimmed, axis=0))
                 xs = list(range(1, n + 1))
                 ax.plot(xs, mean, label=name)
                 ax.fill_between(xs, low, high, alpha=0.2)
@@ -103,15 +117,16 @@ def report(source, out_dir):
     plt.close(fig)
     line = [g for g in summary["groups"] if g["task"] == "line-follow" and g["greedy_lap_steps"]["n"]]
     if line:
-        fig, ax = plt.subplots(figsize=(8, 4))
         names = [g["group"] for g in line]
+        fig, ax = plt.subplots(figsize=(11, 1.5 + 0.5 * len(names)))
         medians = [g["greedy_lap_steps"]["median"] for g in line]
         errors = [[m - g["greedy_lap_steps"]["q1"] for m, g in zip(medians, line)],
                   [g["greedy_lap_steps"]["q3"] - m for m, g in zip(medians, line)]]
         ax.barh(names, medians, xerr=errors, color=["tab:gray" if n.startswith("heuristic") else "tab:blue"
                                                       for n in names])
         ax.set(xlabel="greedy lap steps (median, interquartile range)", title="line-follow: lap steps")
-        fig.tight_layout()
+        ax.tick_params(axis="y", labelsize=7)
+        fig.subplots_adjust(left=0.45, right=0.97, bottom=0.2)
         fig.savefig(os.path.join(out_dir, "lap_steps.png"), dpi=110)
         plt.close(fig)
     with open(os.path.join(out_dir, "report.json"), "w") as f:

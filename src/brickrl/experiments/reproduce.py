@@ -44,11 +44,11 @@ def _run_all(jobs, out_dir, workers):
     db = ResultsDB(db_path)
     by_config = {}
     for run in db.runs(status="complete"):
-        by_config[repr(sorted(run["config"].items()))] = db.episodes(run["id"])
+        by_config[json.dumps(run["config"], sort_keys=True)] = db.episodes(run["id"])
     db.close()
     grouped = {}
     for name, config in jobs:
-        grouped.setdefault(name, []).append((config, by_config[repr(sorted(config.to_dict().items()))]))
+        grouped.setdefault(name, []).append((config, by_config[json.dumps(config.to_dict(), sort_keys=True)]))
     return grouped
 
 

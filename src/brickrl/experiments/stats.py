@@ -1,5 +1,7 @@
 """Statistics over seeds: medians, quartiles, bootstrap confidence intervals, bands."""
 
+import warnings
+
 import numpy as np
 
 
@@ -20,11 +22,14 @@ def describe(values, seed=0, resamples=2000, level=0.95):
             "ci_high": float(np.percentile(medians, 100 - tail))}
 
 
-def band(curves, level=0.95):
-    """Mean and a normal-approximation confidence band across equally long curves."""
+def band(curves):
+    """Mean and a normal-approximation 95% band across equally long curves; NaN entries
+    (an episode without the figure, e.g. no arrival) are left out of each point."""
     a = np.asarray(curves, dtype=float)
-    mean = a.mean(axis=0)
-    if a.shape[0] < 2:
-        return mean, mean, mean
-    half = 1.959964 * a.std(axis=0, ddof=1) / np.sqrt(a.shape[0]) if level == 0.95 else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a point with no value stays NaN
+        mean = np.nanmean(a, axis=0)
+        count = np.sum(~np.isnan(a), axis=0)
+        sd = np.nanstd(a, axis=0, ddof=1) if a.shape[0] > 1 else np.zeros(a.shape[1])
+    half = np.where(count > 1, 1.959964 * np.nan_to_num(sd) / np.sqrt(np.maximum(count, 1)), 0.0)
     return mean, mean - half, mean + half

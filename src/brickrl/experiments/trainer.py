@@ -20,6 +20,7 @@ import time
 from dataclasses import asdict, dataclass, field
 
 from brickrl.core import Random, run_episode
+from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 
 from . import registry
@@ -180,17 +181,23 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
     rows = []
     if run_dir is not None:
         rows = _prepare_dir(run_dir, config, resume)
-        if config.agent != registry.HEURISTIC:
-            store = Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=config.store)
-            store.open()
+    if config.agent != registry.HEURISTIC:
+        # Without a run directory the store is kept in memory: saving rounds values to
+        # float32 as on flash, so a run gives the same figures with or without files.
+        path, fs = (os.path.join(run_dir, "agent.store"), None) if run_dir else ("agent.store", MemoryFS())
+        store = Store(path, run.agent, run.rng, strategy=config.store, fs=fs)
+        store.open()
     run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir) if db else None
     start = time.time()
     try:
         done = sum(1 for r in rows if r[1] == "train")
-        if store is not None and run.agent.episodes != done:
-            # The store is the truth about learning; the episode log may be one line behind.
-            rows = [r for r in rows if r[0] < run.agent.episodes]
-            done = run.agent.episodes
+        if resume:
+            # The store is the truth about learning. The log is written first, so it may
+            # hold an episode the store did not save: that episode is run again, exactly
+            # as before, since its randomness and the restored agent are the same.
+            done = run.agent.episodes if store is not None else done
+            rows = [r for r in rows if r[0] < done]
+            _write_rows(run_dir, rows)
         if db and rows:
             db.add_episodes(run_id, rows)
         steps = 0
@@ -203,14 +210,14 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
                 new = [run.episode(episode, "train")]
                 if (episode + 1) % config.test_every == 0:
                     new.append(run.episode(episode, "test"))
-                if store is not None:
-                    store.save()
                 rows.extend(new)
                 steps += sum(r[3] for r in new)
                 if run_dir is not None:
                     _append_rows(run_dir, new)
                 if db:
                     db.add_episodes(run_id, new)
+                if store is not None:
+                    store.save()
                 bar.update(bar_task, advance=1, rate=steps / max(1e-9, time.time() - start), ret=new[0][2])
         summary = summarize(config, rows)
         summary["seconds"] = round(time.time() - start, 3)
@@ -252,12 +259,25 @@ def _prepare_dir(run_dir, config, resume):
     return []
 
 
+def _lines(rows):
+    return "".join(json.dumps({"episode": e, "mode": m, "return": r, "steps": s, "metrics": x}, sort_keys=True)
+                   + "\n" for e, m, r, s, x in rows)
+
+
 def _append_rows(run_dir, rows):
     with open(os.path.join(run_dir, "episodes.jsonl"), "a") as f:
-        for episode, mode, ret, steps, metrics in rows:
-            f.write(json.dumps({"episode": episode, "mode": mode, "return": ret, "steps": steps,
-                                "metrics": metrics}, sort_keys=True) + "\n")
+        f.write(_lines(rows))
         f.flush()
+
+
+def _write_rows(run_dir, rows):
+    """Replace the log with ``rows`` (dropping a torn last line), atomically."""
+    path = os.path.join(run_dir, "episodes.jsonl")
+    with open(path + ".tmp", "w") as f:
+        f.write(_lines(rows))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(path + ".tmp", path)
 
 
 def read_rows(run_dir):

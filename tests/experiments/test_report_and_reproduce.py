@@ -1,0 +1,51 @@
+import json
+
+import pytest
+
+from brickrl.experiments.report import report
+from brickrl.experiments.reproduce import soq_beacon, soq_storage, summarize, vamplew_line
+from brickrl.experiments.trainer import RunConfig, train
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_report_from_a_run_directory(tmp_path):
+    train(RunConfig("beacon", "soq", episodes=3), str(tmp_path / "run"), show_progress=False)
+    summary = report(str(tmp_path / "run"), str(tmp_path / "out"))
+    assert summary["groups"][0]["group"].startswith("soq")
+    assert (tmp_path / "out" / "learning_curves.png").read_bytes()[:8] == PNG
+
+
+def test_report_refuses_what_is_not_results(tmp_path):
+    with pytest.raises(ValueError, match="no results database or run directory"):
+        report(str(tmp_path / "nothing"), str(tmp_path / "out"))
+    (tmp_path / "notes.txt").write_text("hello")
+    with pytest.raises(ValueError, match="neither a run directory nor a results database"):
+        report(str(tmp_path / "notes.txt"), str(tmp_path / "out"))
+
+
+def test_vamplew_line_reproduction_on_a_small_budget(tmp_path):
+    result = vamplew_line(seeds=2, episodes=4, out_dir=str(tmp_path / "line"), workers=2)
+    assert set(result["variants"]) == {"paper", "paper-on-track", "traces", "tiles"}
+    assert 1500 < result["heuristic_lap_steps"] < 2700
+    paper = result["variants"]["paper"]
+    assert len(paper["per_seed"]) == 2 and paper["stats"]["first_test_lap_episode"]["n"] >= 1
+    json.dumps(result)  # JSON-ready
+    text = summarize("vamplew-line", result)
+    assert "paper-on-track" in text and "x heuristic" in text
+    assert (tmp_path / "line" / "lap_steps.png").read_bytes()[:8] == PNG
+    with pytest.raises(ValueError, match="already holds results"):
+        vamplew_line(seeds=1, episodes=1, out_dir=str(tmp_path / "line"))
+
+
+def test_soq_beacon_and_storage_reproductions_on_a_small_budget(tmp_path):
+    result = soq_beacon(seeds=2, episodes=20, out_dir=str(tmp_path / "beacon"), workers=2, test_every=5)
+    agents = result["agents"]
+    assert agents["heuristic"]["greedy_arrival_rate"]["median"] == 1.0
+    assert (agents["q-learning"]["table_bytes"], agents["soq"]["table_bytes"]) == (1002 * 8 * 4, 1002 * 6)
+    assert agents["q-learning"]["flash_minutes_per_episode"] > 5 * agents["soq"]["flash_minutes_per_episode"]
+    assert "steps to beacon" in summarize("soq-beacon", result)
+    storage = soq_storage(seeds=1, episodes=4, out_dir=str(tmp_path / "storage"))
+    assert storage["table_bytes"] == {"q-learning": 32064, "soq": 6012}
+    assert json.loads((tmp_path / "storage" / "soq-storage.json").read_text())["episodes"] == 4
+    assert "journal" in summarize("soq-storage", storage)

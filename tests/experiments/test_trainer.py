@@ -1,0 +1,90 @@
+import json
+
+import pytest
+
+from brickrl.experiments.results import ResultsDB
+from brickrl.experiments.trainer import RunConfig, evaluate, read_rows, train
+
+PAPER = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
+
+
+def _beacon(episodes, **kw):
+    return RunConfig("beacon", "q-learning", episodes=episodes, seed=3, params={"alpha": 0.3}, **kw)
+
+
+def test_a_run_directory_and_database_record_everything(tmp_path):
+    db = ResultsDB(tmp_path / "r.db")
+    summary = train(_beacon(4), str(tmp_path / "run"), db, show_progress=False)
+    files = sorted(p.name for p in (tmp_path / "run").iterdir())
+    assert {"config.json", "episodes.jsonl", "status.json", "summary.json", "agent.store"} <= set(files)
+    assert json.loads((tmp_path / "run" / "status.json").read_text()) == {"status": "complete"}
+    rows = read_rows(str(tmp_path / "run"))
+    assert [(r[0], r[1]) for r in rows] == [(e, m) for e in range(4) for m in ("train", "test")]
+    [run] = db.runs()
+    assert run["status"] == "complete" and run["summary"] == summary
+    assert len(db.episodes(run["id"])) == 8
+    assert summary["train_episodes"] == 4 and summary["store_write_calls"] == 4
+
+
+def test_same_seed_same_run_and_resume_is_exact(tmp_path):
+    straight = train(_beacon(6), str(tmp_path / "a"), show_progress=False)
+    train(_beacon(3), str(tmp_path / "b"), show_progress=False)
+    resumed = train(_beacon(6), str(tmp_path / "b"), resume=True, show_progress=False)
+    assert read_rows(str(tmp_path / "a")) == read_rows(str(tmp_path / "b"))
+    for key in ("test_arrival_rate", "last_train_return", "test_steps_to_beacon"):
+        assert resumed[key] == straight[key]
+    assert train(_beacon(6), None, show_progress=False)["last_train_return"] == straight["last_train_return"]
+
+
+def test_a_crashed_run_resumes_exactly(tmp_path):
+    # A run killed while writing episode 3's log line, before its store saved it.
+    run = str(tmp_path / "run")
+    train(_beacon(2), run, show_progress=False)
+    with open(tmp_path / "run" / "episodes.jsonl", "a") as f:
+        f.write('{"episode": 2, "mode": "tr')
+    train(_beacon(5), run, resume=True, show_progress=False)
+    straight = str(tmp_path / "straight")
+    train(_beacon(5), straight, show_progress=False)
+    assert read_rows(run) == read_rows(straight)
+
+
+def test_a_failing_run_is_marked_failed_and_has_no_summary(tmp_path):
+    reward = tmp_path / "bad.py"
+    reward.write_text("def reward(obs, action, nxt):\n    return float('nan')\n")
+    db = ResultsDB(tmp_path / "r.db")
+    config = RunConfig("line-follow", "linear-sarsa", episodes=2, params=PAPER, reward="{}:reward".format(reward))
+    with pytest.raises(ValueError, match="returned nan, not a finite number"):
+        train(config, str(tmp_path / "run"), db, show_progress=False)
+    assert json.loads((tmp_path / "run" / "status.json").read_text())["status"] == "failed"
+    assert not (tmp_path / "run" / "summary.json").exists()
+    assert db.runs()[0]["status"] == "failed" and "nan" in db.runs()[0]["error"]
+
+
+def test_run_directories_are_not_overwritten(tmp_path):
+    train(_beacon(1), str(tmp_path / "run"), show_progress=False)
+    with pytest.raises(ValueError, match="already holds a run"):
+        train(_beacon(1), str(tmp_path / "run"), show_progress=False)
+    other = RunConfig("beacon", "soq", episodes=2, seed=3)
+    with pytest.raises(ValueError, match="cannot be resumed"):
+        train(other, str(tmp_path / "run"), resume=True, show_progress=False)
+    with pytest.raises(ValueError, match="no run to resume"):
+        train(_beacon(1), str(tmp_path / "nothing"), resume=True, show_progress=False)
+
+
+def test_evaluate_runs_greedy_episodes_of_the_learned_agent(tmp_path):
+    config = RunConfig("line-follow", "linear-sarsa", episodes=8, params=PAPER)
+    train(config, str(tmp_path / "run"), show_progress=False)
+    result = evaluate(str(tmp_path / "run"), episodes=2)
+    assert result["lap_rate"] == 1.0 and result["mean_lap_steps"] < 2300
+    with pytest.raises(ValueError, match="not found"):
+        evaluate(str(tmp_path / "missing"))
+
+
+def test_bad_configs_are_refused():
+    for config, message in ((RunConfig("beacon", "q-learning", episodes=0), "episodes"),
+                            (RunConfig("beacon", "q-learning", seed=-1), "seed"),
+                            (RunConfig("beacon", "q-learning", store="cloud"), "store"),
+                            (RunConfig("beacon", "q-learnin"), "did you mean 'q-learning'"),
+                            (RunConfig("bacon", "soq"), "did you mean 'beacon'")):
+        with pytest.raises(ValueError, match=message):
+            train(config, None, show_progress=False)
