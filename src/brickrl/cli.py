@@ -115,14 +115,17 @@ def demo(out, seeds, episodes):
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
 @click.option("--test-every", default=1, show_default=True, type=click.IntRange(min=1))
 @click.option("--db", default=None, help="Also record the run in this results database.")
+@click.option("--record", default="test", show_default=True, type=click.Choice(["none", "test", "all"]),
+              help="Which episodes keep step-by-step traces (for replay and reward-lab).")
 @friendly
-def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db):
+def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
     from brickrl.experiments.results import ResultsDB
     from brickrl.experiments.trainer import RunConfig, train as train_run
 
     agent_params, task_params = parse_params(params)
-    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store)
+    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store,
+                       record=record)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)

@@ -88,3 +88,21 @@ def test_bad_configs_are_refused():
                             (RunConfig("bacon", "soq"), "did you mean 'beacon'")):
         with pytest.raises(ValueError, match=message):
             train(config, None, show_progress=False)
+
+
+def test_traces_record_every_step_with_the_truth(tmp_path):
+    from brickrl.experiments.traces import list_traces, read_trace
+
+    run = str(tmp_path / "run")
+    config = RunConfig("line-follow", "linear-sarsa", episodes=2, params=PAPER, record="all")
+    train(config, run, show_progress=False)
+    assert list_traces(run) == [("test", 0), ("train", 0), ("test", 1), ("train", 1)]
+    rows = read_rows(run)
+    header, steps = read_trace(run, 1, "test")
+    assert header["task"] == "line-follow" and len(steps) == rows[3][3] + 1
+    assert steps[0]["action"] is None and {"x", "y", "progress", "on_track"} <= set(steps[0])
+    assert sum(s["reward"] for s in steps) == rows[3][2]
+    train(RunConfig("beacon", "soq", episodes=1, record="none"), str(tmp_path / "quiet"), show_progress=False)
+    assert list_traces(str(tmp_path / "quiet")) == []
+    with pytest.raises(ValueError, match="record"):
+        train(RunConfig("beacon", "soq", record="everything"), None, show_progress=False)

@@ -60,7 +60,11 @@ def make_task(name, seed, params=None, reward=None):
 
 class TaskView:
     """A task seen as an agent needs it: ``reset``/``step`` with converted observations,
-    ``size`` (states or features) for building the agent, ``heuristic`` on the raw obs."""
+    ``size`` (states or features) for building the agent, ``heuristic`` on the raw obs.
+
+    Set ``trace`` to a list to record the episode: one row per step, (raw obs, action,
+    reward, the task's truth ``info()``), the first row being the start (action None).
+    """
 
     def __init__(self, task, encode, size):
         self.task = task
@@ -68,14 +72,19 @@ class TaskView:
         self.size = size
         self.n_actions = task.n_actions
         self.raw_obs = None
+        self.trace = None
 
     def reset(self, rng):
         self.raw_obs = self.task.reset(rng)
+        if self.trace is not None:
+            self.trace.append((self.raw_obs, None, 0.0, self.task.info()))
         return self.encode(self.raw_obs)
 
     def step(self, action):
         obs, reward, done = self.task.step(action)
         self.raw_obs = obs
+        if self.trace is not None:
+            self.trace.append((obs, action, reward, self.task.info()))
         return self.encode(obs), reward, done
 
     def info(self):

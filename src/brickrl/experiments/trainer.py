@@ -26,8 +26,11 @@ from brickrl.core.store import Store
 from . import registry
 from .rewards import load_reward
 from .tasks import episode_metrics, make_task, view
+from .traces import write_trace
 
 STORES = ("journal", "full", "best-action")
+RECORD = ("none", "test", "all")
+"""Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
 
 
 @dataclass
@@ -44,6 +47,7 @@ class RunConfig:
     test_every: int = 1
     time_limit_s: float = None
     store: str = "journal"
+    record: str = "test"
 
     def check(self):
         """Refuse bad values with one clear message (before anything is written)."""
@@ -53,6 +57,8 @@ class RunConfig:
                 raise ValueError("{} must be an int >= 1, got {!r}".format(name, value))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError("seed must be an int >= 0, got {!r}".format(self.seed))
+        if self.record not in RECORD:
+            raise ValueError("record must be one of {}, got {!r}".format(", ".join(RECORD), self.record))
         if self.store not in STORES:
             raise ValueError("store must be one of {}, got {!r}".format(", ".join(STORES), self.store))
         if self.time_limit_s is not None and not self.time_limit_s > 0:
@@ -92,14 +98,20 @@ class Run:
                                              self.rng, **config.params)
         self.max_steps = self.options["max_steps"]
 
-    def episode(self, episode, mode):
-        """One training or test episode; returns its row (episode, mode, return, steps, metrics)."""
+    def episode(self, episode, mode, record=False):
+        """One training or test episode; returns its row (episode, mode, return, steps,
+        metrics) and, when ``record``, its trace (see ``TaskView``), else None."""
         seed = episode_seed(self.config.seed, episode, mode)
         self.task.world.rng = random.Random(seed)
+        self.view.trace = [] if record else None
         result = run_episode(self.view, self.agent, Random(seed), self.max_steps, greedy=(mode == "test"))
         metrics = episode_metrics(self.config.task, self.view.info())
         metrics["truncated"] = not result["terminated"]
-        return (episode, mode, result["return"], result["steps"], metrics)
+        trace, self.view.trace = self.view.trace, None
+        return (episode, mode, result["return"], result["steps"], metrics), trace
+
+    def records(self, mode):
+        return self.config.record == "all" or (self.config.record == "test" and mode == "test")
 
 
 def _atomic_json(path, data):
@@ -207,9 +219,13 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
             for episode in range(done, config.episodes):
                 if config.time_limit_s and time.time() - start > config.time_limit_s:
                     break
-                new = [run.episode(episode, "train")]
-                if (episode + 1) % config.test_every == 0:
-                    new.append(run.episode(episode, "test"))
+                modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
+                new = []
+                for mode in modes:
+                    row, trace = run.episode(episode, mode, record=run_dir is not None and run.records(mode))
+                    new.append(row)
+                    if trace is not None:
+                        write_trace(run_dir, config.task, episode, mode, trace)
                 rows.extend(new)
                 steps += sum(r[3] for r in new)
                 if run_dir is not None:
@@ -325,7 +341,7 @@ def evaluate(run_dir, episodes=10):
         if not os.path.exists(path) and not os.path.exists(path + ".1"):
             raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
         Store(path, run.agent, run.rng, strategy=config.store).open()
-    rows = [run.episode(10 ** 6 + k, "test") for k in range(episodes)]
+    rows = [run.episode(10 ** 6 + k, "test")[0] for k in range(episodes)]
     out = {"run_dir": run_dir, "status": status.get("status"), "episodes": episodes,
            "mean_steps": sum(r[3] for r in rows) / episodes,
            "mean_return": sum(r[2] for r in rows) / episodes}
