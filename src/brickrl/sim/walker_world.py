@@ -1,0 +1,173 @@
+"""The four-legged walker's mechanics (Vamplew, Sections 3.1 and 5.1), and its Brick.
+
+Each side's two legs hang from one crank of radius ``crank_mm``, turned by that side's
+motor through ``gear_ratio``. At crank angle phi (0 = rest, legs at their highest and
+the contact sensor pressed) a side's feet reach ``e = (1 - cos phi) / 2`` of their
+full extension below the body and sit ``crank_mm * sin phi`` ahead of the hip: they
+move back while low and forward while high, like the rim of a wheel.
+
+- Traction: the side with the lower feet carries the body, and the body moves by the
+  opposite of that side's foot motion, scaled by ``min(1, |e_left - e_right| /
+  full_traction)``. With the sides in phase nothing carries more than the other and
+  nothing moves (Section 3.1).
+- Phase lock: with both motors on and the sides within ``lock_deg`` of each other,
+  the feet stay put and the body rotates around the motors (Section 3.1), so both
+  cranks turn together and their difference decays at ``lock_dps``.
+- Slippage: an unpowered crank turns back toward rest under the robot's weight at
+  ``slip_dps`` (times ``brake_factor`` with ``stop_action="brake"``; Section 5.1).
+  The encoders count it, as a real rotation sensor would; step counts do not.
+- Motors run at ``power / 100 * max_speed_dps`` with a random ``speed_jitter``
+  fraction off or on each decision period (real motors are not metronomes).
+- The front light sensor rises ``2 * crank_mm * max(e_left, e_right)`` above its
+  resting height as the body rocks; ``LightModel.height_gain`` turns that into a
+  darker reading.
+
+All randomness (light noise, motor jitter) comes from the world's one ``random.Random``.
+"""
+
+import math
+from dataclasses import dataclass
+
+from .brick import SimBrick
+from .robots import EV3_LARGE_MOTOR_DPS, RobotSpec
+from .sensors import LightModel
+from .world import World
+
+SIDES = ("left", "right")
+STOP_ACTIONS = ("coast", "brake")
+
+# The walker's body as the light-reading code sees it: it has no wheels (its legs
+# move it, ``WalkerWorld.advance``), and one light sensor at the front.
+WALKER_BODY = RobotSpec("walker", wheel_diameter_mm=0.0, axle_mm=100.0, body_radius_mm=140.0,
+                        light_sensors={"front": (110.0, 0.0)})
+
+
+@dataclass(frozen=True)
+class WalkerSpec:
+    """The legs, see the module docstring; angles are crank degrees unless named motor."""
+
+    gear_ratio: float = 5.0
+    crank_mm: float = 12.0
+    full_traction: float = 0.1
+    contact_deg: float = 20.0
+    slip_dps: float = 60.0
+    brake_factor: float = 0.4
+    lock_deg: float = 25.0
+    lock_dps: float = 60.0
+    speed_jitter: float = 0.05
+    max_speed_dps: float = EV3_LARGE_MOTOR_DPS
+
+    def check(self):
+        """Refuse values the mechanics cannot run on."""
+        for name in ("gear_ratio", "crank_mm", "full_traction", "max_speed_dps"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError("{} must be a positive number, got {!r}".format(name, value))
+        for name in ("contact_deg", "slip_dps", "brake_factor", "lock_deg", "lock_dps", "speed_jitter"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError("{} must be a number >= 0, got {!r}".format(name, value))
+        if self.speed_jitter >= 1:
+            raise ValueError("speed_jitter must be below 1, got {!r}".format(self.speed_jitter))
+        return self
+
+
+def _wrap(deg):
+    """An angle in degrees into -180..180."""
+    return (deg + 180.0) % 360.0 - 180.0
+
+
+class WalkerWorld(World):
+    """The walker on a mat, facing +x (toward the light end of the ``gradient`` mat).
+
+    Args:
+        mat: a ``mats.Mat``.
+        rng: a ``random.Random`` for light noise and motor jitter.
+        legs: a ``WalkerSpec``.
+        light: the front sensor's ``LightModel``.
+        stop_action: "coast" or "brake", what an unpowered motor does (Section 5.1).
+        substep_ms: integration step.
+    """
+
+    def __init__(self, mat, rng, legs=WalkerSpec(), light=LightModel(), stop_action="coast",
+                 substep_ms=10):
+        if stop_action not in STOP_ACTIONS:
+            raise ValueError("stop_action must be one of {}, got {!r}".format(", ".join(STOP_ACTIONS),
+                                                                              stop_action))
+        self.legs = legs.check()
+        self.stop_action = stop_action
+        World.__init__(self, mat, WALKER_BODY, rng, light=light, substep_ms=substep_ms)
+
+    def set_pose(self, x, y, theta):
+        """Place the robot at rest: both cranks at 0 (symmetric), encoders and clock at 0."""
+        World.set_pose(self, x, y, theta)
+        self.cranks = [0.0, 0.0]
+        self.distance_mm = 0.0
+
+    def extension(self, side):
+        """How far the side's feet reach below the body, 0 (rest) .. 1."""
+        return (1.0 - math.cos(math.radians(self.cranks[SIDES.index(side)]))) / 2.0
+
+    def phase_difference(self):
+        """Left crank minus right crank, degrees in -180..180."""
+        return _wrap(self.cranks[0] - self.cranks[1])
+
+    def touch(self, sensor):
+        """Whether the contact sensor above the "left" or "right" motor is pressed."""
+        if sensor not in SIDES:
+            raise ValueError("the walker's touch sensors are 'left' and 'right', got {!r}".format(sensor))
+        return abs(_wrap(self.cranks[SIDES.index(sensor)])) <= self.legs.contact_deg
+
+    def advance(self, ms):
+        """Let ``ms`` milliseconds pass: cranks, slippage, phase lock, traction."""
+        if not ms >= 0:
+            raise ValueError("ms must be >= 0, got {!r}".format(ms))
+        legs = self.legs
+        steps = max(1, int(math.ceil(ms / self.substep_ms)))
+        dt = ms / 1000.0 / steps
+        jitter = legs.speed_jitter
+        rates = [p / 100.0 * legs.max_speed_dps / legs.gear_ratio
+                 * (1.0 + jitter * (2.0 * self.rng.random() - 1.0) if jitter else 1.0)
+                 for p in self.powers]
+        slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0)
+        for _ in range(steps):
+            self._substep(rates, slip * dt, dt)
+        self.height_mm = 2.0 * legs.crank_mm * max(self.extension("left"), self.extension("right"))
+        self.time_ms += ms
+
+    def _substep(self, rates, slip, dt):
+        legs = self.legs
+        old = list(self.cranks)
+        moves = [0.0, 0.0]
+        for i in (0, 1):
+            if self.powers[i]:
+                moves[i] = rates[i] * dt
+            else:  # back toward rest (a multiple of 360), never past it
+                back = -_wrap(old[i])
+                moves[i] = max(-slip, min(slip, back))
+        if self.powers[0] and self.powers[1] and abs(_wrap(old[0] - old[1])) < legs.lock_deg:
+            mean = (moves[0] + moves[1]) / 2.0
+            gap = _wrap(old[0] - old[1])
+            close = max(-legs.lock_dps * dt, min(legs.lock_dps * dt, gap)) / 2.0
+            moves = [mean - close, mean + close]
+        new = [old[i] + moves[i] for i in (0, 1)]
+        self.cranks = new
+        for i in (0, 1):
+            self.angles[i] += moves[i] * legs.gear_ratio
+        rad = math.pi / 180.0
+        mid = [(old[i] + new[i]) / 2.0 * rad for i in (0, 1)]
+        ext = [(1.0 - math.cos(m)) / 2.0 for m in mid]
+        carrier = 0 if ext[0] >= ext[1] else 1
+        traction = min(1.0, abs(ext[0] - ext[1]) / legs.full_traction)
+        foot = legs.crank_mm * (math.sin(new[carrier] * rad) - math.sin(old[carrier] * rad))
+        dx = -traction * foot
+        self.distance_mm += dx
+        self.x += dx * self._cos
+        self.y += dx * self._sin
+
+
+class WalkerBrick(SimBrick):
+    """A ``SimBrick`` over a ``WalkerWorld``: adds the two contact sensors."""
+
+    def touch(self, sensor):
+        return self.world.touch(sensor)
