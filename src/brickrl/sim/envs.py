@@ -1,6 +1,6 @@
 """Gymnasium environments over the simulated tasks, for interoperability.
 
-``brickrl/LineFollow-v0`` and ``brickrl/BeaconSeek-v0`` are registered when
+``brickrl/LineFollow-v0``, ``brickrl/BeaconSeek-v0`` and ``brickrl/Walker-v0`` are registered when
 ``brickrl.sim`` is imported (or use ``gymnasium.make("brickrl.sim:brickrl/LineFollow-v0")``).
 Time limits come from the registration's ``max_episode_steps`` (a ``TimeLimit``
 wrapper), not from the dynamics. brickrl's own trainer drives the core tasks
@@ -20,6 +20,7 @@ from brickrl.core.rng import Random
 
 from .beacon import BeaconSim
 from .line_follow import LineFollowSim
+from .walker import WalkerSim
 
 
 class _SimEnv(gym.Env):
@@ -96,9 +97,33 @@ class BeaconSeekEnv(_SimEnv):
         return int(state), float(reward), bool(terminated), False, self.sim.info()
 
 
+class WalkerEnv(_SimEnv):
+    """Vamplew's four-legged walker: obs = the two step counts and their difference in
+    [-0.5, 0.5] (plus six encoder features with ``encoders=True``); 3 actions (both
+    motors, left only, right only); ``info`` carries the true distance walked (mm).
+    Options are those of ``sim.walker.WalkerSim``."""
+
+    def __init__(self, render_mode=None, **options):
+        super().__init__(render_mode)
+        self.sim = WalkerSim(**options)
+        self.observation_space = spaces.Box(-0.5, 0.5, shape=(self.sim.n_features,), dtype=np.float32)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self._reseed()
+        obs = self.sim.reset(self._rng)
+        return np.asarray(obs, dtype=np.float32), self.sim.info()
+
+    def step(self, action):
+        obs, reward, terminated = self.sim.step(int(action))
+        return np.asarray(obs, dtype=np.float32), float(reward), bool(terminated), False, self.sim.info()
+
+
 def register():
     """Register the environments with Gymnasium (once)."""
     for env_id, entry, steps in (("brickrl/LineFollow-v0", "LineFollowEnv", 5000),
-                                 ("brickrl/BeaconSeek-v0", "BeaconSeekEnv", 500)):
+                                 ("brickrl/BeaconSeek-v0", "BeaconSeekEnv", 500),
+                                 ("brickrl/Walker-v0", "WalkerEnv", 400)):
         if env_id not in gym.registry:
             gym.register(env_id, entry_point="brickrl.sim.envs:" + entry, max_episode_steps=steps)

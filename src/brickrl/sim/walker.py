@@ -34,7 +34,7 @@ class WalkerSim:
     """
 
     def __init__(self, mat="gradient", seed=0, legs=WalkerSpec(), light=LIGHT, stop_action="coast",
-                 encoders=False, substep_ms=10, **task_options):
+                 encoders=False, substep_ms=25, **task_options):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         self.world = WalkerWorld(self.mat, random.Random(seed), legs, light, stop_action, substep_ms)
         self.brick = WalkerBrick(self.world)

@@ -48,7 +48,7 @@ class WalkerSpec:
 
     gear_ratio: float = 5.0
     crank_mm: float = 12.0
-    full_traction: float = 0.1
+    full_traction: float = 0.02
     contact_deg: float = 20.0
     slip_dps: float = 60.0
     brake_factor: float = 0.4

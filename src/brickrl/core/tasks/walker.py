@@ -71,7 +71,7 @@ class BrightnessChange:
         dead_band: a change of at most this (EV3 %, >= 0) counts as not moving.
     """
 
-    def __init__(self, dead_band=1.0):
+    def __init__(self, dead_band=0.0):
         checks.number("dead_band", dead_band)
         if dead_band < 0:
             raise ValueError("dead_band must be >= 0, got {!r}".format(dead_band))
@@ -91,7 +91,7 @@ class WalkerTask:
 
     n_actions = 3
 
-    def __init__(self, brick, episode_over, reward=None, dead_band=1.0, period_ms=150,
+    def __init__(self, brick, episode_over, reward=None, dead_band=0.0, period_ms=150,
                  max_count=16, encoders=False, gear_ratio=5.0, light_sensor="front"):
         self.period_ms = checks.count("period_ms", period_ms)
         self.max_count = checks.count("max_count", max_count)

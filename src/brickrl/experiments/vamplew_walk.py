@@ -1,0 +1,139 @@
+"""Vamplew's walking experiment (Sections 3.1, 4, 5.1 and 6), over many seeds.
+
+Three measurements, each from the truth (``WalkerSim.info()["distance_mm"]``), never
+from the noisy light signal the robot learns from:
+
+1. The paper's observation (step counts): linear Sarsa with the paper's parameters
+   (epsilon 0.05, alpha 0.1, gamma 0.9, small random initial weights; Section 4)
+   trains, then a greedy test episode starts from the symmetric resting position.
+   Section 5.1: it converged to "both motors on", and made no progress in tests.
+2. The same with the motor encoder angles in the observation (Section 6's fix).
+3. The heuristic gait (Section 3.1) for each pause length.
+
+Each seed seeds the world (light noise, motor jitter) and the agent's ``core.Random``,
+so the same arguments give the same result.
+"""
+
+from brickrl.core import LinearSarsa, Random, run_episode
+from brickrl.core.tasks.walker import BOTH, PauseGait
+from brickrl.sim.sensors import LightModel
+from brickrl.sim.walker import LIGHT, WalkerSim
+
+NO_PROGRESS_MM = 10.0
+"""A test episode that ends less than this far ahead made no forward progress."""
+BOTH_ON_SHARE = 0.9
+"""A greedy policy that picks "both on" on at least this share of test steps has
+converged to it."""
+PAPER = dict(alpha=0.1, gamma=0.9, epsilon=0.05, init_scale=0.01)
+"""Vamplew, Section 4: 5% random actions, learning rate 0.1, discount 0.9; Section
+3.1: small random initial weights."""
+
+
+def _test_episode(sim, act, rng, steps):
+    """One test episode from the symmetric start; ``act(obs)`` picks each action."""
+    obs = sim.reset(rng)
+    both = taken = 0
+    for _ in range(steps):
+        action = act(obs)
+        both += action == BOTH
+        taken += 1
+        obs, _, done = sim.step(action)
+        if done:
+            break
+    info = sim.info()
+    return {"distance_mm": info["distance_mm"], "speed_mm_s": info["speed_mm_s"],
+            "both_share": both / float(taken)}
+
+
+def _learner(seed, encoders, episodes, steps, test_steps, sim_options):
+    sim = WalkerSim(seed=seed, encoders=encoders, **sim_options)
+    rng = Random(seed)
+    agent = LinearSarsa(sim.n_features, sim.n_actions, rng=rng, **PAPER)
+    for _ in range(episodes):
+        run_episode(sim, agent, rng, steps)
+    agent.greedy = True
+    result = _test_episode(sim, agent.act, rng, test_steps)
+    agent.greedy = False
+    result["seed"] = seed
+    result["both_on"] = result["both_share"] >= BOTH_ON_SHARE
+    result["no_progress"] = result["distance_mm"] < NO_PROGRESS_MM
+    return result
+
+
+def _summary(runs):
+    n = float(len(runs))
+    speeds = sorted(r["speed_mm_s"] for r in runs)
+    return {
+        "both_on_no_progress_fraction": sum(r["both_on"] and r["no_progress"] for r in runs) / n,
+        "both_on_fraction": sum(r["both_on"] for r in runs) / n,
+        "forward_fraction": sum(not r["no_progress"] for r in runs) / n,
+        "mean_speed_mm_s": sum(speeds) / n,
+        "median_speed_mm_s": speeds[len(speeds) // 2],
+        "per_seed": runs,
+    }
+
+
+def _heuristic(pause, seeds, test_steps, sim_options):
+    speeds = []
+    for seed in seeds:
+        sim = WalkerSim(seed=seed, **sim_options)
+        gait = PauseGait(pause)
+        gait.reset()
+        speeds.append(_test_episode(sim, lambda obs: gait.act(sim.brick), Random(seed), test_steps)["speed_mm_s"])
+    return {"pause": pause, "mean_speed_mm_s": sum(speeds) / len(speeds),
+            "min_speed_mm_s": min(speeds), "max_speed_mm_s": max(speeds)}
+
+
+def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
+                           light_noise=LIGHT.noise, first_seed=0, **sim_options):
+    """Run the three measurements and return a JSON-ready dict.
+
+    Args:
+        seeds: number of seeds (the paper could not afford statistics; Section 4).
+        episodes: training episodes per seed, each at most ``steps`` decisions.
+        test_steps: decisions in each greedy or heuristic test episode.
+        pauses: the heuristic's pause lengths to sweep (decision steps).
+        light_noise: the light sensor's noise span in % of range (Vamplew: up to 10).
+        first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
+        sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
+
+    Returns:
+        dict with
+        ``settings``: the arguments, the agent's parameters, and the thresholds;
+        ``paper`` and ``encoders``: for the step-count and the encoder observation,
+        ``both_on_no_progress_fraction`` (share of seeds whose greedy test chose
+        "both on" on >= 90% of steps and ended < 10 mm ahead: the paper's failure),
+        ``both_on_fraction``, ``forward_fraction`` (test ended >= 10 mm ahead),
+        ``mean_speed_mm_s`` and ``median_speed_mm_s`` over seeds, and ``per_seed``
+        (seed, distance_mm, speed_mm_s, both_share, both_on, no_progress);
+        ``heuristic``: one row per pause (pause, mean/min/max_speed_mm_s over seeds);
+        ``best_heuristic``: the fastest row; ``encoders_beat_best_heuristic``: whether
+        the encoder learner's mean test speed exceeds it. Speeds are true distance
+        over simulated time, in mm/s.
+    """
+    seeds = int(seeds)
+    if seeds < 1:
+        raise ValueError("seeds must be >= 1, got {!r}".format(seeds))
+    pauses = list(pauses)
+    if not pauses:
+        raise ValueError("pauses must list at least one pause length")
+    for pause in pauses:
+        PauseGait(pause)  # refuses a bad pause length before any work
+    base = LIGHT
+    sim_options = dict(sim_options, light=LightModel(base.footprint_mm, light_noise, base.height_gain))
+    seed_list = list(range(first_seed, first_seed + seeds))
+    paper = [_learner(s, False, episodes, steps, test_steps, sim_options) for s in seed_list]
+    encoders = [_learner(s, True, episodes, steps, test_steps, sim_options) for s in seed_list]
+    table = [_heuristic(p, seed_list, test_steps, sim_options) for p in pauses]
+    best = max(table, key=lambda row: row["mean_speed_mm_s"])
+    encoders = _summary(encoders)
+    return {
+        "settings": {"seeds": seed_list, "episodes": episodes, "steps": steps, "test_steps": test_steps,
+                     "light_noise": light_noise, "agent": dict(PAPER),
+                     "no_progress_mm": NO_PROGRESS_MM, "both_on_share": BOTH_ON_SHARE},
+        "paper": _summary(paper),
+        "encoders": encoders,
+        "heuristic": table,
+        "best_heuristic": {"pause": best["pause"], "speed_mm_s": best["mean_speed_mm_s"]},
+        "encoders_beat_best_heuristic": encoders["mean_speed_mm_s"] > best["mean_speed_mm_s"],
+    }
