@@ -85,7 +85,8 @@ def _heuristic(pause, seeds, test_steps, sim_options):
 
 
 def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
-                           light_noise=LIGHT.noise, first_seed=0, **sim_options):
+                           light_noise=LIGHT.noise, height_gain=LIGHT.height_gain, first_seed=0,
+                           **sim_options):
     """Run the three measurements and return a JSON-ready dict.
 
     Args:
@@ -94,6 +95,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         test_steps: decisions in each greedy or heuristic test episode.
         pauses: the heuristic's pause lengths to sweep (decision steps).
         light_noise: the light sensor's noise span in % of range (Vamplew: up to 10).
+        height_gain: fraction of the reading lost per mm the sensor rises as the body
+            rocks (Section 5.1: worse with changes of height).
         first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
         sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
 
@@ -119,8 +122,7 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         raise ValueError("pauses must list at least one pause length")
     for pause in pauses:
         PauseGait(pause)  # refuses a bad pause length before any work
-    base = LIGHT
-    sim_options = dict(sim_options, light=LightModel(base.footprint_mm, light_noise, base.height_gain))
+    sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
     seed_list = list(range(first_seed, first_seed + seeds))
     paper = [_learner(s, False, episodes, steps, test_steps, sim_options) for s in seed_list]
     encoders = [_learner(s, True, episodes, steps, test_steps, sim_options) for s in seed_list]
@@ -129,7 +131,7 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
     encoders = _summary(encoders)
     return {
         "settings": {"seeds": seed_list, "episodes": episodes, "steps": steps, "test_steps": test_steps,
-                     "light_noise": light_noise, "agent": dict(PAPER),
+                     "light_noise": light_noise, "height_gain": height_gain, "agent": dict(PAPER),
                      "no_progress_mm": NO_PROGRESS_MM, "both_on_share": BOTH_ON_SHARE},
         "paper": _summary(paper),
         "encoders": encoders,
