@@ -98,3 +98,12 @@ def test_a_good_reward_file_trains(tmp_path):
     result = _run("train", "line-follow", "--agent", "linear-sarsa", "--episodes", 2,
                   "--reward", "{}:reward".format(path), "--out", tmp_path / "run")
     assert result.exit_code == 0, result.output
+
+
+def test_walker_task_through_the_cli(tmp_path):
+    result = _run("train", "walker", "--agent", "linear-sarsa", "--episodes", 2, "--param", "task.encoders=true",
+                  "--out", tmp_path / "w")
+    assert result.exit_code == 0, result.output
+    assert json.loads((tmp_path / "w" / "summary.json").read_text())["test_speed_mm_s"] is not None
+    _one_line_error(_run("train", "walker", "--agent", "soq", "--out", tmp_path / "x"), "continuous")
+    assert not (tmp_path / "x").exists()

@@ -18,7 +18,7 @@ AGENTS = {
     "linear-sarsa": (core.LinearSarsa, "Sarsa with a linear approximator per action (Vamplew), TD(0) or traces"),
 }
 HEURISTIC = "heuristic"
-HEURISTIC_DOC = "the task's hand-written controller (Vamplew's ratio follower; a beacon seeker)"
+HEURISTIC_DOC = "the task's hand-written controller (Vamplew's ratio follower; a beacon seeker; a pause gait)"
 TABULAR = ("q-learning", "soq", "sarsa", "sarsa-lambda")
 
 
@@ -26,8 +26,9 @@ class HeuristicAgent:
     """A task's heuristic with the agent interface, so it runs wherever agents do; it
     learns nothing."""
 
-    def __init__(self, policy):
+    def __init__(self, policy, on_reset=None):
         self.policy = policy
+        self.on_reset = on_reset
         self.greedy = False
         self.episodes = 0
         self.table = None
@@ -39,6 +40,8 @@ class HeuristicAgent:
         pass
 
     def reset_episode(self):
+        if self.on_reset:
+            self.on_reset()
         if not self.greedy:
             self.episodes += 1
 

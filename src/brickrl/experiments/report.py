@@ -60,6 +60,8 @@ def load_source(source):
 def _test_figure(task, row):
     if task == "line-follow":
         return min(1.0, max(0.0, row["progress"]))
+    if task == "walker":
+        return row["speed_mm_s"]
     return row["steps"] if row["arrived"] else float("nan")
 
 
@@ -108,7 +110,7 @@ def report(source, out_dir):
             summary["groups"].append(entry)
         row_axes[0].set(title="{}: training return".format(task), xlabel="episode", ylabel="return")
         row_axes[1].set(title="{}: greedy test".format(task), xlabel="episode",
-                        ylabel="lap progress" if task == "line-follow" else "steps to beacon")
+                        ylabel={"line-follow": "lap progress", "walker": "speed (mm/s)"}.get(task, "steps to beacon"))
         for ax in row_axes:
             ax.legend(fontsize=7)
             ax.grid(alpha=0.3)

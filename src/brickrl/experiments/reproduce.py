@@ -178,8 +178,22 @@ def soq_storage(seeds=1, episodes=50, out_dir=None):
     return out
 
 
+def vamplew_walk(seeds=20, episodes=100, out_dir=None):
+    """Vamplew's walker (Sections 3.1, 5.1, 6): see ``vamplew_walk.reproduce_vamplew_walk``
+    for the fields; written to ``OUT/vamplew-walk.json`` when ``out_dir`` is given."""
+    from .vamplew_walk import reproduce_vamplew_walk
+
+    out = reproduce_vamplew_walk(seeds=seeds, episodes=episodes)
+    if out_dir:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "vamplew-walk.json"), "w") as f:
+            json.dump(out, f, indent=2)
+    return out
+
+
 REPRODUCTIONS = {
     "vamplew-line": vamplew_line,
+    "vamplew-walk": vamplew_walk,
     "soq-beacon": soq_beacon,
     "soq-storage": soq_storage,
 }
@@ -215,6 +229,10 @@ def summarize(name, result):
                 agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
                 a.get("table_bytes", "-"), "{:.2f}".format(a["flash_minutes_per_episode"])
                 if "flash_minutes_per_episode" in a else "-"))
+    elif name == "vamplew-walk":
+        from .vamplew_walk import format_walk
+
+        lines = [format_walk(result)]
     else:
         from .storage import format_report
 

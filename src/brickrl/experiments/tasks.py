@@ -14,14 +14,17 @@ from .registry import unknown_name
 TASK_DOCS = {
     "line-follow": "Vamplew's two-sensor line follower on the vamplew mat (3 actions)",
     "beacon": "the SOQ paper's tracked robot finding an IR beacon (1002 states, 8 actions)",
+    "walker": "Vamplew's four-legged shuffler on the gradient mat (3 actions; linear agents)",
 }
 # Options a user may set with --param task.NAME=VALUE, per task, and the defaults.
 TASK_OPTIONS = {
     "line-follow": {"period_ms": 30, "max_steps": 4000, "features": "raw", "bins": 5, "tiles": 4,
                     "tilings": 4, "mat": "vamplew"},
     "beacon": {"period_ms": 100, "max_steps": 500, "heading_bins": 25, "distance_bins": 40},
+    "walker": {"period_ms": 150, "max_steps": 200, "encoders": False, "pause": 5, "stop_action": "coast"},
 }
-REWARDS = {"line-follow": ("forward-on-track", "on-track"), "beacon": ("arrival",)}
+REWARDS = {"line-follow": ("forward-on-track", "on-track"), "beacon": ("arrival",),
+           "walker": ("brightness-change",)}
 
 
 def task_names():
@@ -48,6 +51,17 @@ def make_task(name, seed, params=None, reward=None):
 
         task = LineFollowSim(mat=options["mat"], reward=reward or "forward-on-track",
                              period_ms=options["period_ms"], seed=seed)
+    elif name == "walker":
+        from brickrl.core.tasks.walker import PauseGait
+        from brickrl.sim.walker import WalkerSim
+
+        if reward not in (None, "brightness-change"):
+            raise ValueError("the walker task's reward is fixed ('brightness-change'); got {!r}".format(reward))
+        task = WalkerSim(seed=seed, encoders=options["encoders"], stop_action=options["stop_action"],
+                         period_ms=options["period_ms"])
+        gait = PauseGait(options["pause"])
+        task.heuristic = lambda obs: gait.act(task.brick)
+        task.heuristic_reset = gait.reset
     else:
         from brickrl.sim import BeaconSim
 
@@ -104,14 +118,16 @@ def view(task, options, tabular):
             return x
 
         return TaskView(task, one_hot, n)
+    if tabular and "bins" not in options:
+        raise ValueError("this task's observation is continuous: use linear-sarsa (or the heuristic)")
     if tabular:
         bins = options["bins"]
         index = StateIndex([Discretizer(-0.5, 0.5, bins), Discretizer(-0.5, 0.5, bins)])
         return TaskView(task, index.index, index.n_states)
-    if options["features"] == "tiles":
+    if options.get("features", "raw") == "tiles":
         coder = TileCoder([-0.5, -0.5], [0.5, 0.5], options["tiles"], options["tilings"])
         return TaskView(task, coder.features, coder.n_features)
-    if options["features"] != "raw":
+    if options.get("features", "raw") != "raw":
         raise ValueError("features must be 'raw' or 'tiles', got {!r}".format(options["features"]))
     return TaskView(task, list, task.n_features)
 
@@ -121,4 +137,6 @@ def episode_metrics(name, info):
     if name == "line-follow":
         return {"progress": info["progress"], "best_progress": info["best_progress"],
                 "bends": info["bends"], "lap": bool(info["lap"])}
+    if name == "walker":
+        return {"distance_mm": info["distance_mm"], "speed_mm_s": info["speed_mm_s"]}
     return {"arrived": bool(info["arrived"]), "crashed": bool(info["crashed"])}

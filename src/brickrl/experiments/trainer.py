@@ -92,7 +92,8 @@ class Run:
         self.view = view(self.task, self.options, tabular)
         self.rng = Random(config.seed)
         if config.agent == registry.HEURISTIC:
-            self.agent = registry.HeuristicAgent(lambda: self.task.heuristic(self.view.raw_obs))
+            self.agent = registry.HeuristicAgent(lambda: self.task.heuristic(self.view.raw_obs),
+                                                 getattr(self.task, "heuristic_reset", None))
         else:
             self.agent = registry.make_agent(config.agent, self.view.size, self.view.n_actions,
                                              self.rng, **config.params)
@@ -137,6 +138,10 @@ def summarize(config, rows):
         out["first_test_lap_steps"] = lap_test[0][3] if lap_test else None
         out["last_test_lap_steps"] = test[-1][3] if test and test[-1][4]["lap"] else None
         out["last_test_progress"] = test[-1][4]["progress"] if test else None
+    elif config.task == "walker":
+        recent = test[-10:]
+        out["test_speed_mm_s"] = sum(r[4]["speed_mm_s"] for r in recent) / len(recent) if recent else None
+        out["test_distance_mm"] = recent[-1][4]["distance_mm"] if recent else None
     else:
         recent = test[-10:]
         out["test_arrival_rate"] = sum(r[4]["arrived"] for r in recent) / len(recent) if recent else None
@@ -349,6 +354,8 @@ def evaluate(run_dir, episodes=10):
         out["lap_rate"] = sum(r[4]["lap"] for r in rows) / episodes
         laps = [r[3] for r in rows if r[4]["lap"]]
         out["mean_lap_steps"] = sum(laps) / len(laps) if laps else None
+    elif config.task == "walker":
+        out["mean_speed_mm_s"] = sum(r[4]["speed_mm_s"] for r in rows) / episodes
     else:
         out["arrival_rate"] = sum(r[4]["arrived"] for r in rows) / episodes
     out["rows"] = [{"steps": r[3], "return": r[2], **r[4]} for r in rows]

@@ -139,3 +139,23 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         "best_heuristic": {"pause": best["pause"], "speed_mm_s": best["mean_speed_mm_s"]},
         "encoders_beat_best_heuristic": encoders["mean_speed_mm_s"] > best["mean_speed_mm_s"],
     }
+
+
+def format_walk(result):
+    """The reproduction as a short text table."""
+    s = result["settings"]
+    lines = ["vamplew-walk: {} seeds x {} training episodes, greedy tests from the symmetric start".format(
+        len(s["seeds"]), s["episodes"])]
+    lines.append("{:<22} {:>22} {:>12} {:>12} {:>14}".format(
+        "observation", "both on, no progress", "both on", "forward", "speed mm/s"))
+    for key, name in (("paper", "paper (step counts)"), ("encoders", "with encoder angles")):
+        r = result[key]
+        lines.append("{:<22} {:>22.0%} {:>12.0%} {:>12.0%} {:>14.1f}".format(
+            name, r["both_on_no_progress_fraction"], r["both_on_fraction"], r["forward_fraction"],
+            r["mean_speed_mm_s"]))
+    lines.append("heuristic pause sweep (mean mm/s over seeds): " + ", ".join(
+        "{}: {:.1f}".format(h["pause"], h["mean_speed_mm_s"]) for h in result["heuristic"]))
+    best = result["best_heuristic"]
+    lines.append("best heuristic: pause {} at {:.1f} mm/s; encoder learner faster: {}".format(
+        best["pause"], best["speed_mm_s"], result["encoders_beat_best_heuristic"]))
+    return "\n".join(lines)
