@@ -117,15 +117,17 @@ def demo(out, seeds, episodes):
 @click.option("--db", default=None, help="Also record the run in this results database.")
 @click.option("--record", default="test", show_default=True, type=click.Choice(["none", "test", "all"]),
               help="Which episodes keep step-by-step traces (for replay and reward-lab).")
+@click.option("--time-limit", default=None, type=click.FloatRange(min=0, min_open=True),
+              help="Stop starting episodes after this many seconds (the run stays complete).")
 @friendly
-def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record):
+def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record, time_limit):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
     from brickrl.experiments.results import ResultsDB
     from brickrl.experiments.trainer import RunConfig, train as train_run
 
     agent_params, task_params = parse_params(params)
-    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store,
-                       record=record)
+    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every,
+                       time_limit_s=time_limit, store=store, record=record)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)

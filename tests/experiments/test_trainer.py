@@ -106,3 +106,9 @@ def test_traces_record_every_step_with_the_truth(tmp_path):
     assert list_traces(str(tmp_path / "quiet")) == []
     with pytest.raises(ValueError, match="record"):
         train(RunConfig("beacon", "soq", record="everything"), None, show_progress=False)
+
+
+def test_time_limit_stops_starting_episodes(tmp_path):
+    summary = train(RunConfig("line-follow", "linear-sarsa", episodes=500, params=PAPER, time_limit_s=0.5),
+                    str(tmp_path / "run"), show_progress=False)
+    assert 1 <= summary["train_episodes"] < 500
