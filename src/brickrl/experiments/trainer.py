@@ -270,6 +270,10 @@ def _prepare_dir(run_dir, config, resume):
         if (saved.task, saved.agent, saved.seed) != (config.task, config.agent, config.seed):
             raise ValueError("{} holds a {} {} run with seed {}; it cannot be resumed as {} {} seed {}".format(
                 run_dir, saved.task, saved.agent, saved.seed, config.task, config.agent, config.seed))
+        # Until it completes again, the run must not look complete.
+        if os.path.exists(os.path.join(run_dir, "summary.json")):
+            os.remove(os.path.join(run_dir, "summary.json"))
+        _atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
         _atomic_json(config_path, config.to_dict())
         return read_rows(run_dir)
     if os.path.exists(config_path):
