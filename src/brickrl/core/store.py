@@ -361,19 +361,7 @@ class Store:
         return delta
 
     def _commit(self, delta):
-        saved = self._saved
-        for (indices, values), old in zip(delta.changes, saved.columns):
-            for i, v in zip(indices, values):
-                old[i] = v
-        for k, n in delta.visits:
-            if n:
-                saved.visits[k] = n
-            else:
-                saved.visits.pop(k, None)
-        saved.episodes = delta.episodes
-        saved.updates = delta.updates
-        if delta.rng is not None:
-            saved.rng = delta.rng
+        _apply(self._saved, delta)
         self.seq += 1
 
     def _write_snapshot(self):

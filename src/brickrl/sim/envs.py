@@ -32,6 +32,21 @@ class _SimEnv(gym.Env):
         self.render_mode = render_mode
         self._rng = Random(0)
 
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self._reseed()
+        return self._obs(self.sim.reset(self._rng)), self.sim.info()
+
+    def step(self, action):
+        obs, reward, terminated = self.sim.step(int(action))
+        return self._obs(obs), float(reward), bool(terminated), False, self.sim.info()
+
+    def _obs(self, obs):
+        """A Box observation as float32; a Discrete one as an int."""
+        if isinstance(self.observation_space, spaces.Discrete):
+            return int(obs)
+        return np.asarray(obs, dtype=np.float32)
+
     def _reseed(self):
         self.sim.world.rng = random.Random(int(self.np_random.integers(2 ** 63)))
         self._rng = Random(int(self.np_random.integers(2 ** 32)))
@@ -65,16 +80,6 @@ class LineFollowEnv(_SimEnv):
         self.observation_space = spaces.Box(-0.5, 0.5, shape=(2,), dtype=np.float32)
         self.action_space = spaces.Discrete(self.sim.n_actions)
 
-    def reset(self, seed=None, options=None):
-        super().reset(seed=seed)
-        self._reseed()
-        obs = self.sim.reset(self._rng)
-        return np.asarray(obs, dtype=np.float32), self.sim.info()
-
-    def step(self, action):
-        obs, reward, terminated = self.sim.step(int(action))
-        return np.asarray(obs, dtype=np.float32), float(reward), bool(terminated), False, self.sim.info()
-
 
 class BeaconSeekEnv(_SimEnv):
     """The SOQ paper's beacon search: obs = one of ``n_states`` discrete IR states;
@@ -85,16 +90,6 @@ class BeaconSeekEnv(_SimEnv):
         self.sim = BeaconSim(**options)
         self.observation_space = spaces.Discrete(self.sim.n_states)
         self.action_space = spaces.Discrete(self.sim.n_actions)
-
-    def reset(self, seed=None, options=None):
-        super().reset(seed=seed)
-        self._reseed()
-        state = self.sim.reset(self._rng)
-        return int(state), self.sim.info()
-
-    def step(self, action):
-        state, reward, terminated = self.sim.step(int(action))
-        return int(state), float(reward), bool(terminated), False, self.sim.info()
 
 
 class WalkerEnv(_SimEnv):
@@ -108,16 +103,6 @@ class WalkerEnv(_SimEnv):
         self.sim = WalkerSim(**options)
         self.observation_space = spaces.Box(-0.5, 0.5, shape=(self.sim.n_features,), dtype=np.float32)
         self.action_space = spaces.Discrete(self.sim.n_actions)
-
-    def reset(self, seed=None, options=None):
-        super().reset(seed=seed)
-        self._reseed()
-        obs = self.sim.reset(self._rng)
-        return np.asarray(obs, dtype=np.float32), self.sim.info()
-
-    def step(self, action):
-        obs, reward, terminated = self.sim.step(int(action))
-        return np.asarray(obs, dtype=np.float32), float(reward), bool(terminated), False, self.sim.info()
 
 
 def register():
