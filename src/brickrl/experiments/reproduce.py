@@ -106,7 +106,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     return out
 
 
-def soq_beacon(seeds=10, episodes=300, out_dir="reproduce-soq-beacon", workers=None, test_every=10):
+def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=10):
     """Q-learning against SOQ and the heuristic on the beacon task (SOQ paper, Section IV).
 
     Fields: per agent, ``greedy_steps_to_beacon`` and ``greedy_arrival_rate`` over the
