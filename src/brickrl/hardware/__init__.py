@@ -1,0 +1,51 @@
+"""Adapters from the core's Brick interface to real EV3s, and the remote protocol.
+
+- ``ev3dev2``: python-ev3dev2 on the ev3dev image (Python 3.5 on the brick);
+- ``pybricks``: LEGO Education's EV3 MicroPython (the Pybricks v2.0 API);
+- ``server`` / ``remote``: the Brick operations over TCP, brick side and PC side.
+
+Importing this package imports no hardware library: each adapter imports its own
+library when it is built, and says how to install it when it is missing. Modules that
+run on the brick keep to Python 3.5 syntax (EV3_FACTS.md, "The brick").
+"""
+
+BACKENDS = ("ev3dev", "pybricks")
+
+# Where the papers' robots plug in, as EV3 port names; every adapter takes others.
+# LEGO's drive convention is B (left) and C (right).
+DEFAULT_PORTS = {
+    "line-follow": {"left": "outB", "right": "outC", "lights": {"left": "in1", "right": "in4"}},
+    "beacon": {"left": "outB", "right": "outC", "ir": "in4"},
+}
+
+
+def detect():
+    """The backend of the interpreter and device we run on: "pybricks" under
+    MicroPython with the pybricks modules, "ev3dev" where ev3dev's sysfs exists."""
+    import sys
+
+    if getattr(sys.implementation, "name", "") == "micropython":
+        try:
+            __import__("pybricks.ev3devices")
+            return "pybricks"
+        except ImportError:
+            pass
+    import os
+
+    if os.path.isdir("/sys/class/tacho-motor"):
+        return "ev3dev"
+    raise RuntimeError("no EV3 found: not on LEGO's EV3 MicroPython image and no "
+                       "/sys/class/tacho-motor (ev3dev); choose a backend explicitly")
+
+
+def open_brick(backend=None, **ports):
+    """The Brick of ``backend`` ("ev3dev" or "pybricks"; None: ``detect()``)."""
+    if backend is None:
+        backend = detect()
+    if backend == "ev3dev":
+        from .ev3dev2 import Ev3dev2Brick
+        return Ev3dev2Brick(**ports)
+    if backend == "pybricks":
+        from .pybricks import PybricksBrick
+        return PybricksBrick(**ports)
+    raise ValueError("backend must be one of {}, got {!r}".format(", ".join(BACKENDS), backend))

@@ -1,0 +1,51 @@
+"""Checks of EV3 port names and motor powers, shared by the adapters (Python 3.5 syntax).
+
+Ports are named as ev3dev names them ("outA".."outD", "in1".."in4"); the Pybricks
+adapter maps them to ``Port.A`` .. ``Port.S4``.
+"""
+
+OUTPUTS = ("outA", "outB", "outC", "outD")
+INPUTS = ("in1", "in2", "in3", "in4")
+BUTTONS = ("left", "right", "up", "down", "center")
+
+
+def check(ports):
+    """Refuse unknown or doubly used ports; ``ports`` maps a role to a port name."""
+    seen = {}
+    for role in sorted(ports):
+        port = ports[role]
+        allowed = OUTPUTS if role in ("left", "right") else INPUTS
+        if port not in allowed:
+            raise ValueError("port of {} must be one of {}, got {!r}".format(role, ", ".join(allowed), port))
+        if port in seen:
+            raise ValueError("port {} is given to both {} and {}".format(port, seen[port], role))
+        seen[port] = role
+
+
+def roles(left, right, lights, ir, touch):
+    """All ports by role ("left", "right", "light:left", "ir", "touch:front"), checked."""
+    ports = {"left": left, "right": right}
+    for role, port in (lights or {}).items():
+        ports["light:" + role] = port
+    if ir is not None:
+        ports["ir"] = ir
+    for role, port in (touch or {}).items():
+        ports["touch:" + role] = port
+    check(ports)
+    return ports
+
+
+def power(name, value):
+    """A motor power, a number in -100..100 (%)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not -100 <= value <= 100:
+        raise ValueError("{} motor power must be a number in -100..100, got {!r}".format(name, value))
+    return value
+
+
+def sensor(kind, table, role):
+    """The device of ``role`` in ``table``, or a ValueError naming the roles there are."""
+    device = table.get(role)
+    if device is None:
+        raise ValueError("no {} sensor {!r}; configured: {}".format(
+            kind, role, ", ".join(sorted(table)) or "none"))
+    return device

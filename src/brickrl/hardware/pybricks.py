@@ -1,0 +1,124 @@
+"""The Brick over the Pybricks v2.0 API, LEGO Education's EV3 MicroPython.
+
+MicroPython syntax rules apply (no f-strings). Pybricks itself waits out a sensor's
+mode switch (30 ms for colour, about 1.1 s for infrared, EV3_FACTS.md), so the
+constructor takes one reading of each sensor in its mode: the switch, and its wait,
+happen once, before the first episode, not inside the first step. Beacon angles
+(-75..75 degrees) become the Brick's heading units of about 3 degrees (-25..25).
+"""
+
+from ..core.brick import Brick
+from . import ports as _ports
+
+MAX_SPEED_DPS = 1050  # EV3 large motor, EV3_FACTS.md ("Motors")
+DEGREES_PER_HEADING = 3
+_PORTS = {"outA": "A", "outB": "B", "outC": "C", "outD": "D",
+          "in1": "S1", "in2": "S2", "in3": "S3", "in4": "S4"}
+_BUTTONS = ("LEFT", "RIGHT", "UP", "DOWN", "CENTER")
+_LIGHTS = {"idle": "ORANGE", "train": "GREEN", "test": "YELLOW", "calibrate": "ORANGE", "error": "RED"}
+
+INSTALL = ("the pybricks modules are missing: run this on LEGO Education's EV3 MicroPython "
+           "image (pybricks-micropython), for example from the LEGO MINDSTORMS EV3 MicroPython "
+           "extension of VS Code")
+
+
+class PybricksApi:
+    """The Pybricks names the adapter uses, from the real modules."""
+
+    def __init__(self):
+        try:
+            from pybricks.ev3devices import ColorSensor, InfraredSensor, Motor, TouchSensor
+            from pybricks.hubs import EV3Brick
+            from pybricks.parameters import Button, Color, Port
+            from pybricks.tools import StopWatch, wait
+        except ImportError as e:
+            raise ImportError("{} ({})".format(INSTALL, e))
+        self.Motor, self.ColorSensor, self.InfraredSensor = Motor, ColorSensor, InfraredSensor
+        self.TouchSensor, self.EV3Brick, self.StopWatch, self.wait = TouchSensor, EV3Brick, StopWatch, wait
+        self.Button, self.Color, self.Port = Button, Color, Port
+
+
+class PybricksBrick(Brick):
+    """A ``core.brick.Brick`` on LEGO's EV3 MicroPython.
+
+    Args:
+        left, right, lights, ir, touch, channel: as for ``ev3dev2.Ev3dev2Brick``.
+        max_speed: motor speed at 100% power, deg/s.
+        api: the Pybricks names (a ``PybricksApi``); tests inject fakes here.
+    """
+
+    def __init__(self, left="outB", right="outC", lights=None, ir=None, touch=None, channel=1,
+                 max_speed=MAX_SPEED_DPS, api=None):
+        _ports.roles(left, right, lights, ir, touch)
+        if channel not in (1, 2, 3, 4):
+            raise ValueError("channel must be 1, 2, 3 or 4, got {!r}".format(channel))
+        api = PybricksApi() if api is None else api
+        self._api = api
+
+        def port(name):
+            return getattr(api.Port, _PORTS[name])
+
+        self._motors = {"left": api.Motor(port(left)), "right": api.Motor(port(right))}
+        self._lights = dict((r, api.ColorSensor(port(p))) for r, p in (lights or {}).items())
+        self._touch = dict((r, api.TouchSensor(port(p))) for r, p in (touch or {}).items())
+        self._ir = None if ir is None else api.InfraredSensor(port(ir))
+        self._channel = channel
+        self._scale = max_speed / 100.0
+        self._powers = None
+        for sensor in self._lights.values():
+            sensor.reflection()
+        if self._ir is not None:
+            self._ir.beacon(channel)
+        self._brick = api.EV3Brick()
+        self._buttons = [(getattr(api.Button, b), b.lower()) for b in _BUTTONS]
+        self._watch = api.StopWatch()
+
+    def drive(self, left, right):
+        powers = (_ports.power("left", left), _ports.power("right", right))
+        if powers == self._powers:
+            return
+        for side, p in zip(("left", "right"), powers):
+            self._motors[side].run(int(p * self._scale))
+        self._powers = powers
+
+    def stop(self):
+        for motor in self._motors.values():
+            motor.stop()
+        self._powers = (0, 0)
+
+    def light(self, sensor):
+        return _ports.sensor("light", self._lights, sensor).reflection()
+
+    def beacon(self):
+        if self._ir is None:
+            raise ValueError("no infrared sensor configured (ir=None)")
+        distance, angle = self._ir.beacon(self._channel)
+        if distance is None or angle is None:
+            return None, None
+        return distance, int(round(angle / DEGREES_PER_HEADING))
+
+    def touch(self, sensor):
+        return bool(_ports.sensor("touch", self._touch, sensor).pressed())
+
+    def angle(self, motor):
+        if motor not in self._motors:
+            raise ValueError("motor must be 'left' or 'right', got {!r}".format(motor))
+        return self._motors[motor].angle()
+
+    def wait(self, ms):
+        if not ms >= 0:
+            raise ValueError("ms must be >= 0, got {!r}".format(ms))
+        self._api.wait(int(ms))
+
+    def millis(self):
+        return self._watch.time()
+
+    def buttons(self):
+        pressed = self._brick.buttons.pressed()
+        return [name for button, name in self._buttons if button in pressed]
+
+    def show(self, state, text):
+        """The brick light's colour by ``state`` and ``text`` on the screen."""
+        self._brick.light.on(getattr(self._api.Color, _LIGHTS.get(state, "ORANGE")))
+        self._brick.screen.clear()
+        self._brick.screen.print(text)
