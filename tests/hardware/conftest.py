@@ -39,7 +39,9 @@ def fake_sysfs(tmp_path, monkeypatch):
 
 @pytest.fixture
 def fakes_on_path(monkeypatch):
-    """The pure-Python fake brick modules (tests/hardware/fakes) importable."""
+    """The fake brick modules (``fakebrick``, ``fakeev3dev2``) importable; the fake
+    packages that shadow the real libraries are only put on subprocesses' paths."""
     monkeypatch.syspath_prepend(FAKES)
     yield FAKES
-    sys.modules.pop("fakebrick", None)
+    for name in ("fakebrick", "fakeev3dev2"):
+        sys.modules.pop(name, None)

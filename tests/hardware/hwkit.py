@@ -17,6 +17,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKES = os.path.join(HERE, "fakes")
+FAKE_LIBS = os.path.join(FAKES, "libs")  # fake ``pybricks`` and ``ev3dev2`` packages
 
 MAX_SPEED = 1050  # EV3 large motor (EV3_FACTS.md)
 _MOTOR_FILES = {"command": "", "speed_sp": "0", "duty_cycle_sp": "0", "position": "0",

@@ -1,0 +1,201 @@
+"""A fake EV3 for running the exported brick program without a brick.
+
+Pure Python in Python 3.5 syntax, so it runs under the ``micropython`` executable and
+under CPython alike. ``LineWorld`` is a tiny simulated robot: a Roverbot-like robot
+(two light sensors 100 mm ahead of the axle, 10 mm either side) over a straight black
+line 40 mm wide along the x axis. The classes below it mimic the Pybricks v2.0 names
+the adapter uses, with the stubs' signatures (checked by tests/hardware/test_fakes.py);
+``fakeev3dev2`` mimics python-ev3dev2's over the same world.
+
+Driven by two environment variables:
+    FAKE_BRICK_SCRIPT: a JSON file ``{"buttons": [[n, ["center"]], ...]}``: after
+        ``n`` polls that see nothing pressed, one poll sees those buttons. An entry
+        ``[n, "raise"]`` raises RuntimeError instead (a fault mid-run). A press of
+        "center" also puts the robot back at the start, as a user carries it back.
+    FAKE_BRICK_LOG: a file that gets one JSON line per event (motor powers, show).
+"""
+
+import json
+import math
+import os
+
+WHEEL_MM = 56.0
+AXLE_MM = 120.0
+MAX_DPS = 1050.0
+SENSORS = {"S1": (100.0, 10.0), "S4": (100.0, -10.0), "in1": (100.0, 10.0), "in4": (100.0, -10.0)}
+
+
+class LineWorld:
+    def __init__(self):
+        self.time_ms = 0
+        self.speeds = {"left": 0.0, "right": 0.0}
+        self.angles = {"left": 0.0, "right": 0.0}
+        self.place()
+        path = os.getenv("FAKE_BRICK_SCRIPT")
+        self.script = []
+        if path:
+            with open(path) as f:
+                self.script = json.load(f)["buttons"]
+        self.polls = 0
+        self.log_path = os.getenv("FAKE_BRICK_LOG")
+
+    def place(self):
+        self.x, self.y, self.theta = 0.0, 0.0, 0.05
+
+    def log(self, event):
+        if self.log_path:
+            event["t"] = self.time_ms
+            with open(self.log_path, "a") as f:
+                f.write(json.dumps(event) + "\n")
+
+    def set_speed(self, side, dps):
+        if self.speeds[side] != dps:
+            self.speeds[side] = dps
+            self.log({"event": "motors", "dps": [self.speeds["left"], self.speeds["right"]]})
+
+    def advance(self, ms):
+        dt = ms / 1000.0
+        mm = math.pi * WHEEL_MM / 360.0
+        dl, dr = self.speeds["left"] * dt, self.speeds["right"] * dt
+        self.angles["left"] += dl
+        self.angles["right"] += dr
+        ds = (dl + dr) * mm / 2.0
+        self.theta += (dr - dl) * mm / AXLE_MM
+        self.x += ds * math.cos(self.theta)
+        self.y += ds * math.sin(self.theta)
+        self.time_ms += ms
+
+    def light(self, port):
+        forward, left = SENSORS[port]
+        y = self.y + math.sin(self.theta) * forward + math.cos(self.theta) * left
+        if abs(y) > 400:
+            return 0
+        return 8 if abs(y) < 20 else 75
+
+    def buttons(self):
+        """What the next poll sees, from the script."""
+        if not self.script:
+            raise RuntimeError("the button script is exhausted")
+        n, pressed = self.script[0]
+        if self.polls < n:
+            self.polls += 1
+            return []
+        self.script.pop(0)
+        self.polls = 0
+        if pressed == "raise":
+            raise RuntimeError("scripted fault")
+        if "center" in pressed:
+            self.place()
+        self.log({"event": "buttons", "pressed": pressed})
+        return pressed
+
+
+WORLD = LineWorld()
+
+
+# -- Pybricks v2.0 names ------------------------------------------------------------
+
+class Port:
+    A, B, C, D = "A", "B", "C", "D"
+    S1, S2, S3, S4 = "S1", "S2", "S3", "S4"
+
+
+class Direction:
+    CLOCKWISE, COUNTERCLOCKWISE = "CLOCKWISE", "COUNTERCLOCKWISE"
+
+
+class Button:
+    LEFT, RIGHT, UP, DOWN, CENTER, BEACON = "left", "right", "up", "down", "center", "beacon"
+
+
+class Color:
+    BLACK, RED, GREEN, YELLOW, ORANGE, WHITE = "BLACK", "RED", "GREEN", "YELLOW", "ORANGE", "WHITE"
+
+
+_SIDES = {"B": "left", "C": "right"}
+
+
+class Motor:
+    def __init__(self, port, positive_direction=Direction.CLOCKWISE, gears=None):
+        self.side = _SIDES[port]
+
+    def run(self, speed):
+        WORLD.set_speed(self.side, float(speed))
+
+    def stop(self):
+        WORLD.set_speed(self.side, 0.0)
+
+    def angle(self):
+        return int(WORLD.angles[self.side])
+
+
+class ColorSensor:
+    def __init__(self, port):
+        self.port = port
+
+    def reflection(self):
+        return WORLD.light(self.port)
+
+
+class InfraredSensor:
+    def __init__(self, port):
+        self.port = port
+
+    def beacon(self, channel):
+        return None, None
+
+
+class TouchSensor:
+    def __init__(self, port):
+        self.port = port
+
+    def pressed(self):
+        return False
+
+
+class Image:
+    def __init__(self, source, sub=False):
+        self.lines = []
+
+    def clear(self):
+        self.lines = []
+
+    def print(self, *args, sep=" ", end="\n"):
+        self.lines.append(sep.join(str(a) for a in args))
+
+
+class ColorLight:
+    def __init__(self):
+        self.color = None
+
+    def on(self, color):
+        self.color = color
+
+    def off(self):
+        self.color = None
+
+
+class KeyPad:
+    def pressed(self):
+        return WORLD.buttons()
+
+
+class _Screen(Image):
+    def print(self, *args, sep=" ", end="\n"):
+        Image.print(self, *args, sep=sep, end=end)
+        WORLD.log({"event": "show", "text": self.lines[-1], "light": EV3Brick.light.color})
+
+
+class EV3Brick:
+    screen = _Screen("_screen_")
+    light = ColorLight()
+    buttons = KeyPad()
+
+
+def wait(time):
+    WORLD.advance(time)
+
+
+class StopWatch:
+    def time(self):
+        return int(WORLD.time_ms)

@@ -1,0 +1,1 @@
+"""Fake python-ev3dev2 modules over ``fakeev3dev2`` (see there)."""

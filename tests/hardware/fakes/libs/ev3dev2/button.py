@@ -1,0 +1,1 @@
+from fakeev3dev2 import Button  # noqa: F401

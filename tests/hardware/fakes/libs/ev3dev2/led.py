@@ -1,0 +1,1 @@
+from fakeev3dev2 import Leds  # noqa: F401

@@ -1,0 +1,1 @@
+"""Fake ev3dev2.sensor."""

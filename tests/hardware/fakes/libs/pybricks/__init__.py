@@ -1,0 +1,1 @@
+"""Fake Pybricks v2.0 modules over ``fakebrick`` (see there)."""

@@ -1,0 +1,1 @@
+from fakebrick import ColorSensor, InfraredSensor, Motor, TouchSensor  # noqa: F401

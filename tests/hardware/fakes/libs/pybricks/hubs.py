@@ -1,0 +1,1 @@
+from fakebrick import EV3Brick  # noqa: F401

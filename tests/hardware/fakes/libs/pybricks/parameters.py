@@ -1,0 +1,1 @@
+from fakebrick import Button, Color, Direction, Port  # noqa: F401

@@ -1,0 +1,1 @@
+from fakebrick import StopWatch, wait  # noqa: F401

@@ -1,0 +1,79 @@
+"""The Pybricks adapter over fakes of the Pybricks v2.0 classes (``fakebrick``; their
+signatures are checked against the stubs in test_fakes.py)."""
+
+import pytest
+
+from brickrl.core.brick import Brick
+from brickrl.hardware import pybricks as adapter
+
+
+class Api:
+    """The names ``PybricksBrick`` takes, from the fakes, with one IR sensor that sees
+    a beacon 30 degrees to the left."""
+
+    def __init__(self, fakebrick):
+        for name in ("Motor", "ColorSensor", "TouchSensor", "EV3Brick", "StopWatch", "wait", "Button",
+                     "Color", "Port"):
+            setattr(self, name, getattr(fakebrick, name))
+        self.reads = []
+        reads = self.reads
+
+        class Infrared(fakebrick.InfraredSensor):
+            def beacon(self, channel):
+                reads.append(channel)
+                return 40, -30
+
+        self.InfraredSensor = Infrared
+
+
+def test_brick_operations_map_onto_pybricks(fakes_on_path):
+    import fakebrick
+
+    api = Api(fakebrick)
+    brick = adapter.PybricksBrick(lights={"left": "in1", "right": "in4"}, ir="in2", channel=3, api=api)
+    assert api.reads == [3]  # one read at start: the mode switch and its wait happen there
+    world = fakebrick.WORLD
+    assert brick.light("left") == 8 and brick.light("right") == 8  # both over the line
+    brick.drive(50, -20)
+    assert world.speeds == {"left": 525.0, "right": -210.0}
+    t0 = brick.millis()
+    brick.wait(100)
+    assert brick.millis() - t0 == 100 and brick.angle("left") == 52
+    assert brick.light("right") == 75  # the spin to the right took it off the line
+    assert brick.beacon() == (40, -10)  # -30 degrees is -10 heading units of 3 degrees
+    brick.stop()
+    assert world.speeds == {"left": 0.0, "right": 0.0}
+    brick.show("test", "greedy")
+    assert fakebrick.EV3Brick.light.color == "YELLOW" and fakebrick.EV3Brick.screen.lines == ["greedy"]
+    with pytest.raises(ValueError, match="no touch sensor 'front'"):
+        brick.touch("front")
+    with pytest.raises(ValueError, match="right motor power"):
+        brick.drive(0, -100.5)
+
+
+def test_buttons_come_back_by_name(fakes_on_path):
+    import fakebrick
+
+    fakebrick.WORLD.script = [[0, ["center", "beacon", "up"]]]
+    brick = adapter.PybricksBrick(api=Api(fakebrick))
+    assert brick.buttons() == ["up", "center"]
+
+
+def test_every_brick_method_is_implemented():
+    for name in ("drive", "stop", "light", "beacon", "touch", "angle", "wait", "millis", "buttons"):
+        assert getattr(adapter.PybricksBrick, name) is not getattr(Brick, name), name
+
+
+def test_without_pybricks_the_error_says_where_to_run(monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_pybricks(name, *args, **kwargs):
+        if name.startswith("pybricks"):
+            raise ImportError("No module named 'pybricks.ev3devices'")
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pybricks)
+    with pytest.raises(ImportError, match="EV3 MicroPython image"):
+        adapter.PybricksBrick()
