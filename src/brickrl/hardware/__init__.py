@@ -32,8 +32,11 @@ def detect():
             pass
     import os
 
-    if os.path.isdir("/sys/class/tacho-motor"):
+    try:
+        os.stat("/sys/class/tacho-motor")
         return "ev3dev"
+    except OSError:
+        pass
     raise RuntimeError("no EV3 found: not on LEGO's EV3 MicroPython image and no "
                        "/sys/class/tacho-motor (ev3dev); choose a backend explicitly")
 

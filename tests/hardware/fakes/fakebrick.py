@@ -11,7 +11,8 @@ Driven by two environment variables:
     FAKE_BRICK_SCRIPT: a JSON file ``{"buttons": [[n, ["center"]], ...]}``: after
         ``n`` polls that see nothing pressed, one poll sees those buttons. An entry
         ``[n, "raise"]`` raises RuntimeError instead (a fault mid-run). A press of
-        "center" also puts the robot back at the start, as a user carries it back.
+        "center" also puts the robot back at the start, as a user carries it back,
+        or, with a third item ``[n, ["center"], y_mm]``, ``y_mm`` off the line.
     FAKE_BRICK_LOG: a file that gets one JSON line per event (motor powers, show).
 """
 
@@ -75,17 +76,23 @@ class LineWorld:
     def buttons(self):
         """What the next poll sees, from the script."""
         if not self.script:
-            raise RuntimeError("the button script is exhausted")
-        n, pressed = self.script[0]
+            # Let the last press be released, then refuse to wait forever.
+            self.polls += 1
+            if self.polls > 100:
+                raise RuntimeError("the button script is exhausted")
+            return []
+        n, pressed = self.script[0][:2]
         if self.polls < n:
             self.polls += 1
             return []
-        self.script.pop(0)
+        entry = self.script.pop(0)
         self.polls = 0
         if pressed == "raise":
             raise RuntimeError("scripted fault")
         if "center" in pressed:
             self.place()
+            if len(entry) > 2:
+                self.y = float(entry[2])
         self.log({"event": "buttons", "pressed": pressed})
         return pressed
 

@@ -1,0 +1,162 @@
+"""``brickrl export``: a folder to copy onto the brick, from a run directory.
+
+The folder holds ``main.py`` (with the target's shebang), the package modules the
+on-brick program imports (found by following imports from ``program`` and the
+target's adapter, so nothing the brick does not run is copied), ``program.json``,
+``agent.json`` and the run's store files, so a table pretrained in simulation goes on
+learning on the robot. Runs on the PC.
+"""
+
+import ast
+import json
+import os
+import shutil
+import stat
+
+from brickrl.core.features import Discretizer, StateIndex, TileCoder
+
+SHEBANGS = {"ev3dev": "#!/usr/bin/env python3", "pybricks": "#!/usr/bin/env pybricks-micropython"}
+ADAPTERS = {"ev3dev": "brickrl.hardware.ev3dev2", "pybricks": "brickrl.hardware.pybricks"}
+ROOTS = ("brickrl.hardware.program",)
+STORE_FILES = ("agent.store", "agent.store.1", "agent.store.log")
+PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/brickrl
+
+MAIN = '''{shebang}
+"""brickrl on the brick: {task} with {agent}. Buttons: centre start/stop an episode,
+up train/test, right calibrate, down quit. Exported from {run}."""
+
+from brickrl.hardware.program import main
+
+main("{target}", __file__)
+'''
+
+
+def encoding_spec(task_name, options, tabular, n_states=None):
+    """How ``experiments.tasks.view`` encodes this task's observations, as a JSON spec
+    for ``hardware.encoding``; tests check the two agree."""
+    if task_name == "beacon":
+        return {"kind": "identity"} if tabular else {"kind": "one-hot", "size": n_states}
+    if tabular:
+        bins = options["bins"]
+        index = StateIndex([Discretizer(-0.5, 0.5, bins), Discretizer(-0.5, 0.5, bins)])
+        return {"kind": "index", "index": index.to_dict()}
+    if options["features"] == "tiles":
+        coder = TileCoder([-0.5, -0.5], [0.5, 0.5], options["tiles"], options["tilings"])
+        return {"kind": "tiles", "coder": coder.to_dict()}
+    if options["features"] != "raw":
+        raise ValueError("features must be 'raw' or 'tiles', got {!r}".format(options["features"]))
+    return {"kind": "raw"}
+
+
+def _module_file(name):
+    parts = name.split(".")[1:]
+    base = os.path.join(PACKAGE, *parts)
+    return base + "/__init__.py" if os.path.isdir(base) else base + ".py"
+
+
+def _imports(name):
+    """The brickrl modules that module ``name`` imports, anywhere in its body."""
+    path = _module_file(name)
+    with open(path) as f:
+        tree = ast.parse(f.read(), path)
+    package = name if path.endswith("__init__.py") else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+                base = base + "." + node.module if node.module else base
+            else:
+                base = node.module or ""
+            if not base.startswith("brickrl"):
+                continue
+            found.add(base)
+            for alias in node.names:
+                if os.path.exists(_module_file(base + "." + alias.name)):
+                    found.add(base + "." + alias.name)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.startswith("brickrl"))
+    return found
+
+
+def needed_modules(target):
+    """Every brickrl module the program for ``target`` imports, with their packages."""
+    todo = list(ROOTS) + [ADAPTERS[target]]
+    seen = set(a for t, a in ADAPTERS.items() if t != target)  # never the other adapter
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        parts = name.split(".")
+        todo.extend(".".join(parts[:i]) for i in range(1, len(parts)))  # the packages
+        todo.extend(_imports(name))
+    return sorted(seen - set(a for t, a in ADAPTERS.items() if t != target))
+
+
+def export(run_dir, target, out, calibration=None):
+    """Write the brick folder for the run in ``run_dir``; returns a summary dict.
+
+    Raises:
+        ValueError: an unknown target, a run that cannot go on a brick, or an ``out``
+            folder that is not empty.
+    """
+    from brickrl.core.features import Calibration
+    from brickrl.core.store import Store
+    from brickrl.experiments import registry
+    from brickrl.experiments.tasks import task_options
+    from brickrl.experiments.trainer import Run, load_run
+
+    if target not in SHEBANGS:
+        raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
+    config, _, _ = load_run(run_dir)
+    if config.agent == registry.HEURISTIC:
+        raise ValueError("the heuristic learns nothing to export; export a learning agent's run")
+    if config.reward and config.reward not in ("on-track", "forward-on-track"):
+        raise ValueError("reward {!r} is not built in; the brick program runs only the built-in rewards "
+                         "(on-track, forward-on-track)".format(config.reward))
+    if os.path.exists(out) and os.listdir(out):
+        raise ValueError("{} is not empty; choose a new --out folder".format(out))
+    cal = None
+    if calibration is not None:
+        with open(calibration) as f:
+            cal = Calibration.from_dict(json.load(f)).to_dict()
+    sim_config = type(config).from_dict(dict(config.to_dict(), robot=None))
+    run = Run(sim_config)
+    stores = [n for n in STORE_FILES if os.path.exists(os.path.join(run_dir, n))]
+    if stores:
+        Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=config.store).open()
+    options = task_options(config.task, config.task_params)
+    tabular = config.agent in registry.TABULAR
+    from brickrl.hardware import DEFAULT_PORTS
+
+    program = {"format": 1, "target": target, "task": config.task, "agent": config.agent, "seed": config.seed,
+               "options": options, "max_steps": options["max_steps"], "reward": config.reward,
+               "encoding": encoding_spec(config.task, options, tabular, getattr(run.task, "n_states", None)),
+               "ports": DEFAULT_PORTS[config.task]}
+    os.makedirs(out, exist_ok=True)
+    modules = needed_modules(target)
+    for name in modules:
+        src = _module_file(name)
+        dst = os.path.join(out, os.path.relpath(src, os.path.dirname(PACKAGE)))
+        os.makedirs(os.path.dirname(dst), exist_ok=True)
+        shutil.copyfile(src, dst)
+    for name in stores:
+        shutil.copyfile(os.path.join(run_dir, name), os.path.join(out, name))
+    _write_json(os.path.join(out, "program.json"), program)
+    _write_json(os.path.join(out, "agent.json"), run.agent.to_dict())
+    if cal is not None:
+        _write_json(os.path.join(out, "calibration.json"), cal)
+    main = os.path.join(out, "main.py")
+    with open(main, "w") as f:
+        f.write(MAIN.format(shebang=SHEBANGS[target], task=config.task, agent=config.agent,
+                            run=os.path.basename(os.path.abspath(run_dir)), target=target))
+    os.chmod(main, os.stat(main).st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+    return {"out": out, "target": target, "modules": len(modules), "store_files": stores,
+            "episodes_so_far": run.agent.episodes,
+            "bytes": sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(out) for f in fs)}
+
+
+def _write_json(path, data):
+    with open(path, "w") as f:
+        json.dump(data, f, indent=1, sort_keys=True)

@@ -1,0 +1,145 @@
+"""The program that learns on the brick (Python 3.5 syntax; runs on ev3dev's python3 and
+on Pybricks MicroPython).
+
+It loads the folder ``brickrl export`` wrote: ``program.json`` (task, options, ports,
+encoding), ``agent.json`` (the agent and its table) and the journal store
+``agent.store*`` (the table as last saved, pretrained in simulation or learned here).
+Buttons, as Vamplew used the RCX's:
+
+    centre: start an episode / stop it;      up: switch between train and test;
+    right: calibrate the light sensors;      down: quit.
+
+A training episode is saved through the journal store when it ends, so a power cut
+loses at most the episode under way; the next start resumes from the store. The
+motors stop when an episode ends, on quitting, and on any exception. State is shown
+on the screen (or console) and the LEDs. Every episode is appended to
+``episodes.jsonl``.
+"""
+
+import json
+
+from ..core.features import Calibration
+from ..core.loop import run_episode
+from ..core.rng import Random
+from ..core.serialize import from_dict
+from ..core.store import Store
+from .calibrate import button_prompt, calibrate
+from .encoding import EncodedTask, encoder
+from .robot_task import RobotTask
+from .ui import wait_press, wait_release
+
+FORMAT = 1
+HELP = "centre: start/stop  up: train/test  right: calibrate  down: quit"
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def write_json(path, data):
+    with open(path, "w") as f:
+        f.write(json.dumps(data))
+        f.flush()
+
+
+class Program:
+    """The brick program over ``brick`` (an adapter with ``show``) and ``folder``."""
+
+    def __init__(self, brick, folder):
+        self.brick = brick
+        self.folder = folder
+        self.config = read_json(folder + "/program.json")
+        if self.config.get("format") != FORMAT:
+            raise ValueError("program.json is format {!r}; this program reads format {}".format(
+                self.config.get("format"), FORMAT))
+        self.mode = "train"
+        self.rng = Random(self.config["seed"])
+        self.agent = from_dict(read_json(folder + "/agent.json"), self.rng)
+        self.store = Store(folder + "/agent.store", self.agent, self.rng, strategy="journal")
+        self.recovery = self.store.open()
+        self.task = None
+
+    def show(self, state, text):
+        self.brick.show(state, text)
+
+    def calibration(self, fresh=False):
+        """The saved calibration, or a new one (then saved) when there is none or ``fresh``."""
+        path = self.folder + "/calibration.json"
+        if not fresh:
+            try:
+                return Calibration.from_dict(read_json(path))
+            except OSError:
+                pass
+        cal = calibrate(self.brick, button_prompt(self.brick, self.show))
+        write_json(path, cal.to_dict())
+        return cal
+
+    def build_task(self, fresh_calibration=False):
+        c = self.config
+        cal = self.calibration(fresh_calibration) if c["task"] == "line-follow" else None
+        task = RobotTask(c["task"], self.brick, c["options"], cal, c.get("reward"))
+        self.task = EncodedTask(task, encoder(c["encoding"]))
+
+    def episode(self):
+        greedy = self.mode == "test"
+        number = self.agent.episodes + (0 if greedy else 1)
+        self.show(self.mode, "{} episode {}: running\ncentre: stop".format(self.mode, number))
+        try:
+            result = run_episode(self.task, self.agent, self.rng, self.config["max_steps"], greedy=greedy)
+        finally:
+            self.brick.stop()
+        wait_release(self.brick)
+        saved = None if greedy else self.store.save()
+        row = {"episode": number, "mode": self.mode, "return": result["return"], "steps": result["steps"],
+               "stopped": self.task.task.stopped, "seq": self.store.seq,
+               "saved_bytes": saved["bytes"] if saved else 0}
+        with open(self.folder + "/episodes.jsonl", "a") as f:
+            f.write(json.dumps(row) + "\n")
+        return row
+
+    def run(self):
+        """Wait for buttons until "down"; the motors are stopped however it ends."""
+        brick = self.brick
+        last = "resumed at episode {} (seq {})".format(self.agent.episodes, self.store.seq) \
+            if self.store.seq else "new table"
+        try:
+            self.build_task()
+            while True:
+                self.show("idle", "brickrl {} {}\nmode: {}\n{}\n{}".format(
+                    self.config["task"], self.config["agent"], self.mode, last, HELP))
+                name = wait_press(brick)
+                if name == "center":
+                    row = self.episode()
+                    last = "{} {}: {} steps, return {:.1f}".format(row["mode"], row["episode"], row["steps"],
+                                                                   row["return"])
+                elif name == "up":
+                    self.mode = "test" if self.mode == "train" else "train"
+                elif name == "right" and self.config["task"] == "line-follow":
+                    self.build_task(fresh_calibration=True)
+                    last = "calibrated"
+                elif name == "down":
+                    self.show("idle", "brickrl: stopped; {} episodes saved".format(self.agent.episodes))
+                    return
+        except BaseException as e:
+            brick.stop()
+            self.show("error", "brickrl error: {}: {}".format(type(e).__name__, e))
+            raise
+        finally:
+            brick.stop()
+
+
+def folder_of(script):
+    """The folder of the running ``main.py`` ("." when it was started from its own)."""
+    cut = script.rfind("/")
+    return script[:cut] if cut > 0 else "."
+
+
+def main(target, script):
+    """Run the exported program: ``target`` is "ev3dev" or "pybricks", ``script`` its path."""
+    from . import open_brick
+
+    folder = folder_of(script)
+    config = read_json(folder + "/program.json")
+    brick = open_brick(target, **config["ports"])
+    Program(brick, folder).run()
