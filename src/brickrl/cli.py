@@ -115,14 +115,16 @@ def demo(out, seeds, episodes):
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
 @click.option("--test-every", default=1, show_default=True, type=click.IntRange(min=1))
 @click.option("--db", default=None, help="Also record the run in this results database.")
+@click.option("--robot", default=None, help="remote:HOST:PORT: train a real robot (brickrl serve) instead.")
 @friendly
-def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db):
+def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, robot):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
     from brickrl.experiments.results import ResultsDB
     from brickrl.experiments.trainer import RunConfig, train as train_run
 
     agent_params, task_params = parse_params(params)
-    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store)
+    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every, store=store,
+                       robot=robot)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)
@@ -223,3 +225,11 @@ def bench(as_json, steps):
                        ("line-follow, linear Sarsa learning", "line_follow_linear_sarsa_steps_per_s"),
                        ("beacon, SOQ learning", "beacon_soq_steps_per_s")):
         click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))
+
+
+# The hardware layer's commands (brickrl.hardware.commands).
+from brickrl.hardware.commands import calibrate, export, serve  # noqa: E402
+
+main.add_command(export)
+main.add_command(serve)
+main.add_command(calibrate)

@@ -122,6 +122,30 @@ def test_only_the_target_s_adapter_and_no_simulator_is_copied():
         assert "brickrl.core.store" in names and "brickrl.core.tasks.line_follow" in names
 
 
+def test_the_ev3dev_folder_serves_remote_mode_with_its_own_copy(run_dir, tmp_path):
+    folder = tmp_path / "brick"
+    export(str(run_dir), "ev3dev", str(folder))
+    env = dict(os.environ, PYTHONPATH=":".join([FAKES, FAKE_LIBS]), BRICKRL_TOKEN="")
+    result = subprocess.run([sys.executable, "serve.py", "--port", "0"], cwd=folder, env=env,
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2 and "Error: a shared token of at least 8 characters" in result.stderr
+    assert (folder / "brickrl" / "hardware" / "server.py").exists()
+    assert not (tmp_path / "p").exists()
+    export(str(run_dir), "pybricks", str(tmp_path / "p"))
+    assert not (tmp_path / "p" / "serve.py").exists()
+
+
+def test_on_brick_files_use_only_python_3_5_syntax(tmp_path, run_dir):
+    folder = tmp_path / "brick"
+    export(str(run_dir), "ev3dev", str(folder))
+    export(str(run_dir), "pybricks", str(tmp_path / "p"))
+    vermin = shutil.which("vermin", path=BIN) or "vermin"
+    for tree in (folder, tmp_path / "p", FAKES):
+        result = subprocess.run([vermin, "-q", "-t=3.5-", "--violations", "--no-tips", str(tree)],
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 0 and not result.stdout.strip(), result.stdout
+
+
 def test_export_refuses_what_cannot_run_on_a_brick(run_dir, tmp_path):
     with pytest.raises(ValueError, match="target must be one of ev3dev, pybricks"):
         export(str(run_dir), "nxt", str(tmp_path / "a"))
@@ -131,3 +155,16 @@ def test_export_refuses_what_cannot_run_on_a_brick(run_dir, tmp_path):
         export(str(run_dir), "ev3dev", str(tmp_path / "full"))
     with pytest.raises(ValueError, match="not a brickrl run"):
         export(str(tmp_path), "ev3dev", str(tmp_path / "b"))
+
+
+def test_export_command(run_dir, tmp_path):
+    from click.testing import CliRunner
+
+    from brickrl.cli import main as cli
+
+    result = CliRunner().invoke(cli, ["export", str(run_dir), "--target", "pybricks", "--out", str(tmp_path / "o")])
+    assert result.exit_code == 0, result.output
+    assert "VS Code" in result.output and "store files: agent.store" in result.output
+    result = CliRunner().invoke(cli, ["export", str(tmp_path / "none"), "--target", "ev3dev", "--out",
+                                      str(tmp_path / "q")])
+    assert result.exit_code == 2 and result.output.startswith("Error: run directory not found")

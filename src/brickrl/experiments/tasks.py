@@ -40,8 +40,16 @@ def task_options(name, params):
     return options
 
 
-def make_task(name, seed, params=None, reward=None):
-    """The simulated task ``name`` seeded with ``seed``; returns (task, options)."""
+def make_task(name, seed, params=None, reward=None, robot=None):
+    """The simulated task ``name`` seeded with ``seed``, or with ``robot``
+    ("remote:HOST:PORT") the core task over that robot; returns (task, options)."""
+    if robot is not None:
+        from brickrl.hardware.robot import ROBOT_OPTIONS, robot_task
+
+        params = params or {}
+        own = {k: v for k, v in params.items() if k in ROBOT_OPTIONS}
+        options = task_options(name, {k: v for k, v in params.items() if k not in ROBOT_OPTIONS})
+        return robot_task(name, robot, options, reward, **own), options
     options = task_options(name, params or {})
     if name == "line-follow":
         from brickrl.sim import LineFollowSim
@@ -107,9 +115,14 @@ def view(task, options, tabular):
     return TaskView(task, list, task.n_features)
 
 
+def _flag(value):
+    return None if value is None else bool(value)
+
+
 def episode_metrics(name, info):
-    """The task's own per-episode figures, from its truth at the episode's end."""
+    """The task's own per-episode figures, from its truth at the episode's end; None
+    where it is unknown (a real robot knows no progress or laps)."""
     if name == "line-follow":
         return {"progress": info["progress"], "best_progress": info["best_progress"],
-                "bends": info["bends"], "lap": bool(info["lap"])}
-    return {"arrived": bool(info["arrived"]), "crashed": bool(info["crashed"])}
+                "bends": info["bends"], "lap": _flag(info["lap"])}
+    return {"arrived": _flag(info["arrived"]), "crashed": _flag(info["crashed"])}

@@ -44,6 +44,7 @@ class RunConfig:
     test_every: int = 1
     time_limit_s: float = None
     store: str = "journal"
+    robot: str = None  # None: the simulator; "remote:HOST:PORT": a real robot
 
     def check(self):
         """Refuse bad values with one clear message (before anything is written)."""
@@ -81,7 +82,7 @@ class Run:
     def __init__(self, config):
         self.config = config.check()
         reward = load_reward(config.reward) if config.reward else None
-        self.task, self.options = make_task(config.task, config.seed, config.task_params, reward)
+        self.task, self.options = make_task(config.task, config.seed, config.task_params, reward, config.robot)
         tabular = config.agent in registry.TABULAR
         self.view = view(self.task, self.options, tabular)
         self.rng = Random(config.seed)
@@ -95,7 +96,8 @@ class Run:
     def episode(self, episode, mode):
         """One training or test episode; returns its row (episode, mode, return, steps, metrics)."""
         seed = episode_seed(self.config.seed, episode, mode)
-        self.task.world.rng = random.Random(seed)
+        if self.config.robot is None:  # a real robot's noise is its own
+            self.task.world.rng = random.Random(seed)
         result = run_episode(self.view, self.agent, Random(seed), self.max_steps, greedy=(mode == "test"))
         metrics = episode_metrics(self.config.task, self.view.info())
         metrics["truncated"] = not result["terminated"]

@@ -18,6 +18,8 @@ from brickrl.core.features import Discretizer, StateIndex, TileCoder
 SHEBANGS = {"ev3dev": "#!/usr/bin/env python3", "pybricks": "#!/usr/bin/env pybricks-micropython"}
 ADAPTERS = {"ev3dev": "brickrl.hardware.ev3dev2", "pybricks": "brickrl.hardware.pybricks"}
 ROOTS = ("brickrl.hardware.program",)
+# ev3dev's python3 has threads and sockets: its folder can also serve remote mode.
+SERVER_ROOTS = {"ev3dev": ("brickrl.hardware.server",), "pybricks": ()}
 STORE_FILES = ("agent.store", "agent.store.1", "agent.store.log")
 PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/brickrl
 
@@ -28,6 +30,14 @@ up train/test, right calibrate, down quit. Exported from {run}."""
 from brickrl.hardware.program import main
 
 main("{target}", __file__)
+'''
+
+SERVE = '''{shebang}
+"""brickrl remote mode: serve this EV3 to a PC. Usage: BRICKRL_TOKEN=... ./serve.py [--port P]"""
+
+from brickrl.hardware.server import main
+
+main(backend="{target}")
 '''
 
 
@@ -81,7 +91,7 @@ def _imports(name):
 
 def needed_modules(target):
     """Every brickrl module the program for ``target`` imports, with their packages."""
-    todo = list(ROOTS) + [ADAPTERS[target]]
+    todo = list(ROOTS) + list(SERVER_ROOTS[target]) + [ADAPTERS[target]]
     seen = set(a for t, a in ADAPTERS.items() if t != target)  # never the other adapter
     while todo:
         name = todo.pop()
@@ -151,7 +161,13 @@ def export(run_dir, target, out, calibration=None):
     with open(main, "w") as f:
         f.write(MAIN.format(shebang=SHEBANGS[target], task=config.task, agent=config.agent,
                             run=os.path.basename(os.path.abspath(run_dir)), target=target))
-    os.chmod(main, os.stat(main).st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+    scripts = [main]
+    if SERVER_ROOTS[target]:
+        scripts.append(os.path.join(out, "serve.py"))
+        with open(scripts[-1], "w") as f:
+            f.write(SERVE.format(shebang=SHEBANGS[target], target=target))
+    for script in scripts:
+        os.chmod(script, os.stat(script).st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
     return {"out": out, "target": target, "modules": len(modules), "store_files": stores,
             "episodes_so_far": run.agent.episodes,
             "bytes": sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(out) for f in fs)}

@@ -9,6 +9,7 @@ the on-brick program and the PC's remote training both use it.
 
 from ..core.tasks.beacon import BeaconTask
 from ..core.tasks.line_follow import LineFollowTask
+from .ui import wait_press
 
 # Nearer than about 35 cm the IR readings are unreliable (ev3dev-lang-python #520):
 # 45 of 100 (80 cm full scale) is about 36 cm.
@@ -25,11 +26,15 @@ class RobotTask:
         options: the task's options (``period_ms``, bins, ...).
         calibration: the light sensors' ``Calibration`` (line-follow).
         reward: a line-follow reward name or callable.
+        wait_for_start: ``reset`` stops the motors and waits for a centre press, so
+            that a person can put the robot back first (the PC's trainer runs
+            episodes back to back; the brick program has its own idle loop).
     """
 
     def __init__(self, name, brick, options, calibration=None, reward=None, arrive_distance=ARRIVE_DISTANCE,
-                 arrive_heading=ARRIVE_HEADING):
+                 arrive_heading=ARRIVE_HEADING, wait_for_start=False):
         self.name = name
+        self.wait_for_start = wait_for_start
         self.brick = brick
         self.stopped = False
         self.arrive_distance = arrive_distance
@@ -66,6 +71,9 @@ class RobotTask:
         return self.stopped or self._arrived
 
     def reset(self, rng):
+        if self.wait_for_start:
+            self.brick.stop()
+            wait_press(self.brick, ("center",))
         self.stopped = False
         self._arrived = False
         return self.task.reset(rng)

@@ -1,0 +1,92 @@
+"""The CLI commands of the hardware layer: ``export``, ``serve`` and ``calibrate``.
+
+Registered in ``brickrl.cli``; each is a thin layer over this package, and a user's
+mistake is one ``Error:`` line with exit code 2 (``cli.friendly``).
+"""
+
+import json
+
+import click
+
+from brickrl.cli import BadInput, friendly
+
+
+@click.command()
+@click.argument("run_dir")
+@click.option("--target", required=True, type=click.Choice(["ev3dev", "pybricks"]),
+              help="ev3dev (python3 and python-ev3dev2) or pybricks (LEGO's EV3 MicroPython).")
+@click.option("--out", required=True, help="The folder to write, then copy onto the brick.")
+@click.option("--calibration", default=None, help="A calibration.json to take along (else the brick asks).")
+@friendly
+def export(run_dir, target, out, calibration):
+    """Write the brick program for RUN_DIR: main.py, the modules it needs and the learned table."""
+    from .export import export as export_run
+
+    summary = export_run(run_dir, target, out, calibration)
+    click.echo("Wrote {} ({} modules, {} bytes; table after {} episodes{}).".format(
+        summary["out"], summary["modules"], summary["bytes"], summary["episodes_so_far"],
+        ", store files: " + ", ".join(summary["store_files"]) if summary["store_files"] else ", no store yet"))
+    if target == "ev3dev":
+        click.echo("Copy it: scp -r {} robot@ev3dev.local:~/ ; run main.py from the brick's file browser.".format(out))
+    else:
+        click.echo("Open {} in VS Code with the LEGO MINDSTORMS EV3 MicroPython extension and download it.".format(out))
+
+
+@click.command()
+@click.option("--host", default="0.0.0.0", show_default=True, help="Address to listen on.")
+@click.option("--port", default=8765, show_default=True, type=click.IntRange(0, 65535))
+@click.option("--token-file", default=None, help="File holding the shared token (else env BRICKRL_TOKEN).")
+@click.option("--sim", "sim_task", default=None, help="Serve a simulated robot for TASK (line-follow, beacon).")
+@click.option("--backend", default=None, type=click.Choice(["ev3dev", "pybricks"]),
+              help="The robot's library (default: detected).")
+@click.option("--task", default="line-follow", show_default=True, type=click.Choice(["line-follow", "beacon"]),
+              help="Which sensors to open on a real robot, at their default ports.")
+@click.option("--deadman-ms", default=250, show_default=True, type=click.IntRange(min=1),
+              help="Stop the motors when no command arrives for this long.")
+@friendly
+def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
+    """Serve the Brick operations over TCP, for training from a PC (--robot remote:HOST:PORT)."""
+    from . import DEFAULT_PORTS, open_brick
+    from .server import BrickServer, read_token
+
+    token = read_token(token_file)
+    if sim_task is not None:
+        from .simserve import OperatedSimBrick
+
+        brick = OperatedSimBrick(sim_task)
+    else:
+        try:
+            brick = open_brick(backend, **DEFAULT_PORTS[task])
+        except (ImportError, RuntimeError) as e:
+            raise BadInput(str(e)) from None
+    server = BrickServer(brick, token, host, port, deadman_ms)
+    click.echo("brickrl serving {} on {}:{} (deadman {} ms)".format(
+        "a simulated " + sim_task if sim_task else "this robot", server.address[0], server.address[1], deadman_ms))
+    try:
+        server.serve_forever()
+    finally:
+        server.close()
+
+
+@click.command()
+@click.option("--robot", required=True, help="remote:HOST:PORT of a brickrl serve.")
+@click.option("--out", required=True, help="Where to write the calibration (JSON).")
+@friendly
+def calibrate(robot, out):
+    """Sample the light sensors over the light and the dark surface; write the scaling."""
+    from .calibrate import calibrate as run_calibration
+    from .robot import connect
+
+    brick = connect(robot)
+
+    def ready(surface):
+        click.prompt("Put both light sensors over the {} surface, then press Enter".format(
+            "LIGHT (paper)" if surface == "light" else "DARK (line)"), default="", show_default=False)
+
+    try:
+        cal = run_calibration(brick, ready)
+    finally:
+        brick.close()
+    with open(out, "w") as f:
+        json.dump(cal.to_dict(), f, indent=1, sort_keys=True)
+    click.echo("light {:.1f}, dark {:.1f}: written to {}".format(cal.light, cal.dark, out))

@@ -1,0 +1,44 @@
+"""A simulated robot to serve (``brickrl serve --sim TASK``), with a simulated user.
+
+On a real robot a person ends an episode with the centre button, carries the robot
+back and starts the next with another press (Vamplew did). Here ``buttons()`` does
+that: when the simulator says the episode is over (off the mat, a lap, arrival, a
+wall), it puts the robot back at a start drawn from its own generator and presses
+centre; while the motors rest, it presses centre to start. Every press is released
+at the next poll.
+"""
+
+import random
+
+from brickrl.sim import BeaconSim, LineFollowSim
+
+SIMS = {"line-follow": LineFollowSim, "beacon": BeaconSim}
+
+
+class OperatedSimBrick:
+    """The Brick of a simulated task, whose buttons a simulated user presses."""
+
+    def __init__(self, task, seed=0):
+        if task not in SIMS:
+            raise ValueError("--sim must be one of {}, got {!r}".format(", ".join(SIMS), task))
+        self.sim = SIMS[task](seed=seed)
+        self.rng = random.Random(seed)
+        self.sim.reset(self.rng)
+        self.brick = self.sim.brick
+        self.presses = 0
+        self._held = False
+
+    def buttons(self):
+        if self._held:
+            self._held = False
+            return []
+        if self.sim.episode_over():
+            self.sim.reset(self.rng)
+        elif self.sim.world.powers != (0.0, 0.0):
+            return []
+        self._held = True
+        self.presses += 1
+        return ["center"]
+
+    def __getattr__(self, name):
+        return getattr(self.brick, name)
