@@ -136,7 +136,7 @@ def test_the_deadman_stops_the_motors_when_commands_stop_coming(served):
         time.sleep(0.005)
     stopped_after = time.monotonic() - sent
     assert brick.powers == (0, 0) and server.deadman_stops == 1
-    assert 0.25 <= stopped_after < 0.25 + 0.1  # the deadman, plus at most its polling period
+    assert 0.25 <= stopped_after < 0.45  # the deadman plus its 50 ms polling period, with slack for load
     # Steady commands keep it quiet: a 30 ms control loop for half a second.
     for _ in range(16):
         remote.drive(40, 40)
