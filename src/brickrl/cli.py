@@ -119,15 +119,17 @@ def demo(out, seeds, episodes):
               help="Which episodes keep step-by-step traces (for replay and reward-lab).")
 @click.option("--time-limit", default=None, type=click.FloatRange(min=0, min_open=True),
               help="Stop starting episodes after this many seconds (the run stays complete).")
+@click.option("--robot", default=None, help="remote:HOST:PORT: train a real robot (brickrl serve) instead.")
 @friendly
-def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record, time_limit):
+def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record, time_limit,
+          robot):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
     from brickrl.experiments.results import ResultsDB
     from brickrl.experiments.trainer import RunConfig, train as train_run
 
     agent_params, task_params = parse_params(params)
     config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every,
-                       time_limit_s=time_limit, store=store, record=record)
+                       time_limit_s=time_limit, store=store, record=record, robot=robot)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)
@@ -228,3 +230,11 @@ def bench(as_json, steps):
                        ("line-follow, linear Sarsa learning", "line_follow_linear_sarsa_steps_per_s"),
                        ("beacon, SOQ learning", "beacon_soq_steps_per_s")):
         click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))
+
+
+# The hardware layer's commands (brickrl.hardware.commands).
+from brickrl.hardware.commands import calibrate, export, serve  # noqa: E402
+
+main.add_command(export)
+main.add_command(serve)
+main.add_command(calibrate)
