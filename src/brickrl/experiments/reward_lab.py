@@ -1,0 +1,154 @@
+"""``brickrl reward-lab``: re-score a run's logged transitions under another reward, and flag the hacks.
+
+A run trained with ``record="all"`` keeps every step of every episode (``traces.py``).
+The lab replays each logged transition (obs, action, next_obs) through a reward
+function, sums the new return per episode, and runs the detectors of ``exploits.py``
+on the re-scored steps: a teacher sees, without retraining, whether a reward would
+have paid for what the robot did.
+
+``example()`` reproduces Vamplew's Section 5.2 in the simulator: linear Sarsa trained
+with ``on-track``, its flags, the same traces re-scored with ``forward-on-track``, and
+runs retrained with ``forward-on-track``.
+"""
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+from brickrl.core.tasks.line_follow import FORWARD, reward_function
+
+from .exploits import find_exploits
+from .reproduce import PAPER_AGENT
+from .rewards import load_reward
+from .tasks import make_task
+from .traces import list_traces, read_trace
+from .trainer import RunConfig, load_run, train
+
+KINDS = ("no-progress", "turned-around", "oscillating")
+DEFAULT_REWARD = "forward-on-track"
+
+
+def forward_pace(config):
+    """mm per step of driving straight forward, measured on the run's simulated robot."""
+    task, _ = make_task(config.task, config.seed, config.task_params)
+    world = task.world
+    world.set_pose(world.mat.width / 2, world.mat.height / 2, 0.0)
+    world.drive(*task.task.commands[FORWARD])
+    world.advance(task.task.period_ms)
+    return math.hypot(world.x - world.mat.width / 2, world.y - world.mat.height / 2)
+
+
+def rescore(steps, reward):
+    """The steps with each transition's reward replaced by ``reward(obs, action, next_obs)``."""
+    out = [dict(steps[0], reward=0.0)] if steps else []
+    for before, after in zip(steps, steps[1:]):
+        out.append(dict(after, reward=float(reward(before["obs"], after["action"], after["obs"]))))
+    return out
+
+
+def lab(run_dir, reward=None):
+    """Re-score and check every recorded episode of a line-follow run trained with record "all".
+
+    Args:
+        run_dir: the run directory.
+        reward: a built-in reward name or ``file.py:function``; default the run's own.
+
+    Returns:
+        {"run_dir", "reward", "trained_with", "episodes": [per-episode dict], "flagged":
+        {kind: [[episode, mode], ...]}}; each episode has its steps, logged and new
+        return, final progress, lap, and its flags.
+
+    Raises:
+        ValueError: not a run, not line-follow, no training traces, a bad reward.
+    """
+    config, _, _ = load_run(run_dir)
+    if config.task != "line-follow":
+        raise ValueError("reward-lab works on line-follow runs; {} is a {} run".format(run_dir, config.task))
+    traces = list_traces(run_dir)
+    if config.record != "all" or not any(mode == "train" for mode, _ in traces):
+        raise ValueError("{} has no training traces (trained with record {!r}); train it with --record all".format(
+            run_dir, config.record))
+    trained_with = config.reward or DEFAULT_REWARD
+    spec = reward or trained_with
+    function = reward_function(load_reward(spec))
+    task, _ = make_task(config.task, config.seed, config.task_params)
+    pace = forward_pace(config)
+    episodes = []
+    flagged = {kind: [] for kind in KINDS}
+    rescored = []
+    for mode, episode in traces:
+        _, steps = read_trace(run_dir, episode, mode)
+        rescored.append((mode, episode, steps, rescore(steps, function)))
+    scale = max((s["reward"] for _, _, _, new in rescored for s in new[1:]), default=0.0)
+    for mode, episode, steps, new in rescored:
+        flags = find_exploits(new, task.track, pace, scale)
+        for kind in sorted(set(f["kind"] for f in flags)):
+            flagged[kind].append([episode, mode])
+        last = steps[-1]
+        episodes.append({"episode": episode, "mode": mode, "steps": len(steps) - 1,
+                         "logged_return": sum(s["reward"] for s in steps[1:]),
+                         "return": sum(s["reward"] for s in new[1:]),
+                         "progress": last["progress"], "lap": bool(last["lap"]), "flags": flags})
+    return {"run_dir": run_dir, "reward": spec, "trained_with": trained_with, "episodes": episodes,
+            "flagged": flagged}
+
+
+def flag_rates(results):
+    """Over several labs: episodes checked and, per kind, how many were flagged (and in how many any)."""
+    episodes = [e for r in results for e in r["episodes"]]
+    out = {"episodes": len(episodes), "any": sum(1 for e in episodes if e["flags"])}
+    for kind in KINDS:
+        out[kind] = sum(1 for e in episodes if any(f["kind"] == kind for f in e["flags"]))
+    tests = [e for e in episodes if e["mode"] == "test"]
+    out["test_laps"] = sum(e["lap"] for e in tests)
+    out["test_episodes"] = len(tests)
+    return out
+
+
+def _train(job):
+    config, run_dir = job
+    train(config, run_dir, show_progress=False)
+    return run_dir
+
+
+def example(out_dir, seeds=3, episodes=8, workers=None):
+    """Vamplew's hack and its fix: on-track runs, re-scored, and forward-on-track runs.
+
+    Returns {"seeds", "episodes", "conditions": [{"name", "runs", "rates"}]} where
+    ``rates`` is ``flag_rates`` of that condition's labs.
+    """
+    if os.path.exists(out_dir) and os.listdir(out_dir):
+        raise ValueError("{} is not empty; choose another --out".format(out_dir))
+    jobs = [(RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
+                       reward=reward, record="all"), os.path.join(out_dir, "{}-s{}".format(reward, s)))
+            for reward in ("on-track", "forward-on-track") for s in range(seeds)]
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            dirs = list(pool.map(_train, jobs))
+    else:
+        dirs = [_train(job) for job in jobs]
+    on, fixed = dirs[:seeds], dirs[seeds:]
+    conditions = [
+        ("trained with on-track", on, None),
+        ("the same runs re-scored with forward-on-track", on, "forward-on-track"),
+        ("retrained with forward-on-track", fixed, None),
+    ]
+    out = {"seeds": seeds, "episodes": episodes, "out_dir": out_dir, "conditions": []}
+    for name, runs, reward in conditions:
+        results = [lab(d, reward) for d in runs]
+        out["conditions"].append({"name": name, "runs": runs, "rates": flag_rates(results),
+                                  "examples": _examples(results)})
+    return out
+
+
+def _examples(results, per_kind=1):
+    """One explained flag per kind, for printing."""
+    seen = {}
+    for r in results:
+        for e in r["episodes"]:
+            for f in e["flags"]:
+                if len(seen.setdefault(f["kind"], [])) < per_kind:
+                    seen[f["kind"]].append("{} {} episode {}: {}".format(
+                        os.path.basename(r["run_dir"]), e["mode"], e["episode"], f["explanation"]))
+    return [line for kind in KINDS for line in seen.get(kind, [])]
