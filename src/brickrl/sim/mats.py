@@ -74,9 +74,9 @@ class Mat:
         return [bytes(row) for row in data]
 
     def to_png(self, path):
-        """Save the mat as a greyscale PNG (white paper = 255), top edge up."""
+        """Save the mat as a greyscale PNG (white paper = 255), top edge up, to a path or file."""
         grey = (self.reflectance.astype(float) - BLACK) / (WHITE - BLACK) * 255
-        Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path)
+        Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path, format="PNG")
 
 
 @functools.lru_cache(maxsize=4)
