@@ -226,3 +226,79 @@ def bench(as_json, steps):
                        ("line-follow, linear Sarsa learning", "line_follow_linear_sarsa_steps_per_s"),
                        ("beacon, SOQ learning", "beacon_soq_steps_per_s")):
         click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))
+
+
+@main.command()
+@click.argument("run_dir")
+@click.option("--episode", default=None, type=click.IntRange(min=0), help="Episode (default: the last recorded).")
+@click.option("--mode", default="test", show_default=True, type=click.Choice(["test", "train"]))
+@click.option("--out", required=True, help="The HTML file to write.")
+@click.option("--png", default=None, help="Also write the trajectory as this PNG.")
+@friendly
+def replay(run_dir, episode, mode, out, png):
+    """Write one recorded episode of RUN_DIR as a self-contained HTML page (opens offline)."""
+    from brickrl.experiments.replay import replay as write_replay
+    from brickrl.experiments.trajectory import trajectory_png
+
+    result = write_replay(run_dir, out, episode, mode)
+    click.echo("{} episode {}: {} steps; {} ({:.0f} KB)".format(
+        result["mode"], result["episode"], result["steps"], os.path.abspath(out), result["bytes"] / 1024))
+    if png:
+        trajectory_png(run_dir, png, result["episode"], result["mode"])
+        click.echo("trajectory: {}".format(os.path.abspath(png)))
+
+
+def _echo_lab(result):
+    click.echo("{}: trained with {}, re-scored with {}".format(result["run_dir"], result["trained_with"],
+                                                               result["reward"]))
+    click.echo("{:>7} {:<5} {:>6} {:>9} {:>9} {:>8}  flags".format(
+        "episode", "mode", "steps", "logged", "re-scored", "progress"))
+    for e in result["episodes"]:
+        click.echo("{:>7} {:<5} {:>6} {:>9.1f} {:>9.1f} {:>8.2f}  {}".format(
+            e["episode"], e["mode"], e["steps"], e["logged_return"], e["return"], e["progress"],
+            ", ".join(f["kind"] for f in e["flags"]) or "-"))
+    for kind, episodes in result["flagged"].items():
+        if episodes:
+            click.echo("{}: {} episodes ({})".format(kind, len(episodes), ", ".join(
+                "{} {}".format(m, e) for e, m in episodes)))
+            first = next(e for e in result["episodes"] if [e["episode"], e["mode"]] == episodes[0])
+            flag = next(f for f in first["flags"] if f["kind"] == kind)
+            click.echo("  e.g. {} episode {}: {}".format(first["mode"], first["episode"], flag["explanation"]))
+
+
+def _echo_example(result):
+    click.echo("Vamplew's reward hack in the simulator: linear Sarsa, {} seeds x {} episodes".format(
+        result["seeds"], result["episodes"]))
+    for c in result["conditions"]:
+        r = c["rates"]
+        click.echo("{}: {} of {} episodes flagged (no-progress {}, turned-around {}, oscillating {}); "
+                   "greedy laps {}/{}".format(c["name"], r["any"], r["episodes"], r["no-progress"],
+                                              r["turned-around"], r["oscillating"], r["test_laps"],
+                                              r["test_episodes"]))
+        for line in c["examples"]:
+            click.echo("  e.g. " + line)
+    click.echo("Runs: {}".format(os.path.abspath(result["out_dir"])))
+
+
+@main.command("reward-lab")
+@click.argument("run_dir", required=False)
+@click.option("--reward", default=None, help="A reward name or file.py:function (default: the run's own).")
+@click.option("--example", is_flag=True, help="Reproduce Vamplew's hack: on-track runs, then the fix.")
+@click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1), help="With --example.")
+@click.option("--episodes", default=8, show_default=True, type=click.IntRange(min=1), help="With --example.")
+@click.option("--out", default="reward-lab-example", show_default=True, help="With --example: where runs go.")
+@click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
+@friendly
+def reward_lab(run_dir, reward, example, seeds, episodes, out, as_json):
+    """Re-score RUN_DIR's logged steps under --reward and flag reward hacks (needs --record all)."""
+    from brickrl.experiments import reward_lab as lab
+
+    if example == bool(run_dir):
+        raise ValueError("give either RUN_DIR or --example")
+    result = lab.example(out, seeds, episodes) if example else lab.lab(run_dir, reward)
+    if as_json:
+        _echo_json(result)
+    elif example:
+        _echo_example(result)
+    else:
+        _echo_lab(result)
