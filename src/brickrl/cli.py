@@ -100,6 +100,7 @@ def demo(out, seeds, episodes):
         "{:.0f}".format(lap["median"]) if lap["median"] else "none"))
     click.echo("  learned / heuristic:         {}".format(
         "{:.2f}".format(ratio["median"]) if ratio["median"] else "n/a"))
+    click.echo("Replay (open in a browser): {}".format(os.path.abspath(s["replay"]["path"])))
     click.echo("Report: {}".format(os.path.abspath(out)))
 
 

@@ -3,18 +3,22 @@
 The paper's agent (linear Sarsa, epsilon 0.05, alpha 0.1, gamma 0.9, the
 ``forward-on-track`` reward) trains for a few episodes on a few seeds, in parallel;
 the result is printed and written as a report folder (learning curves and lap steps
-as PNG, ``summary.json``, and the runs in ``results.db``).
+as PNG, ``summary.json``, the runs in ``results.db`` and their directories in ``runs/``),
+with the last greedy lap of seed 0 as ``replay.html`` and ``trajectory.png``.
 """
 
+import glob
 import json
 import os
 import shutil
 
 from . import registry
 from .reproduce import PAPER_AGENT, _line_seed, _run_all
+from .replay import replay
 from .report import report
 from .stats import describe
 from .trainer import RunConfig
+from .trajectory import trajectory_png
 
 
 def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
@@ -24,7 +28,7 @@ def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
     jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s)) for s in range(seeds)]
     jobs += [("paper", RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                                  reward="forward-on-track")) for s in range(seeds)]
-    grouped = _run_all(jobs, out_dir, workers)
+    grouped = _run_all(jobs, out_dir, workers, os.path.join(out_dir, "runs"))
     heuristic = sum(rows[-1]["steps"] for _, rows in grouped["heuristic"]) / seeds
     per_seed = [_line_seed(rows, heuristic) for _, rows in grouped["paper"]]
     summary = {
@@ -36,6 +40,9 @@ def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
         "per_seed": per_seed,
     }
     report(os.path.join(out_dir, "results.db"), out_dir)
+    seed0 = glob.glob(os.path.join(out_dir, "runs", "line-follow-linear-sarsa-*-s0"))[0]
+    summary["replay"] = replay(seed0, os.path.join(out_dir, "replay.html"))
+    trajectory_png(seed0, os.path.join(out_dir, "trajectory.png"))
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
     return summary

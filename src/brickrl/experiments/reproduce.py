@@ -30,14 +30,15 @@ BEACON_AGENTS = (
 )
 
 
-def _run_all(jobs, out_dir, workers):
-    """Run (name, RunConfig) jobs; returns {name: [(config, rows), ...]} in seed order."""
+def _run_all(jobs, out_dir, workers, runs_dir=None):
+    """Run (name, RunConfig) jobs; returns {name: [(config, rows), ...]} in seed order.
+    With ``runs_dir``, each run's directory is kept there."""
     os.makedirs(out_dir, exist_ok=True)
     db_path = os.path.join(out_dir, "results.db")
     if os.path.exists(db_path):
         raise ValueError("{} already holds results; choose another --out".format(db_path))
     ResultsDB(db_path).close()
-    results = _local([c.to_dict() for _, c in jobs], db_path, workers, None)
+    results = _local([c.to_dict() for _, c in jobs], db_path, workers, runs_dir)
     failed = [r["error"] for r in results if "error" in r]
     if failed:
         raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
