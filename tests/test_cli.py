@@ -35,8 +35,9 @@ def test_demo_learns_the_line_and_writes_a_report(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["seeds"] == 2 and summary["heuristic_lap_steps"] > 1500
     assert summary["first_test_lap_episode"]["n"] >= 1  # at least one seed lapped within 6 episodes
-    for png in ("learning_curves.png", "lap_steps.png"):
+    for png in ("learning_curves.png", "lap_steps.png", "trajectory.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "data:image/png;base64," in (out / "replay.html").read_text()
 
 
 def test_bad_option_is_one_line_and_exit_code_2():
