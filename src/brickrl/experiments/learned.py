@@ -54,8 +54,8 @@ def policy_grid(run):
             obs = run.view.encode([left, right])
             row.append(_best(agent.table, obs) if tabular else agent.act(obs))
         cells.append(row)
-    title = ("learned table: best action per state" if tabular
-             else "greedy action of the linear agent, sampled over the readings")
+    title = ("learned table at the end of the run: best action per state" if tabular
+             else "greedy action of the linear agent at the end of the run, sampled over the readings")
     return {"title": title, "cells": cells, "n": n}
 
 

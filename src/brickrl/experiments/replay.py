@@ -18,6 +18,7 @@ import os
 from PIL import Image
 
 from .learned import cell_of, load_agent, policy_grid
+from .tasks import REWARDS
 from .traces import list_traces, read_trace
 from .trainer import load_run
 
@@ -106,7 +107,7 @@ def policy_svg(grid, actions):
     n, size, pad = grid["n"], 22, 40
     parts = ['<div>{}</div>'.format(html.escape(grid["title"])),
              '<svg id="policy" xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}">'.format(
-                 w=pad + n * size + 10, h=pad + n * size + 30)]
+                          w=max(200, pad + n * size + 10), h=pad + n * size + 30)]
     for r, row in enumerate(grid["cells"]):
         for c, action in enumerate(row):
             colour = "#ddd" if action is None else ACTION_COLORS[action % len(ACTION_COLORS)]
@@ -132,8 +133,8 @@ def render(run, header, steps):
     if config.task == "line-follow":
         outcome += ", progress {:.2f} laps, {} bends".format(last["progress"], last["bends"])
     title = "{} {} episode {} ({})".format(config.task, config.agent, header["episode"], header["mode"])
-    subtitle = "seed {}, reward {}, {} steps, {}".format(config.seed, config.reward or "default", len(steps) - 1,
-                                                          outcome)
+    reward = config.reward or "{} (default)".format(REWARDS[config.task][0])
+    subtitle = "seed {}, reward {}, {} steps, {}".format(config.seed, reward, len(steps) - 1, outcome)
     with open(os.path.join(os.path.dirname(__file__), "replay_page.html")) as f:
         page = f.read()
     # "</" inside a script literal would end the script early.
