@@ -7,6 +7,7 @@ exits with code 2; nothing that looks like a complete result is left behind.
 import functools
 import json
 import os
+import sqlite3
 
 import click
 
@@ -18,14 +19,15 @@ class BadInput(click.ClickException):
 
 
 def friendly(fn):
-    """Turn the library's ValueErrors into one line and exit code 2."""
+    """Turn what a user can cause (a bad value, a missing or unwritable file, a busy port,
+    an unreachable robot, a failed run) into one line and exit code 2."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
             return fn(*args, **kwargs)
-        except ValueError as e:
-            raise BadInput(str(e)) from None
+        except (ValueError, OSError, sqlite3.Error, RuntimeError) as e:
+            raise BadInput(str(e) or type(e).__name__) from None
 
     return wrapper
 

@@ -112,3 +112,22 @@ def test_time_limit_stops_starting_episodes(tmp_path):
     summary = train(RunConfig("line-follow", "linear-sarsa", episodes=500, params=PAPER, time_limit_s=0.5),
                     str(tmp_path / "run"), show_progress=False)
     assert 1 <= summary["train_episodes"] < 500
+
+
+def test_a_refused_resume_leaves_the_run_as_it_was(tmp_path):
+    run = tmp_path / "run"
+    train(_beacon(2), str(run), show_progress=False)
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    other = RunConfig("beacon", "q-learning", episodes=4, seed=3, params={"alpha": 0.3},
+                      task_params={"heading_bins": 7})
+    with pytest.raises(ValueError, match="task_params"):
+        train(other, str(run), resume=True, show_progress=False)
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before
+
+
+def test_resuming_into_the_same_database_keeps_one_row_per_run(tmp_path):
+    db = ResultsDB(tmp_path / "r.db")
+    train(_beacon(2), str(tmp_path / "run"), db, show_progress=False)
+    train(_beacon(4), str(tmp_path / "run"), db, resume=True, show_progress=False)
+    [run] = db.runs()
+    assert run["status"] == "complete" and len(db.episodes(run["id"])) == 8

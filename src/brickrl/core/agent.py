@@ -42,7 +42,11 @@ class Agent:
         n_actions = checks.count("n_actions", n_actions)
         self.step_size = as_step_size(alpha)
         self.gamma = checks.unit_interval("gamma", gamma)
-        self.policy = self.default_policy(epsilon) if isinstance(epsilon, (int, float)) else epsilon
+        if isinstance(epsilon, (int, float)):
+            epsilon = self.default_policy(epsilon)
+        elif not (hasattr(epsilon, "epsilon_at") and hasattr(epsilon, "select")):
+            raise ValueError("epsilon must be a number in [0, 1] or a policy, got {!r}".format(epsilon))
+        self.policy = epsilon
         self.n_actions = n_actions
         self.rng = Random(0) if rng is None else rng
         self.greedy = False

@@ -16,9 +16,7 @@ try:
 except ImportError:  # pragma: no cover - CPython always has it
     _crc32 = None
 
-__all__ = ["crc32", "sync", "sync_dir", "missing", "MICROPYTHON"]
-
-MICROPYTHON = getattr(getattr(__import__("sys"), "implementation", None), "name", "") == "micropython"
+__all__ = ["crc32", "sync", "sync_dir", "missing"]
 
 _POLY = 0xEDB88320
 _TABLE = None

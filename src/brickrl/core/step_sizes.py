@@ -70,6 +70,8 @@ class Decaying:
         if rate < 0:
             raise ValueError("rate must be >= 0, got {!r}".format(rate))
         checks.unit_interval("minimum", minimum)
+        if minimum > alpha:
+            raise ValueError("minimum must be at most alpha ({!r}), got {!r}".format(alpha, minimum))
         self.rate = rate
         self.minimum = minimum
 

@@ -288,12 +288,19 @@ class Store:
     def _finish(self, report, state, meta):
         agent = self.agent
         if state is not None:
-            for live, col in zip(store_tables.columns(agent.table), state.columns):
+            columns = store_tables.columns(agent.table)
+            before = _copy(columns)
+            for live, col in zip(columns, state.columns):
                 live[:] = col
             data = agent.to_dict()
             data.update(episodes=state.episodes, updates=state.updates,
                         visits=sorted([k, n] for k, n in state.visits.items()))
-            checked = type(agent).from_dict(data)
+            try:
+                checked = type(agent).from_dict(data)
+            except ValueError:
+                for live, col in zip(columns, before):  # refused: the agent is as it was
+                    live[:] = col
+                raise
             agent.episodes = checked.episodes
             agent.updates = checked.updates
             agent.visits = checked.visits

@@ -21,10 +21,24 @@ from .trainer import RunConfig
 from .trajectory import trajectory_png
 
 
+OUTPUTS = ("results.db", "results.db-wal", "results.db-shm", "learning_curves.png", "lap_steps.png",
+           "report.json", "summary.json", "replay.html", "trajectory.png")
+
+
+def _clear(out_dir):
+    """Remove the demo's own previous output, and nothing else the folder holds."""
+    for name in OUTPUTS:
+        path = os.path.join(out_dir, name)
+        if os.path.isfile(path):
+            os.remove(path)
+    runs = os.path.join(out_dir, "runs")
+    for run in glob.glob(os.path.join(runs, "line-follow-*")):
+        shutil.rmtree(run)
+
+
 def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
     """Train, compare, report; returns the summary dict (also in ``summary.json``)."""
-    if os.path.exists(os.path.join(out_dir, "results.db")):
-        shutil.rmtree(out_dir)  # the demo's own previous output
+    _clear(out_dir)
     jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s)) for s in range(seeds)]
     jobs += [("paper", RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                                  reward="forward-on-track")) for s in range(seeds)]

@@ -58,8 +58,9 @@ def load_source(source):
 
 
 def _test_figure(task, row):
+    """The figure a greedy test is plotted by; NaN where a real robot could not tell."""
     if task == "line-follow":
-        return min(1.0, max(0.0, row["progress"]))
+        return float("nan") if row["progress"] is None else min(1.0, max(0.0, row["progress"]))
     if task == "walker":
         return row["speed_mm_s"]
     return row["steps"] if row["arrived"] else float("nan")

@@ -66,10 +66,21 @@ class ResultsDB:
         return result
 
     def start_run(self, task, agent, seed, config, run_dir=None):
-        """Insert a run as running; returns its id."""
-        return self._write(lambda c: c.execute(
-            "INSERT INTO runs (task, agent, seed, config, run_dir, status, started) VALUES (?, ?, ?, ?, ?, 'running', ?)",
-            (task, agent, seed, json.dumps(config, sort_keys=True), run_dir, time.time())).lastrowid)
+        """Insert a run as running; returns its id. A run directory is one run: starting
+        it again (a resumed run) reuses its row, and its episodes are recorded afresh."""
+
+        def body(c):
+            row = c.execute("SELECT id FROM runs WHERE run_dir = ?", (run_dir,)).fetchone() if run_dir else None
+            values = (task, agent, seed, json.dumps(config, sort_keys=True), time.time())
+            if row is None:
+                return c.execute("INSERT INTO runs (task, agent, seed, config, started, run_dir, status) "
+                                 "VALUES (?, ?, ?, ?, ?, ?, 'running')", values + (run_dir,)).lastrowid
+            c.execute("DELETE FROM episodes WHERE run_id = ?", (row[0],))
+            c.execute("UPDATE runs SET task = ?, agent = ?, seed = ?, config = ?, started = ?, status = 'running', "
+                      "finished = NULL, error = NULL, summary = NULL WHERE id = ?", values + (row[0],))
+            return row[0]
+
+        return self._write(body)
 
     def add_episodes(self, run_id, rows):
         """Record episodes: (episode, mode, return, steps, metrics dict) tuples."""

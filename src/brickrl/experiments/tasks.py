@@ -27,10 +27,6 @@ REWARDS = {"line-follow": ("forward-on-track", "on-track"), "beacon": ("arrival"
            "walker": ("brightness-change",)}
 
 
-def task_names():
-    return list(TASK_DOCS)
-
-
 def task_options(name, params):
     """The task's options with the user's overrides; unknown names suggest the closest."""
     if name not in TASK_OPTIONS:

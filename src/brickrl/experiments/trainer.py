@@ -21,14 +21,13 @@ from dataclasses import asdict, dataclass, field
 
 from brickrl.core import Random, run_episode
 from brickrl.core.fs import MemoryFS
-from brickrl.core.store import Store
+from brickrl.core.store import STRATEGIES, Store
 
 from . import registry
 from .rewards import load_reward
 from .tasks import episode_metrics, make_task, view
 from .traces import write_trace
 
-STORES = ("journal", "full", "best-action")
 RECORD = ("none", "test", "all")
 """Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
 
@@ -60,8 +59,8 @@ class RunConfig:
             raise ValueError("seed must be an int >= 0, got {!r}".format(self.seed))
         if self.record not in RECORD:
             raise ValueError("record must be one of {}, got {!r}".format(", ".join(RECORD), self.record))
-        if self.store not in STORES:
-            raise ValueError("store must be one of {}, got {!r}".format(", ".join(STORES), self.store))
+        if self.store not in STRATEGIES:
+            raise ValueError("store must be one of {}, got {!r}".format(", ".join(STRATEGIES), self.store))
         if self.time_limit_s is not None and not self.time_limit_s > 0:
             raise ValueError("time_limit_s must be > 0, got {!r}".format(self.time_limit_s))
         if self.agent != registry.HEURISTIC:
@@ -196,16 +195,16 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
             that holds another run (or none, with ``resume``).
     """
     run = Run(config)
-    store = None
-    rows = []
     if run_dir is not None:
-        rows = _prepare_dir(run_dir, config, resume)
+        _check_dir(run_dir, config, resume)
+    store = None
     if config.agent != registry.HEURISTIC:
         # Without a run directory the store is kept in memory: saving rounds values to
         # float32 as on flash, so a run gives the same figures with or without files.
         path, fs = (os.path.join(run_dir, "agent.store"), None) if run_dir else ("agent.store", MemoryFS())
         store = Store(path, run.agent, run.rng, strategy=config.store, fs=fs)
-        store.open()
+        store.open()  # a store of another agent or shape is refused here, before any file changes
+    rows = _prepare_dir(run_dir, config, resume) if run_dir is not None else []
     run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir) if db else None
     start = time.time()
     try:
@@ -261,25 +260,38 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
     return summary
 
 
+RESUMABLE = ("episodes", "time_limit_s")
+"""What a resumed run may change; anything else would make it another run."""
+
+
+def _check_dir(run_dir, config, resume):
+    """Refuse a run directory that cannot take this run; changes nothing."""
+    config_path = os.path.join(run_dir, "config.json")
+    if not resume:
+        if os.path.exists(config_path):
+            raise ValueError("{} already holds a run; use --resume to continue it, or another --out".format(run_dir))
+        return
+    if not os.path.isfile(config_path):
+        raise ValueError("no run to resume in {} (no config.json)".format(run_dir))
+    with open(config_path) as f:
+        saved = RunConfig.from_dict(json.load(f)).to_dict()
+    wanted = config.to_dict()
+    changed = sorted(k for k in wanted if k not in RESUMABLE and saved.get(k) != wanted[k])
+    if changed:
+        raise ValueError("{} holds a run with other settings ({}: {}); it cannot be resumed as this one".format(
+            run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
+
+
 def _prepare_dir(run_dir, config, resume):
-    """Create (or, to resume, check) a run directory; returns the episode rows so far."""
+    """Create a run directory, or open one to resume; returns the episode rows so far."""
     config_path = os.path.join(run_dir, "config.json")
     if resume:
-        if not os.path.isfile(config_path):
-            raise ValueError("no run to resume in {} (no config.json)".format(run_dir))
-        with open(config_path) as f:
-            saved = RunConfig.from_dict(json.load(f))
-        if (saved.task, saved.agent, saved.seed) != (config.task, config.agent, config.seed):
-            raise ValueError("{} holds a {} {} run with seed {}; it cannot be resumed as {} {} seed {}".format(
-                run_dir, saved.task, saved.agent, saved.seed, config.task, config.agent, config.seed))
         # Until it completes again, the run must not look complete.
         if os.path.exists(os.path.join(run_dir, "summary.json")):
             os.remove(os.path.join(run_dir, "summary.json"))
         _atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
         _atomic_json(config_path, config.to_dict())
         return read_rows(run_dir)
-    if os.path.exists(config_path):
-        raise ValueError("{} already holds a run; use --resume to continue it, or another --out".format(run_dir))
     os.makedirs(run_dir, exist_ok=True)
     _atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
     _atomic_json(config_path, config.to_dict())
