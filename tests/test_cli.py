@@ -44,7 +44,7 @@ def test_bad_option_is_one_line_and_exit_code_2():
     result = _run("demo", "--episodes", "-4")
     assert result.exit_code == 2
     assert "Invalid value for '--episodes'" in result.output
-    assert "Traceback" not in result.output
+    assert isinstance(result.exception, SystemExit)  # click's exit, not an error escaping
 
 
 def test_bench_prints_figures_and_json():

@@ -53,6 +53,9 @@ def test_local_processes_and_dask_give_identical_results(tmp_path):
     ("task = \"beacon\"\n[[run]]\nagent = \"soqq\"\n", "did you mean 'soq'"),
     ("task = \"beacon\"\n[[run]]\nagent = \"soq\"\nparams = { alfa = 0.1 }\n", "did you mean 'alpha'"),
     ("task = \"beacon\"\n[[run]]\nparams = {}\n", "has no agent"),
+    ("task = \"beacon\"\n[[run]]\nagent = \"soq\"\nparams = 3\n", "params must be a table"),
+    ("task = \"line-follow\"\n[[run]]\nagent = \"soq\"\n[[run]]\nagent = \"soq\"\nreward = \"nope.py:f\"\n",
+     "reward file not found"),
 ])
 def test_malformed_specs_are_refused_before_any_run(tmp_path, text, message):
     with pytest.raises(ValueError, match=message):

@@ -118,6 +118,9 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     """
     from brickrl.core.cost import preset
 
+    if episodes < test_every:
+        raise ValueError("episodes must be at least {} (a greedy test every {}), got {}".format(
+            test_every, test_every, episodes))
     jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
     for name, params in BEACON_AGENTS:
         jobs += [(name, RunConfig("beacon", name, episodes=episodes, seed=s, params=params,
@@ -155,7 +158,7 @@ def _table_bytes(agent):
     return registry.make_agent(agent, task.n_states, task.n_actions, Random(0)).table.nbytes()
 
 
-def soq_storage(seeds=1, episodes=50, out_dir=None):
+def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
     """The storage experiment (``experiments.storage``) at the beacon task's size.
 
     Fields: ``runs`` per seed, each ``storage_experiment``'s result (per strategy and
@@ -179,7 +182,7 @@ def soq_storage(seeds=1, episodes=50, out_dir=None):
     return out
 
 
-def vamplew_walk(seeds=20, episodes=100, out_dir=None):
+def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
     """Vamplew's walker (Sections 3.1, 5.1, 6): see ``vamplew_walk.reproduce_vamplew_walk``
     for the fields; written to ``OUT/vamplew-walk.json`` when ``out_dir`` is given."""
     from .vamplew_walk import reproduce_vamplew_walk

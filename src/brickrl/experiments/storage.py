@@ -13,6 +13,8 @@ is the cost model's, not this machine's. It is task-agnostic: anything with
 ``reset(rng)``, ``step(action)``, ``n_states`` and ``n_actions`` will do.
 """
 
+import random
+
 from brickrl.core import Random, run_episode
 from brickrl.core.cost import PRESETS
 from brickrl.core.fs import MemoryFS
@@ -61,6 +63,11 @@ class Embedded:
 
 
 def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ratio):
+    # Every (agent, strategy) run trains the same way whatever runs come before it: the
+    # world's noise and the task's starts are reseeded, apart from the agent's generator.
+    if hasattr(task, "world"):
+        task.world.rng = random.Random(seed)
+    starts = Random(seed + 1)
     rng = Random(seed)
     agent = make_agent(name, rng)
     store = Store("store", agent, rng, strategy=strategy, fs=MemoryFS(), compact_ratio=compact_ratio)
@@ -69,7 +76,7 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
     visited = set()
     for episode in range(1, episodes + 1):
         states = set()
-        result = run_episode(_Watch(task, states), agent, rng, max_steps)
+        result = run_episode(_Watch(task, states), agent, starts, max_steps)
         visited |= states
         saved = store.save()
         rows.append({"episode": episode, "steps": result["steps"], "states": len(states),

@@ -68,6 +68,10 @@ def load_spec(path):
         bad = set(entry) - RUN_KEYS
         if bad:
             raise ValueError("sweep spec {}: run {} has unknown keys {}".format(path, i + 1, ", ".join(sorted(bad))))
+        for key in ("params", "task_params"):
+            if not isinstance(entry.get(key, {}), dict):
+                raise ValueError("sweep spec {}: run {}: {} must be a table such as {{ alpha = 0.1 }}".format(
+                    path, i + 1, key))
         for params in _grid(entry.get("params", {})):
             for task_params in _grid(entry.get("task_params", {})):
                 for seed in seeds:
@@ -85,7 +89,8 @@ def load_spec(path):
 
     seen = set()
     for config in configs:
-        key = (config.agent, repr(sorted(config.params.items())), repr(sorted(config.task_params.items())))
+        key = (config.agent, repr(sorted(config.params.items())), repr(sorted(config.task_params.items())),
+               config.reward)
         if key not in seen:
             seen.add(key)
             Run(config)

@@ -120,6 +120,9 @@ def export(run_dir, target, out, calibration=None):
     if target not in SHEBANGS:
         raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
     config, _, _ = load_run(run_dir)
+    if config.task not in ("line-follow", "beacon"):
+        raise ValueError("the brick program runs line-follow and beacon; {} runs stay in the simulator".format(
+            config.task))
     if config.agent == registry.HEURISTIC:
         raise ValueError("the heuristic learns nothing to export; export a learning agent's run")
     if config.reward and config.reward not in ("on-track", "forward-on-track"):
@@ -129,8 +132,13 @@ def export(run_dir, target, out, calibration=None):
         raise ValueError("{} is not empty; choose a new --out folder".format(out))
     cal = None
     if calibration is not None:
+        if not os.path.isfile(calibration):
+            raise ValueError("calibration file not found: {}".format(calibration))
         with open(calibration) as f:
-            cal = Calibration.from_dict(json.load(f)).to_dict()
+            try:
+                cal = Calibration.from_dict(json.load(f)).to_dict()
+            except ValueError as e:
+                raise ValueError("{} is not a calibration: {}".format(calibration, e)) from None
     sim_config = type(config).from_dict(dict(config.to_dict(), robot=None))
     run = Run(sim_config)
     stores = [n for n in STORE_FILES if os.path.exists(os.path.join(run_dir, n))]

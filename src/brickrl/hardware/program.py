@@ -17,7 +17,9 @@ on the screen (or console) and the LEDs. Every episode is appended to
 """
 
 import json
+import os
 
+from ..core.compat import sync
 from ..core.features import Calibration
 from ..core.loop import run_episode
 from ..core.rng import Random
@@ -38,9 +40,17 @@ def read_json(path):
 
 
 def write_json(path, data):
-    with open(path, "w") as f:
+    """Write to a temporary name, sync, then rename over ``path``: a power cut leaves the
+    old file or the new one, never half of one (MicroPython's ``os`` has ``rename``)."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
         f.write(json.dumps(data))
-        f.flush()
+        sync(f)
+    try:
+        os.rename(tmp, path)
+    except OSError:  # FAT will not rename over a file: then a cut loses it, never half of it
+        os.remove(path)
+        os.rename(tmp, path)
 
 
 class Program:
@@ -69,7 +79,7 @@ class Program:
         if not fresh:
             try:
                 return Calibration.from_dict(read_json(path))
-            except OSError:
+            except (OSError, ValueError):  # none yet, or unreadable: calibrate again
                 pass
         cal = calibrate(self.brick, button_prompt(self.brick, self.show))
         write_json(path, cal.to_dict())

@@ -64,10 +64,10 @@ class RemoteBrick(Brick):
         request = protocol.encode({"token": self._token, "id": self._id, "op": op, "args": list(args)})
         timeout = self.timeout_s + (args[0] / 1000.0 if op == "wait" else 0)
         for attempt in (0, 1):
+            if self._sock is None:
+                self._connect()  # its own one-line error if the robot cannot be reached
+                self.reconnects += attempt
             try:
-                if self._sock is None:
-                    self._connect()
-                    self.reconnects += attempt
                 self._sock.settimeout(timeout)
                 self._sock.sendall(request)
                 line = self._file.readline(protocol.MAX_LINE + 1)

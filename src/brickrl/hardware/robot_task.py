@@ -56,8 +56,8 @@ class RobotTask:
         self.heuristic = self.task.heuristic
 
     def arrived(self):
-        """The beacon close and nearly straight ahead, as the IR sensor reads it."""
-        distance, heading = self.brick.beacon()
+        """The beacon close and nearly straight ahead, in the step's own IR reading."""
+        distance, heading = self.task.reading
         self._arrived = (distance is not None and distance <= self.arrive_distance
                          and abs(heading) <= self.arrive_heading)
         return self._arrived

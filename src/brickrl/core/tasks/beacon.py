@@ -62,10 +62,12 @@ class BeaconTask:
         self.step_cost = step_cost
         self.crash_cost = crash_cost
         self.last_side = 0
+        self.reading = (None, None)
 
     def observe(self):
-        """The discrete state of the current IR reading."""
-        distance, heading = self.brick.beacon()
+        """The discrete state of a new IR reading, kept as ``reading`` for the world's
+        arrival test (one sensor read per step: each costs ~1 ms on ev3dev)."""
+        self.reading = distance, heading = self.brick.beacon()
         if distance is None or heading is None:
             return self.index.n_states + self.last_side
         self.last_side = 0 if heading < 0 else 1
