@@ -14,7 +14,7 @@ from brickrl.core import Random
 from brickrl.experiments.tasks import make_task, view
 from brickrl.experiments.trainer import RunConfig, train
 from brickrl.hardware import encoding
-from brickrl.hardware.export import encoding_spec, export, needed_modules
+from brickrl.hardware.export import export, needed_modules
 
 from hwkit import FAKE_LIBS, FAKES
 
@@ -106,8 +106,7 @@ def test_the_brick_encodes_observations_as_the_trainer_does(task, agent, params)
     sim, options = make_task(task, 0, params)
     tabular = agent in ("q-learning", "soq")
     pc = view(sim, options, tabular)
-    brick = encoding.encoder(json.loads(json.dumps(encoding_spec(task, options, tabular,
-                                                                 getattr(sim, "n_states", None)))))
+    brick = encoding.encoder(json.loads(json.dumps(pc.spec)))
     rng = Random(4)
     for _ in range(50):
         obs = [rng.random() - 0.5, rng.random() - 0.5] if task == "line-follow" else rng.randrange(sim.n_states)

@@ -7,7 +7,7 @@ state is one-hot coded; the line follower's readings are used raw, or tile coded
 ``features=tiles``). The heuristic of each task acts on the task's own observation.
 """
 
-from brickrl.core.features import Discretizer, StateIndex, TileCoder
+from brickrl.core.encoding import encoder, encoding_spec
 
 from .registry import unknown_name
 
@@ -110,30 +110,12 @@ class TaskView:
 
 
 def view(task, options, tabular):
-    """Adapt ``task`` for a tabular (state index) or linear (feature vector) agent."""
-    if hasattr(task, "n_states"):  # discrete states
-        if tabular:
-            return TaskView(task, lambda s: s, task.n_states)
-        n = task.n_states
-
-        def one_hot(s):
-            x = [0.0] * n
-            x[s] = 1.0
-            return x
-
-        return TaskView(task, one_hot, n)
-    if tabular and "bins" not in options:
-        raise ValueError("this task's observation is continuous: use linear-sarsa (or the heuristic)")
-    if tabular:
-        bins = options["bins"]
-        index = StateIndex([Discretizer(-0.5, 0.5, bins), Discretizer(-0.5, 0.5, bins)])
-        return TaskView(task, index.index, index.n_states)
-    if options.get("features", "raw") == "tiles":
-        coder = TileCoder([-0.5, -0.5], [0.5, 0.5], options["tiles"], options["tilings"])
-        return TaskView(task, coder.features, coder.n_features)
-    if options.get("features", "raw") != "raw":
-        raise ValueError("features must be 'raw' or 'tiles', got {!r}".format(options["features"]))
-    return TaskView(task, list, task.n_features)
+    """Adapt ``task`` for a tabular (state index) or linear (feature vector) agent, as
+    ``core.encoding`` specifies; the spec is kept as ``view.spec`` (a brick reuses it)."""
+    spec = encoding_spec(options, tabular, getattr(task, "n_states", None), getattr(task, "n_features", None))
+    result = TaskView(task, encoder(spec), spec["size"])
+    result.spec = spec
+    return result
 
 
 def _flag(value):

@@ -13,8 +13,6 @@ import os
 import shutil
 import stat
 
-from brickrl.core.features import Discretizer, StateIndex, TileCoder
-
 SHEBANGS = {"ev3dev": "#!/usr/bin/env python3", "pybricks": "#!/usr/bin/env pybricks-micropython"}
 ADAPTERS = {"ev3dev": "brickrl.hardware.ev3dev2", "pybricks": "brickrl.hardware.pybricks"}
 ROOTS = ("brickrl.hardware.program",)
@@ -39,23 +37,6 @@ from brickrl.hardware.server import main
 
 main(backend="{target}")
 '''
-
-
-def encoding_spec(task_name, options, tabular, n_states=None):
-    """How ``experiments.tasks.view`` encodes this task's observations, as a JSON spec
-    for ``hardware.encoding``; tests check the two agree."""
-    if task_name == "beacon":
-        return {"kind": "identity"} if tabular else {"kind": "one-hot", "size": n_states}
-    if tabular:
-        bins = options["bins"]
-        index = StateIndex([Discretizer(-0.5, 0.5, bins), Discretizer(-0.5, 0.5, bins)])
-        return {"kind": "index", "index": index.to_dict()}
-    if options["features"] == "tiles":
-        coder = TileCoder([-0.5, -0.5], [0.5, 0.5], options["tiles"], options["tilings"])
-        return {"kind": "tiles", "coder": coder.to_dict()}
-    if options["features"] != "raw":
-        raise ValueError("features must be 'raw' or 'tiles', got {!r}".format(options["features"]))
-    return {"kind": "raw"}
 
 
 def _module_file(name):
@@ -145,12 +126,11 @@ def export(run_dir, target, out, calibration=None):
     if stores:
         Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=config.store).open()
     options = task_options(config.task, config.task_params)
-    tabular = config.agent in registry.TABULAR
     from brickrl.hardware import DEFAULT_PORTS
 
     program = {"format": 1, "target": target, "task": config.task, "agent": config.agent, "seed": config.seed,
                "options": options, "max_steps": options["max_steps"], "reward": config.reward,
-               "encoding": encoding_spec(config.task, options, tabular, getattr(run.task, "n_states", None)),
+               "encoding": run.view.spec,
                "ports": DEFAULT_PORTS[config.task]}
     os.makedirs(out, exist_ok=True)
     modules = needed_modules(target)
