@@ -8,6 +8,7 @@ import functools
 import json
 import os
 import sqlite3
+import sys
 
 import click
 
@@ -16,6 +17,23 @@ from brickrl import __version__
 
 class BadInput(click.ClickException):
     exit_code = 2
+
+
+class OneLineGroup(click.Group):
+    """Every error is one line on stderr, ``Error: ...``, including click's own usage
+    errors (which would otherwise add the usage and a hint)."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as e:
+            click.echo("Error: {}".format(e.format_message()), err=True)
+            sys.exit(e.exit_code)
+        except click.Abort:
+            click.echo("Aborted!", err=True)
+            sys.exit(1)
+        if isinstance(code, int) and code:
+            sys.exit(code)
 
 
 def friendly(fn):
@@ -54,7 +72,7 @@ def _echo_json(data):
     click.echo(json.dumps(data, indent=2, sort_keys=True))
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=OneLineGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="brickrl")
 def main():
     """Reinforcement learning on LEGO Mindstorms robots: simulator, PC and EV3 brick."""
@@ -97,11 +115,13 @@ def demo(out, seeds, episodes):
         seeds, episodes))
     click.echo("  heuristic lap:               {:.0f} steps".format(s["heuristic_lap_steps"]))
     first, lap, ratio = s["first_test_lap_episode"], s["final_test_lap_steps"], s["ratio_to_heuristic"]
-    click.echo("  first greedy lap (median):   episode {}".format(first["median"]))
-    click.echo("  learned greedy lap (median): {} steps".format(
-        "{:.0f}".format(lap["median"]) if lap["median"] else "none"))
+    none = "no seed lapped within {} episodes".format(episodes)
+    click.echo("  first greedy lap (median):   {}".format(
+        "episode {:g}".format(first["median"]) if first["median"] else none))
+    click.echo("  learned greedy lap (median): {}".format(
+        "{:.0f} steps".format(lap["median"]) if lap["median"] else none))
     click.echo("  learned / heuristic:         {}".format(
-        "{:.2f}".format(ratio["median"]) if ratio["median"] else "n/a"))
+        "{:.2f}".format(ratio["median"]) if ratio["median"] else "-"))
     click.echo("Replay (open in a browser): {}".format(os.path.abspath(s["replay"]["path"])))
     click.echo("Report: {}".format(os.path.abspath(out)))
 
@@ -126,13 +146,33 @@ def demo(out, seeds, episodes):
 @friendly
 def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record, time_limit,
           robot):
-    """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes."""
+    """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes.
+
+    With --resume, the run's own settings are read from --out; give --episodes (the new
+    total) and, if you like, --time-limit; other options given must match the run's."""
     from brickrl.experiments.results import ResultsDB
-    from brickrl.experiments.trainer import RunConfig, train as train_run
+    from brickrl.experiments.trainer import RunConfig, load_run, train as train_run
 
     agent_params, task_params = parse_params(params)
     config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every,
                        time_limit_s=time_limit, store=store, record=record, robot=robot)
+    if resume:
+        if out is None:
+            raise ValueError("--resume needs --out RUN_DIR, the run to continue")
+        ctx = click.get_current_context()
+        given = {name for name in ctx.params
+                 if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE}
+        saved = load_run(out)[0].to_dict()
+        mine = config.to_dict()
+        for field, option in (("episodes", "episodes"), ("time_limit_s", "time_limit"), ("seed", "seed"),
+                              ("reward", "reward"), ("store", "store"), ("record", "record"),
+                              ("test_every", "test_every"), ("robot", "robot")):
+            if option in given:
+                saved[field] = mine[field]
+        if "params" in given:
+            saved["params"], saved["task_params"] = agent_params, task_params
+        saved["task"], saved["agent"] = task, agent  # the trainer refuses them if they differ
+        config = RunConfig.from_dict(saved)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)

@@ -89,7 +89,7 @@ def test_bad_reward_functions_fail_cleanly_and_leave_no_complete_result(tmp_path
     _one_line_error(_run("train", "line-follow", "--agent", "soq", "--reward", tmp_path / "none.py:f"),
                     "reward file not found")
     _one_line_error(_run("train", "line-follow", "--agent", "soq", "--reward", "staying-alive"),
-                    "reward must be one of")
+                    "unknown reward of task line-follow")
 
 
 def test_a_good_reward_file_trains(tmp_path):
@@ -107,3 +107,30 @@ def test_walker_task_through_the_cli(tmp_path):
     assert json.loads((tmp_path / "w" / "summary.json").read_text())["test_speed_mm_s"] is not None
     _one_line_error(_run("train", "walker", "--agent", "soq", "--out", tmp_path / "x"), "continuous")
     assert not (tmp_path / "x").exists()
+
+
+def test_resume_reads_the_run_s_own_settings(tmp_path):
+    run = tmp_path / "run"
+    first = _run("train", "beacon", "--agent", "soq", "--episodes", 2, "--seed", 4, "--param", "alpha=0.3",
+                 "--param", "task.heading_bins=9", "--reward", "arrival", "--out", run)
+    assert first.exit_code == 0, first.output
+    more = _run("train", "beacon", "--agent", "soq", "--episodes", 3, "--out", run, "--resume")
+    assert more.exit_code == 0, more.output
+    config = json.loads((run / "config.json").read_text())
+    assert (config["seed"], config["params"], config["task_params"], config["episodes"]) == (
+        4, {"alpha": 0.3}, {"heading_bins": 9}, 3)
+    _one_line_error(_run("train", "beacon", "--agent", "soq", "--episodes", 4, "--out", run, "--resume",
+                         "--param", "alpha=0.5"), "other settings (params")
+
+
+def test_more_mistakes_get_one_line(tmp_path):
+    _one_line_error(_run("train", "line-follow", "--agent", "soq", "--reward", "forward-on-trak"),
+                    "did you mean 'forward-on-track'")
+    _one_line_error(_run("train", "line-follow", "--agent", "soq", "--reward", "mine.py"), "file.py:function")
+    _one_line_error(_run("train", "beacon", "--agent", "heuristic", "--param", "alpha=0.1"), "no agent parameters")
+    _one_line_error(_run("train", "beacon", "--agent", "soq", "--param", "epsilon=abc"), "epsilon must be")
+    _one_line_error(_run("train", "beacon", "--agent", "soq", "--db", tmp_path / "no" / "such" / "r.db"),
+                    "unable to open database")
+    _one_line_error(_run("reproduce", "soq-beacon", "--episodes", 3, "--out", tmp_path / "b"), "at least 10")
+    _one_line_error(_run("demo", "--seeds", 0), "Invalid value for '--seeds'")
+    _one_line_error(_run("bogus"), "No such command 'bogus'")

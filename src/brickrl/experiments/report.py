@@ -77,7 +77,7 @@ def report(source, out_dir):
     for config, rows in runs:
         groups.setdefault((config["task"], label(config)), []).append(rows)
     tasks = sorted(set(t for t, _ in groups))
-    fig, axes = plt.subplots(len(tasks), 2, figsize=(11, 4 * len(tasks)), squeeze=False)
+    fig, axes = plt.subplots(len(tasks), 2, figsize=(11, 5.5 * len(tasks)), squeeze=False)
     summary = {"groups": []}
     for row_axes, task in zip(axes, tasks):
         for (t, name), runs_rows in sorted(groups.items()):
@@ -113,8 +113,11 @@ def report(source, out_dir):
         row_axes[1].set(title="{}: greedy test".format(task), xlabel="episode",
                         ylabel={"line-follow": "lap progress", "walker": "speed (mm/s)"}.get(task, "steps to beacon"))
         for ax in row_axes:
-            ax.legend(fontsize=7)
             ax.grid(alpha=0.3)
+        # One legend per task, under its row, so that it never covers a curve.
+        handles, names = row_axes[1].get_legend_handles_labels()
+        row_axes[0].legend(handles, names, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=2,
+                           frameon=False)
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "learning_curves.png"), dpi=110)
     plt.close(fig)

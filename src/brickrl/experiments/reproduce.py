@@ -37,7 +37,6 @@ def _run_all(jobs, out_dir, workers, runs_dir=None):
     db_path = os.path.join(out_dir, "results.db")
     if os.path.exists(db_path):
         raise ValueError("{} already holds results; choose another --out".format(db_path))
-    ResultsDB(db_path).close()
     results = _local([c.to_dict() for _, c in jobs], db_path, workers, runs_dir)
     failed = [r["error"] for r in results if "error" in r]
     if failed:

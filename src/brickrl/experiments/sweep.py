@@ -127,18 +127,23 @@ def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None):
             LocalCluster, or a Dask scheduler address such as ``tcp://host:8786``.
     """
     configs = [c.to_dict() for c in load_spec(spec_path)]
-    from .results import ResultsDB
-
-    ResultsDB(db_path).close()  # create the schema once, before the workers race for it
     if scheduler is None:
         return _local(configs, db_path, workers, out_dir)
     return _dask(configs, db_path, workers, scheduler, out_dir)
+
+
+def _create(db_path):
+    """Create the database and its schema once, before the workers race for it."""
+    from .results import ResultsDB
+
+    ResultsDB(db_path).close()
 
 
 def _local(configs, db_path, workers, out_dir):
     import concurrent.futures
     import multiprocessing
 
+    _create(db_path)
     workers = workers or os.cpu_count() or 1
     if workers == 1:
         return [run_job(c, db_path, out_dir) for c in configs]
@@ -163,6 +168,7 @@ def _dask(configs, db_path, workers, scheduler, out_dir):
         except (OSError, TimeoutError, ValueError) as e:
             raise ValueError("cannot reach the Dask scheduler at {}: {}".format(scheduler, e)) from None
     try:
+        _create(db_path)
         futures = client.map(run_job, configs, db_path=db_path, out_dir=out_dir, pure=False)
         return client.gather(futures)
     finally:

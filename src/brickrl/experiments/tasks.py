@@ -39,6 +39,22 @@ def task_options(name, params):
     return options
 
 
+def check_reward(name, reward):
+    """A reward of task ``name``: a built-in name (suggesting the closest) or a callable."""
+    if reward is None:
+        return reward
+    if callable(reward):
+        if len(REWARDS[name]) == 1:
+            raise ValueError("the {} task's reward is fixed ({!r}); a reward file is for line-follow".format(
+                name, REWARDS[name][0]))
+        return reward
+    if isinstance(reward, str) and reward.endswith(".py"):
+        raise ValueError("a reward file is given as file.py:function, got {!r}".format(reward))
+    if reward not in REWARDS[name]:
+        raise unknown_name("reward of task {}".format(name), reward, REWARDS[name])
+    return reward
+
+
 def make_task(name, seed, params=None, reward=None, robot=None):
     """The simulated task ``name`` seeded with ``seed``, or with ``robot``
     ("remote:HOST:PORT") the core task over that robot; returns (task, options)."""
@@ -50,6 +66,7 @@ def make_task(name, seed, params=None, reward=None, robot=None):
         options = task_options(name, {k: v for k, v in params.items() if k not in ROBOT_OPTIONS})
         return robot_task(name, robot, options, reward, **own), options
     options = task_options(name, params or {})
+    reward = check_reward(name, reward)
     if name == "line-follow":
         from brickrl.sim import LineFollowSim
 
@@ -59,8 +76,6 @@ def make_task(name, seed, params=None, reward=None, robot=None):
         from brickrl.core.tasks.walker import PauseGait
         from brickrl.sim.walker import WalkerSim
 
-        if reward not in (None, "brightness-change"):
-            raise ValueError("the walker task's reward is fixed ('brightness-change'); got {!r}".format(reward))
         task = WalkerSim(seed=seed, encoders=options["encoders"], stop_action=options["stop_action"],
                          period_ms=options["period_ms"])
         gait = PauseGait(options["pause"])
@@ -69,8 +84,6 @@ def make_task(name, seed, params=None, reward=None, robot=None):
     else:
         from brickrl.sim import BeaconSim
 
-        if reward not in (None, "arrival"):
-            raise ValueError("the beacon task's reward is fixed ('arrival'); got {!r}".format(reward))
         task = BeaconSim(seed=seed, period_ms=options["period_ms"],
                          heading_bins=options["heading_bins"], distance_bins=options["distance_bins"])
     return task, options

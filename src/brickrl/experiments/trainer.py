@@ -65,6 +65,8 @@ class RunConfig:
             raise ValueError("time_limit_s must be > 0, got {!r}".format(self.time_limit_s))
         if self.agent != registry.HEURISTIC:
             registry.agent_class(self.agent)
+        elif self.params:
+            raise ValueError("the heuristic takes no agent parameters, got {}".format(", ".join(sorted(self.params))))
         return self
 
     def to_dict(self):
@@ -112,6 +114,12 @@ class Run:
         trace, self.view.trace = self.view.trace, None
         return (episode, mode, result["return"], result["steps"], metrics), trace
 
+    def close(self):
+        """Let go of a real robot's link (the simulator holds nothing)."""
+        brick = getattr(self.task, "brick", None)
+        if self.config.robot is not None and hasattr(brick, "close"):
+            brick.close()
+
     def records(self, mode):
         return self.config.record == "all" or (self.config.record == "test" and mode == "test")
 
@@ -134,8 +142,8 @@ def summarize(config, rows):
     if config.task == "line-follow":
         lap_train = [r[0] for r in train if r[4]["lap"]]
         lap_test = [r for r in test if r[4]["lap"]]
-        out["first_train_lap_episode"] = lap_train[0] if lap_train else None
-        out["first_test_lap_episode"] = lap_test[0][0] if lap_test else None
+        out["first_train_lap_episode"] = lap_train[0] + 1 if lap_train else None  # 1-based, as reports count
+        out["first_test_lap_episode"] = lap_test[0][0] + 1 if lap_test else None
         out["first_test_lap_steps"] = lap_test[0][3] if lap_test else None
         out["last_test_lap_steps"] = test[-1][3] if test and test[-1][4]["lap"] else None
         out["last_test_progress"] = test[-1][4]["progress"] if test else None
@@ -252,6 +260,8 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
         if db:
             db.fail_run(run_id, "{}: {}".format(type(e).__name__, e))
         raise
+    finally:
+        run.close()
     if run_dir is not None:
         _atomic_json(os.path.join(run_dir, "summary.json"), summary)
         _atomic_json(os.path.join(run_dir, "status.json"), {"status": "complete"})
