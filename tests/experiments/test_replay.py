@@ -8,10 +8,9 @@ import subprocess
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
+from cli_support import one_line_error, run_cli
 from PIL import Image
 
-from brickrl.cli import main
 from brickrl.experiments.replay import replay
 from brickrl.experiments.trainer import RunConfig, train
 
@@ -106,18 +105,8 @@ def test_a_broken_page_is_caught(run_dir, tmp_path):
     assert "Uncaught TypeError" in out.stderr  # and chromium's console log
 
 
-def _run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
-def _one_line_error(result, text):
-    assert result.exit_code == 2, result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("Error: ") and text in lines[0], result.output
-
-
 def test_cli_writes_the_page_and_the_trajectory(run_dir, tmp_path):
-    result = _run("replay", run_dir, "--episode", 0, "--mode", "train", "--out", tmp_path / "r.html",
+    result = run_cli("replay", run_dir, "--episode", 0, "--mode", "train", "--out", tmp_path / "r.html",
                   "--png", tmp_path / "t.png")
     assert result.exit_code == 0, result.output
     assert "train episode 0" in result.output
@@ -126,11 +115,11 @@ def test_cli_writes_the_page_and_the_trajectory(run_dir, tmp_path):
 
 
 def test_cli_bad_input_is_one_line(run_dir, tmp_path):
-    _one_line_error(_run("replay", tmp_path / "nope", "--out", tmp_path / "r.html"), "run directory not found")
-    _one_line_error(_run("replay", run_dir, "--episode", 7, "--out", tmp_path / "r.html"),
+    one_line_error(run_cli("replay", tmp_path / "nope", "--out", tmp_path / "r.html"), "run directory not found")
+    one_line_error(run_cli("replay", run_dir, "--episode", 7, "--out", tmp_path / "r.html"),
                     "no recorded test episode 7")
     bare = tmp_path / "bare"
     train(RunConfig("line-follow", "sarsa", episodes=1, record="none", task_params={"max_steps": 50}),
           str(bare), show_progress=False)
-    _one_line_error(_run("replay", bare, "--out", tmp_path / "r.html"), "no recorded test episodes")
+    one_line_error(run_cli("replay", bare, "--out", tmp_path / "r.html"), "no recorded test episodes")
     assert not (tmp_path / "r.html").exists()

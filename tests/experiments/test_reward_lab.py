@@ -4,9 +4,8 @@ import json
 import math
 
 import pytest
-from click.testing import CliRunner
+from cli_support import one_line_error, run_cli
 
-from brickrl.cli import main
 from brickrl.experiments import reward_lab
 from brickrl.experiments.exploits import find_exploits
 from brickrl.experiments.trainer import RunConfig, train
@@ -81,16 +80,6 @@ def on_track_run(tmp_path_factory):
     return run
 
 
-def _run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
-def _one_line_error(result, text):
-    assert result.exit_code == 2, result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("Error: ") and text in lines[0], result.output
-
-
 def test_on_track_run_is_flagged_and_the_fix_unflags_it(on_track_run, tmp_path):
     own = reward_lab.lab(str(on_track_run))
     assert own["reward"] == "on-track" and own["flagged"]["oscillating"]
@@ -99,10 +88,10 @@ def test_on_track_run_is_flagged_and_the_fix_unflags_it(on_track_run, tmp_path):
     assert sum(e["return"] for e in fixed["episodes"]) < sum(e["logged_return"] for e in fixed["episodes"])
     user = tmp_path / "mine.py"
     user.write_text("def paid_for_nothing(obs, action, next_obs):\n    return 0.0\n")
-    assert _run("reward-lab", on_track_run, "--reward", "{}:paid_for_nothing".format(user)).exit_code == 0
-    result = _run("reward-lab", on_track_run, "--json")
+    assert run_cli("reward-lab", on_track_run, "--reward", "{}:paid_for_nothing".format(user)).exit_code == 0
+    result = run_cli("reward-lab", on_track_run, "--json")
     assert result.exit_code == 0 and json.loads(result.output)["flagged"]["oscillating"]
-    table = _run("reward-lab", on_track_run).output
+    table = run_cli("reward-lab", on_track_run).output
     assert "oscillating:" in table and "e.g. test episode" in table
 
 
@@ -115,14 +104,14 @@ def test_example_reproduces_the_hack_and_the_fix_on_a_tiny_budget(tmp_path):
 
 
 def test_bad_input_is_one_line(on_track_run, tmp_path):
-    _one_line_error(_run("reward-lab", tmp_path / "nope"), "run directory not found")
-    _one_line_error(_run("reward-lab"), "give either RUN_DIR or --example")
+    one_line_error(run_cli("reward-lab", tmp_path / "nope"), "run directory not found")
+    one_line_error(run_cli("reward-lab"), "give either RUN_DIR or --example")
     test_only = tmp_path / "test-only"
     train(RunConfig("line-follow", "sarsa", episodes=1, record="test", task_params={"max_steps": 50}),
           str(test_only), show_progress=False)
-    _one_line_error(_run("reward-lab", test_only), "has no training traces")
-    _one_line_error(_run("reward-lab", on_track_run, "--reward", tmp_path / "missing.py:f"), "reward file not found")
+    one_line_error(run_cli("reward-lab", test_only), "has no training traces")
+    one_line_error(run_cli("reward-lab", on_track_run, "--reward", tmp_path / "missing.py:f"), "reward file not found")
     broken = tmp_path / "broken.py"
     broken.write_text("def r(obs, action, next_obs):\n    return obs[5]\n")
-    _one_line_error(_run("reward-lab", on_track_run, "--reward", "{}:r".format(broken)), "raised IndexError")
-    _one_line_error(_run("reward-lab", on_track_run, "--reward", "upside-down"), "upside-down")
+    one_line_error(run_cli("reward-lab", on_track_run, "--reward", "{}:r".format(broken)), "raised IndexError")
+    one_line_error(run_cli("reward-lab", on_track_run, "--reward", "upside-down"), "upside-down")

@@ -13,7 +13,6 @@ value; the fixture truncates after each write of the library's, and records it.
 """
 
 import os
-import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKES = os.path.join(HERE, "fakes")

@@ -2,7 +2,6 @@
 short training runs from the PC against ``serve --sim``."""
 
 import json
-import os
 import socket
 import subprocess
 import sys

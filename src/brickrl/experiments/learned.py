@@ -1,33 +1,15 @@
 """What a run's agent learned, as a grid a student can read: the best action per state.
 
-``load_agent(run_dir)`` rebuilds the run's agent as ``trainer.Run`` does and loads
-what it learned from its store. ``policy_grid(run)`` lays the line follower's two
+``policy_grid(run)`` (of a run from ``trainer.load_trained``) lays the line follower's two
 light readings out as rows (left) and columns (right): for a tabular agent each cell
 is one state of its table and holds the stored best action (None if never updated);
 for a linear agent the cells sample the readings and hold its greedy action there.
 """
 
-import os
-
-from brickrl.core.store import Store
-
 from . import registry
-from .trainer import Run, load_run
 
 LINEAR_CELLS = 11
 """Cells per side when sampling a linear agent's greedy policy."""
-
-
-def load_agent(run_dir):
-    """The run (``trainer.Run``) with its agent loaded from the run's store."""
-    config, _, _ = load_run(run_dir)
-    run = Run(config)
-    if config.agent != registry.HEURISTIC:
-        path = os.path.join(run_dir, "agent.store")
-        if not os.path.exists(path) and not os.path.exists(path + ".1"):
-            raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
-        Store(path, run.agent, run.rng, strategy=config.store).open()
-    return run
 
 
 def _best(table, state):

@@ -17,10 +17,10 @@ import os
 
 from PIL import Image
 
-from .learned import cell_of, load_agent, policy_grid
+from .learned import cell_of, policy_grid
 from .tasks import REWARDS
 from .traces import list_traces, read_trace
-from .trainer import load_run
+from .trainer import load_run, load_trained
 
 MAT_PX = 360
 """Longest side of the embedded mat image, in pixels (small file, still readable)."""
@@ -148,7 +148,7 @@ def replay(run_dir, out, episode=None, mode="test"):
     """Write the replay page of one recorded episode; returns {"path", "bytes", "episode", "mode", "steps"}."""
     episode, mode = pick_episode(run_dir, episode, mode)
     header, steps = read_trace(run_dir, episode, mode)
-    page = render(load_agent(run_dir), header, steps)
+    page = render(load_trained(run_dir), header, steps)
     folder = os.path.dirname(os.path.abspath(out))
     os.makedirs(folder, exist_ok=True)
     with open(out + ".tmp", "w") as f:

@@ -365,15 +365,23 @@ def load_run(run_dir):
     return config, status, summary
 
 
-def evaluate(run_dir, episodes=10):
-    """Greedy test episodes of a run's learned agent (from its store); returns a summary."""
-    config, status, _ = load_run(run_dir)
+def load_trained(run_dir):
+    """The run (``Run``) of a run directory, its agent loaded from the run's store."""
+    config, _, _ = load_run(run_dir)
     run = Run(config)
     if config.agent != registry.HEURISTIC:
         path = os.path.join(run_dir, "agent.store")
         if not os.path.exists(path) and not os.path.exists(path + ".1"):
             raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
         Store(path, run.agent, run.rng, strategy=config.store).open()
+    return run
+
+
+def evaluate(run_dir, episodes=10):
+    """Greedy test episodes of a run's learned agent (from its store); returns a summary."""
+    _, status, _ = load_run(run_dir)
+    run = load_trained(run_dir)
+    config = run.config
     rows = [run.episode(10 ** 6 + k, "test")[0] for k in range(episodes)]
     out = {"run_dir": run_dir, "status": status.get("status"), "episodes": episodes,
            "mean_steps": sum(r[3] for r in rows) / episodes,
