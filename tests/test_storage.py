@@ -7,8 +7,7 @@ import pytest
 from brickrl.core import UntriedFirst
 from brickrl.core.cost import PRESETS
 from brickrl.core.toy_tasks import Grid
-from brickrl.experiments.storage import (RUNS, Embedded, format_report, registry_agents,
-                                         storage_experiment)
+from brickrl.experiments.storage import RUNS, Embedded, format_report, registry_agents, storage_experiment
 
 
 def _result(task, episodes=30):

@@ -151,7 +151,9 @@ def train(task, agent, episodes, seed, reward, params, out, store, resume, test_
     With --resume, the run's own settings are read from --out; give --episodes (the new
     total) and, if you like, --time-limit; other options given must match the run's."""
     from brickrl.experiments.results import ResultsDB
-    from brickrl.experiments.trainer import RunConfig, load_run, train as train_run
+    from brickrl.experiments.runconfig import RunConfig
+    from brickrl.experiments.rundir import load_run
+    from brickrl.experiments.trainer import train as train_run
 
     agent_params, task_params = parse_params(params)
     config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every,
@@ -236,8 +238,8 @@ def report(source, out):
 @friendly
 def reproduce(name, seeds, out, episodes, as_json):
     """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage."""
-    from brickrl.experiments.reproduce import REPRODUCTIONS, summarize
     from brickrl.experiments.registry import unknown_name
+    from brickrl.experiments.reproduce import REPRODUCTIONS, summarize
 
     if name not in REPRODUCTIONS:
         raise unknown_name("reproduction", name, REPRODUCTIONS)

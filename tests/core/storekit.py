@@ -1,12 +1,11 @@
 """Helpers for the store's tests: a file system that crashes on cue, the three table
 kinds behind small agents, and state fingerprints. Plain Python, for both interpreters."""
 
-from support import OneHot
-
 from brickrl.core import SOQ, Decaying, EpsilonGreedy, LinearSarsa, QLearning, Random, run_episode
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 from brickrl.core.toy_tasks import Chain
+from support import OneHot
 
 
 class Crash(Exception):

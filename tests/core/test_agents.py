@@ -3,11 +3,9 @@
 import json
 
 from agents import every, linear, tabular
-from support import OneHot, raises
-
-from brickrl.core import (SOQ, LinearSarsa, QLearning, Random, Sarsa, SarsaLambda,
-                          from_dict, run_episode)
+from brickrl.core import SOQ, LinearSarsa, QLearning, Random, Sarsa, SarsaLambda, from_dict, run_episode
 from brickrl.core.toy_tasks import Chain, Grid
+from support import OneHot, raises
 
 
 def _task(obs_fn, task):

@@ -1,6 +1,5 @@
-from support import close, raises
-
 from brickrl.core import Calibration, Discretizer, StateIndex, TileCoder, from_dict
+from support import close, raises
 
 
 def test_discretizer_bins_and_clips():

@@ -2,10 +2,9 @@
 CPython and MicroPython alike (both use IEEE doubles and ``core.rng.Random``)."""
 
 from agents import linear, tabular
-from support import OneHot, close
-
 from brickrl.core import Random, run_episode
 from brickrl.core.toy_tasks import Chain
+from support import OneHot, close
 
 TABULAR = [
     [-2.74192640625, -2.345503125, -2.0586125, -1.760140625, -1.524, -0.96875, 0.0, 0.0],

@@ -9,11 +9,19 @@ smaller one (they grow past 1 when a wall is bumped repeatedly), and so do the l
 agents, whose per-action bias doubles the effective step on one-hot features.
 """
 
-from support import OneHot
-
-from brickrl.core import (SOQ, EpsilonGreedy, LinearSarsa, QLearning, Random, Sarsa,
-                          SarsaLambda, UntriedFirst, run_episode)
+from brickrl.core import (
+    SOQ,
+    EpsilonGreedy,
+    LinearSarsa,
+    QLearning,
+    Random,
+    Sarsa,
+    SarsaLambda,
+    UntriedFirst,
+    run_episode,
+)
 from brickrl.core.toy_tasks import Chain, Grid
+from support import OneHot
 
 SEEDS = (0, 1, 2)
 BUDGET = 200

@@ -1,6 +1,5 @@
-from support import close, raises
-
 from brickrl.core import LinearApproximator, Random, from_dict
+from support import close, raises
 
 
 def test_value_is_dot_product_plus_bias():

@@ -1,7 +1,6 @@
-from support import raises
-
 from brickrl.core import BestActionTable, EpsilonGreedy, Greedy, Random, UntriedFirst, from_dict
 from brickrl.core.policies import greedy
+from support import raises
 
 
 def test_greedy_breaks_ties_at_random():

@@ -1,6 +1,5 @@
-from support import raises
-
 from brickrl.core.rng import Random
+from support import raises
 
 # The first draws of Random(2026), pinned: the same on CPython and MicroPython.
 GOLDEN_2026 = [528855666, 3388589212, 1041354874, 1392452870]

@@ -1,6 +1,5 @@
-from support import close
-
 from brickrl.core import LinearSarsa, Random, SarsaLambda
+from support import close
 
 
 def _walk(agent, steps):

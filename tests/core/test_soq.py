@@ -1,8 +1,7 @@
 """The SOQ update and exploration rules, one case each (DESIGN.md's reading)."""
 
-from support import close
-
 from brickrl.core import SOQ, Random, UntriedFirst
+from support import close
 
 
 def _agent(**kw):

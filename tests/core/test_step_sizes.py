@@ -1,6 +1,5 @@
-from support import raises
-
 from brickrl.core import Constant, Decaying, InverseVisits, from_dict
+from support import raises
 
 
 def test_step_size_schedules():

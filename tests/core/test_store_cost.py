@@ -2,13 +2,12 @@
 
 import struct
 
-from storekit import episode, history, make
-from support import close, raises
-
 from brickrl.core import QLearning
 from brickrl.core.cost import PRESETS, CostModel, preset
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
+from storekit import episode, history, make
+from support import close, raises
 
 
 class CountingFS(MemoryFS):

@@ -3,9 +3,8 @@ durable: unsynced writes dropped or kept, the last write torn. The state recover
 must be the one before the interrupted save or the one after it, the one after if
 the save returned, and training must go on from it."""
 
-from storekit import KINDS, Crash, CrashFS, episode, make, reopen, state
-
 from brickrl.core.store import Store
+from storekit import KINDS, Crash, CrashFS, episode, make, reopen, state
 
 SAVES = 8
 

@@ -2,9 +2,8 @@
 corrupted three ways. Recovery must give exactly a committed state, with its own
 sequence number, never garbage or an exception; and training must go on from it."""
 
-from storekit import KINDS, episode, history, reopen, state
-
 from brickrl.core.fs import MemoryFS
+from storekit import KINDS, episode, history, reopen, state
 
 
 def _setup(kind):

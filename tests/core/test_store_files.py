@@ -2,14 +2,13 @@
 
 import struct
 
-from storekit import history, make
-from support import raises
-
 from brickrl.core import LinearSarsa, QLearning, Random, Sarsa
 from brickrl.core.compat import crc32, crc32_pure
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 from brickrl.core.store_format import MAGIC, looks_like_store
+from storekit import history, make
+from support import raises
 
 
 def _refused(files, agent, words):

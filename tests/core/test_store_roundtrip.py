@@ -1,10 +1,9 @@
 """Store round trips: every strategy with every table kind, exact resume, real files."""
 
-from storekit import KINDS, episode, history, make, remove_dir, reopen, state, temp_dir
-from support import raises
-
 from brickrl.core.fs import Files, MemoryFS
 from brickrl.core.store import STRATEGIES, Store
+from storekit import KINDS, episode, history, make, remove_dir, reopen, state, temp_dir
+from support import raises
 
 
 def test_every_strategy_round_trips_every_table_kind():

@@ -1,6 +1,5 @@
-from support import raises
-
 from brickrl.core import BestActionTable, QTable, from_dict
+from support import raises
 
 
 def test_qtable_get_set_row_and_best_value():

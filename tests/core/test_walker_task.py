@@ -1,11 +1,17 @@
 """The walking task's core: observation, reward, actions and the pause gait, over a
 scripted brick (the simulator's legs are tested in tests/sim/test_walker.py)."""
 
-from support import close, raises
-
 from brickrl.core import Random
-from brickrl.core.tasks.walker import (BOTH, LEFT_ONLY, RIGHT_ONLY, BrightnessChange, PauseGait,
-                                       WalkerTask, action_of)
+from brickrl.core.tasks.walker import (
+    BOTH,
+    LEFT_ONLY,
+    RIGHT_ONLY,
+    BrightnessChange,
+    PauseGait,
+    WalkerTask,
+    action_of,
+)
+from support import close, raises
 
 
 class ScriptedBrick:

@@ -12,7 +12,8 @@ from cli_support import one_line_error, run_cli
 from PIL import Image
 
 from brickrl.experiments.replay import replay
-from brickrl.experiments.trainer import RunConfig, train
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.trainer import train
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 needs_chromium = pytest.mark.skipif(not os.path.exists(CHROMIUM),

@@ -4,7 +4,8 @@ import pytest
 
 from brickrl.experiments.report import report
 from brickrl.experiments.reproduce import soq_beacon, soq_storage, summarize, vamplew_line
-from brickrl.experiments.trainer import RunConfig, train
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.trainer import train
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -3,7 +3,9 @@ import json
 import pytest
 
 from brickrl.experiments.results import ResultsDB
-from brickrl.experiments.trainer import RunConfig, evaluate, read_rows, train
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.rundir import read_rows
+from brickrl.experiments.trainer import evaluate, train
 
 PAPER = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
 

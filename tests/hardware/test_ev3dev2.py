@@ -5,6 +5,7 @@ import math
 import random
 
 import pytest
+from hwkit import FakeButtons, FakeLeds
 
 from brickrl.core import Random
 from brickrl.core.brick import Brick
@@ -13,8 +14,6 @@ from brickrl.core.tasks.line_follow import LineFollowTask
 from brickrl.experiments.registry import HeuristicAgent
 from brickrl.hardware import ev3dev2 as adapter
 from brickrl.sim import LineFollowSim, World, make_mat
-
-from hwkit import FakeButtons, FakeLeds
 
 LINE_PORTS = {"outB": "left", "outC": "right"}
 LINE_SENSORS = {"in1": ("color", "left"), "in4": ("color", "right")}

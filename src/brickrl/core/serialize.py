@@ -31,8 +31,18 @@ def expect(data, type_name, version, *fields):
 
 def _registry():
     # Imported here, not at the top, so that each module can import this one.
-    from . import (features, linear, linear_sarsa, policies, qlearning, sarsa, sarsa_lambda,
-                   soq, step_sizes, tables)
+    from . import (
+        features,
+        linear,
+        linear_sarsa,
+        policies,
+        qlearning,
+        sarsa,
+        sarsa_lambda,
+        soq,
+        step_sizes,
+        tables,
+    )
 
     classes = {}
     for module in (features, linear, linear_sarsa, policies, qlearning, sarsa, sarsa_lambda,

@@ -31,9 +31,20 @@ import struct
 
 from . import store_tables
 from .fs import Files
-from .store_format import (JOURNAL_HEADER_SIZE, Corrupt, Delta, State, decode_journal_header,
-                           decode_snapshot, decode_state, encode_record, encode_snapshot,
-                           journal_header, looks_like_store, next_record)
+from .store_format import (
+    JOURNAL_HEADER_SIZE,
+    Corrupt,
+    Delta,
+    State,
+    decode_journal_header,
+    decode_snapshot,
+    decode_state,
+    encode_record,
+    encode_snapshot,
+    journal_header,
+    looks_like_store,
+    next_record,
+)
 
 __all__ = ["Store", "Recovery", "STRATEGIES"]
 

@@ -13,13 +13,12 @@ import os
 import shutil
 
 from . import registry
-from .reproduce import PAPER_AGENT, _line_seed, _run_all
 from .replay import replay
 from .report import report
+from .reproduce import PAPER_AGENT, _line_seed, _run_all
+from .runconfig import RunConfig
 from .stats import describe
-from .trainer import RunConfig
 from .trajectory import trajectory_png
-
 
 OUTPUTS = ("results.db", "results.db-wal", "results.db-shm", "learning_curves.png", "lap_steps.png",
            "report.json", "summary.json", "replay.html", "trajectory.png")

@@ -18,9 +18,10 @@ import os
 from PIL import Image
 
 from .learned import cell_of, policy_grid
+from .rundir import load_run
 from .tasks import REWARDS
 from .traces import list_traces, read_trace
-from .trainer import load_run, load_trained
+from .trainer import load_trained
 
 MAT_PX = 360
 """Longest side of the embedded mat image, in pixels (small file, still readable)."""

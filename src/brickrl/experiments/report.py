@@ -14,8 +14,8 @@ import warnings
 import numpy as np
 
 from .results import ResultsDB
+from .rundir import load_run, read_rows
 from .stats import band, describe
-from .trainer import load_run, read_rows
 
 
 def _plt():

@@ -11,9 +11,9 @@ import os
 from . import registry
 from .report import report
 from .results import ResultsDB
+from .runconfig import RunConfig
 from .stats import describe
 from .sweep import _local
-from .trainer import RunConfig
 
 PAPER_AGENT = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
 LINE_VARIANTS = (

@@ -20,9 +20,11 @@ from brickrl.core.tasks.line_follow import FORWARD, reward_function
 from .exploits import find_exploits
 from .reproduce import PAPER_AGENT
 from .rewards import load_reward
+from .runconfig import RunConfig
+from .rundir import load_run
 from .tasks import make_task
 from .traces import list_traces, read_trace
-from .trainer import RunConfig, load_run, train
+from .trainer import train
 
 KINDS = ("no-progress", "turned-around", "oscillating")
 DEFAULT_REWARD = "forward-on-track"

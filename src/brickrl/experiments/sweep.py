@@ -24,7 +24,7 @@ import itertools
 import json
 import os
 
-from .trainer import RunConfig
+from .runconfig import RunConfig
 
 try:
     import tomllib

@@ -7,75 +7,24 @@ noise) comes from generators seeded by (seed, episode, mode) alone, and the agen
 own generator is kept by the store, so a run resumed after a crash continues exactly
 as if it had never stopped, and the same seed gives the same run on any backend.
 
-A run directory holds ``config.json``, ``episodes.jsonl`` (one line per episode),
-the agent's store (``agent.store*``), ``status.json`` (running, complete or failed)
-and, only when complete, ``summary.json``.
+Run directories and their files are ``rundir.py``'s; the configuration is
+``runconfig.RunConfig``.
 """
 
-import json
 import os
 import random
 import sys
 import time
-from dataclasses import asdict, dataclass, field
 
 from brickrl.core import Random, run_episode
 from brickrl.core.fs import MemoryFS
-from brickrl.core.store import STRATEGIES, Store
+from brickrl.core.store import Store
 
 from . import registry
 from .rewards import load_reward
+from .rundir import append_rows, atomic_json, check_dir, load_run, prepare_dir, write_rows
 from .tasks import episode_metrics, make_task, view
 from .traces import write_trace
-
-RECORD = ("none", "test", "all")
-"""Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
-
-
-@dataclass
-class RunConfig:
-    """Everything that defines a run; a run directory's ``config.json``."""
-
-    task: str
-    agent: str
-    episodes: int = 30
-    seed: int = 0
-    params: dict = field(default_factory=dict)
-    task_params: dict = field(default_factory=dict)
-    reward: str = None
-    test_every: int = 1
-    time_limit_s: float = None
-    store: str = "journal"
-    record: str = "test"
-    robot: str = None  # None: the simulator; "remote:HOST:PORT": a real robot
-
-    def check(self):
-        """Refuse bad values with one clear message (before anything is written)."""
-        for name in ("episodes", "test_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError("{} must be an int >= 1, got {!r}".format(name, value))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError("seed must be an int >= 0, got {!r}".format(self.seed))
-        if self.record not in RECORD:
-            raise ValueError("record must be one of {}, got {!r}".format(", ".join(RECORD), self.record))
-        if self.store not in STRATEGIES:
-            raise ValueError("store must be one of {}, got {!r}".format(", ".join(STRATEGIES), self.store))
-        if self.time_limit_s is not None and not self.time_limit_s > 0:
-            raise ValueError("time_limit_s must be > 0, got {!r}".format(self.time_limit_s))
-        if self.agent != registry.HEURISTIC:
-            registry.agent_class(self.agent)
-        elif self.params:
-            raise ValueError("the heuristic takes no agent parameters, got {}".format(", ".join(sorted(self.params))))
-        return self
-
-    def to_dict(self):
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data):
-        known = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
-        return cls(**known)
 
 
 def episode_seed(seed, episode, mode):
@@ -122,15 +71,6 @@ class Run:
 
     def records(self, mode):
         return self.config.record == "all" or (self.config.record == "test" and mode == "test")
-
-
-def _atomic_json(path, data):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(data, f, indent=2, sort_keys=True)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def summarize(config, rows):
@@ -204,7 +144,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
     """
     run = Run(config)
     if run_dir is not None:
-        _check_dir(run_dir, config, resume)
+        check_dir(run_dir, config, resume)
     store = None
     if config.agent != registry.HEURISTIC:
         # Without a run directory the store is kept in memory: saving rounds values to
@@ -212,7 +152,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
         path, fs = (os.path.join(run_dir, "agent.store"), None) if run_dir else ("agent.store", MemoryFS())
         store = Store(path, run.agent, run.rng, strategy=config.store, fs=fs)
         store.open()  # a store of another agent or shape is refused here, before any file changes
-    rows = _prepare_dir(run_dir, config, resume) if run_dir is not None else []
+    rows = prepare_dir(run_dir, config, resume) if run_dir is not None else []
     run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir) if db else None
     start = time.time()
     try:
@@ -223,7 +163,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
             # as before, since its randomness and the restored agent are the same.
             done = run.agent.episodes if store is not None else done
             rows = [r for r in rows if r[0] < done]
-            _write_rows(run_dir, rows)
+            write_rows(run_dir, rows)
         if db and rows:
             db.add_episodes(run_id, rows)
         steps = 0
@@ -243,7 +183,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
                 rows.extend(new)
                 steps += sum(r[3] for r in new)
                 if run_dir is not None:
-                    _append_rows(run_dir, new)
+                    append_rows(run_dir, new)
                 if db:
                     db.add_episodes(run_id, new)
                 if store is not None:
@@ -256,113 +196,18 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
             summary["store_write_calls"] = store.write_calls
     except BaseException as e:
         if run_dir is not None:
-            _atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": str(e)})
+            atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": str(e)})
         if db:
             db.fail_run(run_id, "{}: {}".format(type(e).__name__, e))
         raise
     finally:
         run.close()
     if run_dir is not None:
-        _atomic_json(os.path.join(run_dir, "summary.json"), summary)
-        _atomic_json(os.path.join(run_dir, "status.json"), {"status": "complete"})
+        atomic_json(os.path.join(run_dir, "summary.json"), summary)
+        atomic_json(os.path.join(run_dir, "status.json"), {"status": "complete"})
     if db:
         db.finish_run(run_id, summary)
     return summary
-
-
-RESUMABLE = ("episodes", "time_limit_s")
-"""What a resumed run may change; anything else would make it another run."""
-
-
-def _check_dir(run_dir, config, resume):
-    """Refuse a run directory that cannot take this run; changes nothing."""
-    config_path = os.path.join(run_dir, "config.json")
-    if not resume:
-        if os.path.exists(config_path):
-            raise ValueError("{} already holds a run; use --resume to continue it, or another --out".format(run_dir))
-        return
-    if not os.path.isfile(config_path):
-        raise ValueError("no run to resume in {} (no config.json)".format(run_dir))
-    with open(config_path) as f:
-        saved = RunConfig.from_dict(json.load(f)).to_dict()
-    wanted = config.to_dict()
-    changed = sorted(k for k in wanted if k not in RESUMABLE and saved.get(k) != wanted[k])
-    if changed:
-        raise ValueError("{} holds a run with other settings ({}: {}); it cannot be resumed as this one".format(
-            run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
-
-
-def _prepare_dir(run_dir, config, resume):
-    """Create a run directory, or open one to resume; returns the episode rows so far."""
-    config_path = os.path.join(run_dir, "config.json")
-    if resume:
-        # Until it completes again, the run must not look complete.
-        if os.path.exists(os.path.join(run_dir, "summary.json")):
-            os.remove(os.path.join(run_dir, "summary.json"))
-        _atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
-        _atomic_json(config_path, config.to_dict())
-        return read_rows(run_dir)
-    os.makedirs(run_dir, exist_ok=True)
-    _atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
-    _atomic_json(config_path, config.to_dict())
-    return []
-
-
-def _lines(rows):
-    return "".join(json.dumps({"episode": e, "mode": m, "return": r, "steps": s, "metrics": x}, sort_keys=True)
-                   + "\n" for e, m, r, s, x in rows)
-
-
-def _append_rows(run_dir, rows):
-    with open(os.path.join(run_dir, "episodes.jsonl"), "a") as f:
-        f.write(_lines(rows))
-        f.flush()
-
-
-def _write_rows(run_dir, rows):
-    """Replace the log with ``rows`` (dropping a torn last line), atomically."""
-    path = os.path.join(run_dir, "episodes.jsonl")
-    with open(path + ".tmp", "w") as f:
-        f.write(_lines(rows))
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(path + ".tmp", path)
-
-
-def read_rows(run_dir):
-    """The episode rows of a run directory; a torn last line (a crash) is dropped."""
-    path = os.path.join(run_dir, "episodes.jsonl")
-    rows = []
-    if not os.path.exists(path):
-        return rows
-    with open(path) as f:
-        for line in f:
-            try:
-                d = json.loads(line)
-            except ValueError:
-                break
-            rows.append((d["episode"], d["mode"], d["return"], d["steps"], d["metrics"]))
-    return rows
-
-
-def load_run(run_dir):
-    """(config, status, summary or None) of a run directory."""
-    config_path = os.path.join(run_dir, "config.json")
-    if not os.path.isdir(run_dir):
-        raise ValueError("run directory not found: {}".format(run_dir))
-    if not os.path.isfile(config_path):
-        raise ValueError("{} is not a brickrl run (no config.json)".format(run_dir))
-    with open(config_path) as f:
-        config = RunConfig.from_dict(json.load(f))
-    status = {"status": "unknown"}
-    if os.path.isfile(os.path.join(run_dir, "status.json")):
-        with open(os.path.join(run_dir, "status.json")) as f:
-            status = json.load(f)
-    summary = None
-    if os.path.isfile(os.path.join(run_dir, "summary.json")):
-        with open(os.path.join(run_dir, "summary.json")) as f:
-            summary = json.load(f)
-    return config, status, summary
 
 
 def load_trained(run_dir):

@@ -8,9 +8,9 @@ import numpy as np
 
 from .replay import pick_episode
 from .report import _plt
+from .rundir import load_run
 from .tasks import make_task
 from .traces import read_trace
-from .trainer import load_run
 
 
 def trajectory_png(run_dir, out, episode=None, mode="test"):

@@ -95,8 +95,9 @@ def export(run_dir, target, out, calibration=None):
     from brickrl.core.features import Calibration
     from brickrl.core.store import Store
     from brickrl.experiments import registry
+    from brickrl.experiments.rundir import load_run
     from brickrl.experiments.tasks import task_options
-    from brickrl.experiments.trainer import Run, load_run
+    from brickrl.experiments.trainer import Run
 
     if target not in SHEBANGS:
         raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
