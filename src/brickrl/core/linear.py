@@ -48,8 +48,15 @@ class LinearApproximator:
         return total
 
     def values(self, features):
-        """Q(features, a) for every action, as a list."""
-        return [self.value(features, a) for a in range(self.n_actions)]
+        """Q(features, a) for every action, as a list (one loop, no call per action)."""
+        out = []
+        n = self.n_features
+        for w in self.weights:
+            total = w[-1]
+            for i in range(n):
+                total += w[i] * features[i]
+            out.append(total)
+        return out
 
     def step(self, features, action, amount):
         """Move Q(features, action) along its gradient: w_a += amount * x, b_a += amount."""

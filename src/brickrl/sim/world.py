@@ -36,12 +36,15 @@ class World:
         if not substep_ms > 0:
             raise ValueError("substep_ms must be > 0, got {!r}".format(substep_ms))
         self.rng = rng
-        self.light_model = light
         self.infrared = infrared
         self.substep_ms = substep_ms
         self.beacon_at = beacon
         self._rows = mat.blurred_rows(light.footprint_mm)
         self._px = 1.0 / mat.mm_per_px
+        self._n_rows, self._n_cols = mat.rows, mat.cols
+        # Per-call constants of light(), resolved once: sensor offsets in pixels, the model.
+        self._lights = {role: (f * self._px, l * self._px) for role, (f, l) in self.robot.light_sensors.items()}
+        self._noise, self._height_gain = light.noise, light.height_gain
         r = self.robot
         self._mm_per_deg = math.pi * r.wheel_diameter_mm / 360.0
         self.set_pose(mat.width / 2, mat.height / 2, 0.0)
@@ -109,22 +112,21 @@ class World:
 
     def light(self, sensor):
         """Reflected light 0..100 of the named light sensor."""
-        place = self.robot.light_sensors.get(sensor)
+        place = self._lights.get(sensor)
         if place is None:
             raise ValueError("robot {} has no light sensor {!r}; it has: {}".format(
                 self.robot.name, sensor, ", ".join(self.robot.light_sensors) or "none"))
-        forward, left = place
+        forward, left = place  # in pixels
         c, s = self._cos, self._sin
-        col = int((self.x + c * forward - s * left) * self._px)
-        row = int((self.y + s * forward + c * left) * self._px)
-        if 0 <= row < self.mat.rows and 0 <= col < self.mat.cols:
+        col = int(self.x * self._px + c * forward - s * left)
+        row = int(self.y * self._px + s * forward + c * left)
+        if 0 <= row < self._n_rows and 0 <= col < self._n_cols:
             value = self._rows[row][col]
         else:
             value = 0  # off the mat: nothing reflects
-        m = self.light_model
-        if m.height_gain:
-            value *= max(0.0, 1.0 - m.height_gain * self.height_mm)
-        value += (self.rng.random() - 0.5) * m.noise
+        if self._height_gain:
+            value *= max(0.0, 1.0 - self._height_gain * self.height_mm)
+        value += (self.rng.random() - 0.5) * self._noise
         return 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
 
     def beacon(self):
