@@ -97,8 +97,10 @@ def _round_all(column):
     column[:] = list(struct.unpack(fmt, struct.pack(fmt, *column)))
 
 
-def _diff_floats(live, saved):
-    """Changed indices and float32 values; rounds each changed entry in ``live``."""
+def _diff(live, saved, floats):
+    """Changed indices and their values, found chunk by chunk (a chunk compares at C
+    speed). Float columns are rounded to float32 as they are found, in ``live`` too, so
+    an entry whose change vanishes in float32 is no change at all."""
     indices = []
     values = []
     n = len(live)
@@ -109,26 +111,13 @@ def _diff_floats(live, saved):
         for i in range(start, stop):
             v = live[i]
             if v != saved[i]:
-                r = struct.unpack("<f", struct.pack("<f", v))[0]
-                live[i] = r
-                if r != saved[i]:
-                    indices.append(i)
-                    values.append(r)
-    return indices, values
-
-
-def _diff_bytes(live, saved):
-    indices = []
-    values = []
-    n = len(live)
-    for start in range(0, n, _CHUNK):
-        stop = min(n, start + _CHUNK)
-        if live[start:stop] == saved[start:stop]:
-            continue
-        for i in range(start, stop):
-            if live[i] != saved[i]:
+                if floats:
+                    v = struct.unpack("<f", struct.pack("<f", v))[0]
+                    live[i] = v
+                    if v == saved[i]:
+                        continue
                 indices.append(i)
-                values.append(live[i])
+                values.append(v)
     return indices, values
 
 
@@ -369,7 +358,7 @@ class Store:
         saved = self._saved
         changes = []
         for code, live, old in zip(self.codes, store_tables.columns(agent.table), saved.columns):
-            changes.append(_diff_floats(live, old) if code == "f" else _diff_bytes(live, old))
+            changes.append(_diff(live, old, code == "f"))
         visits = _diff_visits(agent.visits, saved.visits)
         rng = self._rng_state()
         delta = Delta(changes, agent.episodes, agent.updates, visits, None if rng == saved.rng else rng)
