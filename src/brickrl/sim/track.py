@@ -7,7 +7,6 @@ centerline position (arc length) and the distance to it, from maps precomputed p
 2 mm cell, so it costs two lookups per call.
 """
 
-import bisect
 import math
 from dataclasses import dataclass
 
@@ -155,12 +154,3 @@ def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
     scale = cum[-1] / total
     bends = [Bend(b.start * scale, b.end * scale, b.turn) for b in bends]
     return Track(even, bends, width, size)
-
-
-def bend_index(track, s):
-    """Index of the bend containing arc length ``s``, or None on a straight."""
-    starts = [b.start for b in track.bends]
-    i = bisect.bisect_right(starts, s) - 1
-    if i >= 0 and track.bends[i].start <= s <= track.bends[i].end:
-        return i
-    return None
