@@ -3,7 +3,14 @@ import json
 import pytest
 
 from brickrl.experiments.report import report
-from brickrl.experiments.reproduce import soq_beacon, soq_storage, summarize, vamplew_line
+from brickrl.experiments.reproduce import (
+    format_beacon,
+    format_line,
+    format_storage,
+    soq_beacon,
+    soq_storage,
+    vamplew_line,
+)
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.trainer import train
 
@@ -32,7 +39,7 @@ def test_vamplew_line_reproduction_on_a_small_budget(tmp_path):
     paper = result["variants"]["paper"]
     assert len(paper["per_seed"]) == 2 and paper["stats"]["first_test_lap_episode"]["n"] >= 1
     json.dumps(result)  # JSON-ready
-    text = summarize("vamplew-line", result)
+    text = format_line(result)
     assert "paper-on-track" in text and "x heuristic" in text
     assert (tmp_path / "line" / "lap_steps.png").read_bytes()[:8] == PNG
     with pytest.raises(ValueError, match="already holds results"):
@@ -45,8 +52,8 @@ def test_soq_beacon_and_storage_reproductions_on_a_small_budget(tmp_path):
     assert agents["heuristic"]["greedy_arrival_rate"]["median"] == 1.0
     assert (agents["q-learning"]["table_bytes"], agents["soq"]["table_bytes"]) == (1002 * 8 * 4, 1002 * 6)
     assert agents["q-learning"]["flash_minutes_per_episode"] > 5 * agents["soq"]["flash_minutes_per_episode"]
-    assert "steps to beacon" in summarize("soq-beacon", result)
+    assert "steps to beacon" in format_beacon(result)
     storage = soq_storage(seeds=1, episodes=4, out_dir=str(tmp_path / "storage"))
     assert storage["table_bytes"] == {"q-learning": 32064, "soq": 6012}
     assert json.loads((tmp_path / "storage" / "soq-storage.json").read_text())["episodes"] == 4
-    assert "journal" in summarize("soq-storage", storage)
+    assert "journal" in format_storage(storage)

@@ -12,11 +12,11 @@ import pytest
 from hwkit import FAKE_LIBS, FAKES
 
 from brickrl.core import Random
+from brickrl.experiments.export import export, needed_modules
 from brickrl.experiments.runconfig import RunConfig
-from brickrl.experiments.tasks import make_task, view
+from brickrl.experiments.taskview import make_task, view
 from brickrl.experiments.trainer import train
 from brickrl.hardware import encoding
-from brickrl.hardware.export import export, needed_modules
 
 BIN = os.path.dirname(sys.executable)
 INTERPRETERS = {"pybricks": [shutil.which("micropython", path=BIN) or "micropython"], "ev3dev": [sys.executable]}

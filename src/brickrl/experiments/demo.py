@@ -15,7 +15,7 @@ import shutil
 from . import registry
 from .replay import replay
 from .report import report
-from .reproduce import PAPER_AGENT, _line_seed, _run_all
+from .reproduce import PAPER_AGENT, line_seed, run_all
 from .runconfig import RunConfig
 from .stats import describe
 from .trajectory import trajectory_png
@@ -41,9 +41,9 @@ def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
     jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s)) for s in range(seeds)]
     jobs += [("paper", RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                                  reward="forward-on-track")) for s in range(seeds)]
-    grouped = _run_all(jobs, out_dir, workers, os.path.join(out_dir, "runs"))
-    heuristic = sum(rows[-1]["steps"] for _, rows in grouped["heuristic"]) / seeds
-    per_seed = [_line_seed(rows, heuristic) for _, rows in grouped["paper"]]
+    grouped = run_all(jobs, out_dir, workers, os.path.join(out_dir, "runs"))
+    heuristic = sum(rows[-1].steps for _, rows in grouped["heuristic"]) / seeds
+    per_seed = [line_seed(rows, heuristic) for _, rows in grouped["paper"]]
     summary = {
         "task": "line-follow", "agent": "linear-sarsa (Vamplew: epsilon 0.05, alpha 0.1, gamma 0.9)",
         "seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic,

@@ -20,9 +20,10 @@ def _best(table, state):
 
 
 def policy_grid(run):
-    """{"title", "cells" (rows of action or None), "n"} for a line-follow agent, or None otherwise."""
+    """{"title", "cells" (rows of action or None), "n"} for an agent of a task whose spec
+    has ``policy_grid`` (two readings in -0.5..0.5), or None otherwise."""
     config = run.config
-    if config.task != "line-follow" or config.agent == registry.HEURISTIC:
+    if not run.spec.policy_grid or config.agent == registry.HEURISTIC:
         return None
     tabular = config.agent in registry.TABULAR
     n = run.options["bins"] if tabular else LINEAR_CELLS

@@ -5,10 +5,11 @@ agent from a name and keyword parameters; unknown names and parameters get a
 ``ValueError`` that suggests the closest match.
 """
 
-import difflib
 import inspect
 
 from brickrl import core
+
+from .names import unknown_name
 
 AGENTS = {
     "q-learning": (core.QLearning, "tabular Q-learning (Watkins; SOQ paper, Algorithm 1)"),
@@ -44,12 +45,6 @@ class HeuristicAgent:
             self.on_reset()
         if not self.greedy:
             self.episodes += 1
-
-
-def unknown_name(kind, name, options):
-    close = difflib.get_close_matches(name, list(options), n=1)
-    hint = " (did you mean {!r}?)".format(close[0]) if close else ""
-    return ValueError("unknown {} {!r}{}; choose from: {}".format(kind, name, hint, ", ".join(options)))
 
 
 def agent_names():

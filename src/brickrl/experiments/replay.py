@@ -19,14 +19,11 @@ from PIL import Image
 
 from .learned import cell_of, policy_grid
 from .rundir import load_run
-from .tasks import REWARDS
 from .traces import list_traces, read_trace
 from .trainer import load_trained
 
 MAT_PX = 360
 """Longest side of the embedded mat image, in pixels (small file, still readable)."""
-TRUTH_CHARTS = {"line-follow": ("progress",), "beacon": ("beacon_mm",)}
-OBS_NAMES = {"line-follow": ["left", "right"], "beacon": ["state"]}
 ACTION_COLORS = ("#2a9d3a", "#1f6fd1", "#e07b00", "#8e44ad", "#c0392b", "#16a085", "#7f8c8d", "#d4ac0d")
 
 
@@ -68,7 +65,6 @@ def _round(value, digits):
 
 def episode_data(run, steps):
     """The JSON the page animates: the mat, the robot's geometry, the steps as columns."""
-    config = run.config
     task, options = run.task, run.options
     world = task.world
     ret, total = [], 0.0
@@ -87,20 +83,12 @@ def episode_data(run, steps):
         "mat": {"width": world.mat.width, "height": world.mat.height, "png": mat_data_url(world.mat)},
         "robot": {"radius": world.robot.body_radius_mm, "sensors": [list(p) for p in sensors]},
         "beacon": list(world.beacon_at) if world.beacon_at else None,
-        "actions": list(_action_names(config)),
-        "obs_names": OBS_NAMES[config.task],
+        "actions": list(run.spec.action_names),
+        "obs_names": list(run.spec.obs_names),
         "period_ms": options["period_ms"],
         "steps": columns,
-        "truth": {k: [_round(s[k], 4) for s in steps] for k in TRUTH_CHARTS[config.task]},
+        "truth": {k: [_round(s[k], 4) for s in steps] for k in run.spec.truth_charts},
     }, grid
-
-
-def _action_names(config):
-    if config.task == "line-follow":
-        from brickrl.core.tasks.line_follow import ACTION_NAMES
-    else:
-        from brickrl.core.tasks.beacon import ACTION_NAMES
-    return ACTION_NAMES
 
 
 def policy_svg(grid, actions):
@@ -129,12 +117,9 @@ def render(run, header, steps):
     """The page's HTML for one episode's trace."""
     data, grid = episode_data(run, steps)
     config = run.config
-    last = steps[-1]
-    outcome = "lap completed" if last.get("lap") else ("arrived" if last.get("arrived") else "no lap")
-    if config.task == "line-follow":
-        outcome += ", progress {:.2f} laps, {} bends".format(last["progress"], last["bends"])
+    outcome = run.spec.outcome(steps[-1])
     title = "{} {} episode {} ({})".format(config.task, config.agent, header["episode"], header["mode"])
-    reward = config.reward or "{} (default)".format(REWARDS[config.task][0])
+    reward = config.reward or "{} (default)".format(run.spec.default_reward)
     subtitle = "seed {}, reward {}, {} steps, {}".format(config.seed, reward, len(steps) - 1, outcome)
     with open(os.path.join(os.path.dirname(__file__), "replay_page.html")) as f:
         page = f.read()
@@ -148,8 +133,11 @@ def render(run, header, steps):
 def replay(run_dir, out, episode=None, mode="test"):
     """Write the replay page of one recorded episode; returns {"path", "bytes", "episode", "mode", "steps"}."""
     episode, mode = pick_episode(run_dir, episode, mode)
+    run = load_trained(run_dir)
+    if not run.spec.obs_names:
+        raise ValueError("{} is a {} run, which replay does not show yet".format(run_dir, run.config.task))
     header, steps = read_trace(run_dir, episode, mode)
-    page = render(load_trained(run_dir), header, steps)
+    page = render(run, header, steps)
     folder = os.path.dirname(os.path.abspath(out))
     os.makedirs(folder, exist_ok=True)
     with open(out + ".tmp", "w") as f:

@@ -11,9 +11,12 @@ import os
 from . import registry
 from .report import report
 from .results import ResultsDB
+from .rows import EpisodeRow, split
 from .runconfig import RunConfig
 from .stats import describe
-from .sweep import _local
+from .sweep import run_local
+from .taskspec import task_spec
+from .taskview import make_task
 
 PAPER_AGENT = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
 LINE_VARIANTS = (
@@ -30,21 +33,21 @@ BEACON_AGENTS = (
 )
 
 
-def _run_all(jobs, out_dir, workers, runs_dir=None):
-    """Run (name, RunConfig) jobs; returns {name: [(config, rows), ...]} in seed order.
-    With ``runs_dir``, each run's directory is kept there."""
+def run_all(jobs, out_dir, workers, runs_dir=None):
+    """Run (name, RunConfig) jobs; returns {name: [(config, EpisodeRows), ...]} in seed
+    order. With ``runs_dir``, each run's directory is kept there."""
     os.makedirs(out_dir, exist_ok=True)
     db_path = os.path.join(out_dir, "results.db")
     if os.path.exists(db_path):
         raise ValueError("{} already holds results; choose another --out".format(db_path))
-    results = _local([c.to_dict() for _, c in jobs], db_path, workers, runs_dir)
+    results = run_local([c.to_dict() for _, c in jobs], db_path, workers, runs_dir)
     failed = [r["error"] for r in results if "error" in r]
     if failed:
         raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
     db = ResultsDB(db_path)
     by_config = {}
     for run in db.runs(status="complete"):
-        by_config[json.dumps(run["config"], sort_keys=True)] = db.episodes(run["id"])
+        by_config[json.dumps(run["config"], sort_keys=True)] = [EpisodeRow.from_flat(e) for e in db.episodes(run["id"])]
     db.close()
     grouped = {}
     for name, config in jobs:
@@ -52,23 +55,13 @@ def _run_all(jobs, out_dir, workers, runs_dir=None):
     return grouped
 
 
-def _line_seed(rows, heuristic_steps):
-    train = [r for r in rows if r["mode"] == "train"]
-    test = [r for r in rows if r["mode"] == "test"]
-    first_train = next((r["episode"] + 1 for r in train if r["lap"]), None)
-    first_test = next((r for r in test if r["lap"]), None)
-    final = test[-1] if test else None
-    final_steps = final["steps"] if final and final["lap"] else None
-    return {
-        "first_train_lap_episode": first_train,
-        "first_test_lap_episode": first_test["episode"] + 1 if first_test else None,
-        "first_test_lap_steps": first_test["steps"] if first_test else None,
-        "final_test_lap_steps": final_steps,
-        "ratio_to_heuristic": final_steps / heuristic_steps if final_steps else None,
-        "mean_train_progress": sum(r["progress"] for r in train) / len(train),
-        "train_episodes_backwards": sum(1 for r in train if r["progress"] < 0),
-        "final_test_progress": final["progress"] if final else None,
-    }
+def line_seed(rows, heuristic_steps):
+    """One line-follow seed's figures (its task spec's summary) and its final greedy
+    lap over the heuristic's."""
+    out = task_spec("line-follow").summarize(*split(rows))
+    final = out["final_test_lap_steps"]
+    out["ratio_to_heuristic"] = final / heuristic_steps if final else None
+    return out
 
 
 def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None):
@@ -87,14 +80,14 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     for name, agent, params, task_params, reward in LINE_VARIANTS:
         jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
                                   task_params=task_params, reward=reward)) for s in range(seeds)]
-    grouped = _run_all(jobs, out_dir, workers)
-    heuristic = [rows[-1]["steps"] for _, rows in grouped.pop("heuristic")]
+    grouped = run_all(jobs, out_dir, workers)
+    heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
     out = {"seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic_steps,
            "paper": {"first_lap_episode": "12-17", "greedy_lap_steps": 1710, "heuristic_lap_steps": 2300,
                      "ratio": 0.74}, "variants": {}}
     for name, runs in grouped.items():
-        per_seed = [_line_seed(rows, heuristic_steps) for _, rows in runs]
+        per_seed = [line_seed(rows, heuristic_steps) for _, rows in runs]
         keys = per_seed[0].keys()
         out["variants"][name] = {
             "config": runs[0][0].to_dict(),
@@ -125,17 +118,18 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
         jobs += [(name, RunConfig("beacon", name, episodes=episodes, seed=s, params=params,
                                   test_every=test_every, store="full" if name == "q-learning" else "best-action"))
                  for s in range(seeds)]
-    grouped = _run_all(jobs, out_dir, workers)
+    grouped = run_all(jobs, out_dir, workers)
     lejos = preset("lejos-paper")
     out = {"seeds": seeds, "episodes": episodes, "agents": {}}
     for name, runs in grouped.items():
         steps, rates, curves = [], [], []
         for config, rows in runs:
-            test = [r for r in rows if r["mode"] == "test"][-5:]
-            rates.append(sum(r["arrived"] for r in test) / len(test))
-            arrived = [r["steps"] for r in test if r["arrived"]]
+            test = split(rows)[1]
+            recent = test[-5:]
+            rates.append(sum(r.metrics["arrived"] for r in recent) / len(recent))
+            arrived = [r.steps for r in recent if r.metrics["arrived"]]
             steps.append(sum(arrived) / len(arrived) if arrived else None)
-            curves.append([float(r["arrived"]) for r in rows if r["mode"] == "test"])
+            curves.append([float(r.metrics["arrived"]) for r in test])
         entry = {"greedy_steps_to_beacon": describe(steps), "greedy_arrival_rate": describe(rates)}
         if name != "heuristic":
             n = min(len(c) for c in curves)
@@ -149,11 +143,9 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
 
 
 def _table_bytes(agent):
-    from .tasks import make_task
-
-    task, _ = make_task("beacon", 0)
     from brickrl.core import Random
 
+    task, _ = make_task("beacon", 0)
     return registry.make_agent(agent, task.n_states, task.n_actions, Random(0)).table.nbytes()
 
 
@@ -165,7 +157,6 @@ def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
     journal to the whole rewrite), and ``table_bytes`` of Q-learning and SOQ.
     """
     from .storage import registry_agents, storage_experiment
-    from .tasks import make_task
 
     results = []
     for seed in range(seeds):
@@ -194,50 +185,57 @@ def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
     return out
 
 
-REPRODUCTIONS = {
-    "vamplew-line": vamplew_line,
-    "vamplew-walk": vamplew_walk,
-    "soq-beacon": soq_beacon,
-    "soq-storage": soq_storage,
-}
-
-
 def _fmt(stats, digits=0):
     if stats["median"] is None:
         return "-"
     return "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
 
 
-def summarize(name, result):
-    """A reproduction's result as a short text table (medians [quartiles] over seeds)."""
-    lines = []
-    if name == "vamplew-line":
-        lines.append("vamplew-line: {} seeds x {} episodes; heuristic lap {:.0f} steps (paper: ~2300)".format(
-            result["seeds"], result["episodes"], result["heuristic_lap_steps"]))
-        lines.append("{:<16} {:>8} {:>16} {:>20} {:>18} {:>14}".format(
-            "variant", "success", "first test lap", "final lap steps", "x heuristic", "train progress"))
-        for variant, v in result["variants"].items():
-            st = v["stats"]
-            lines.append("{:<16} {:>8.0%} {:>16} {:>20} {:>18} {:>14}".format(
-                variant, v["success_rate"], _fmt(st["first_test_lap_episode"]), _fmt(st["final_test_lap_steps"]),
-                _fmt(st["ratio_to_heuristic"], 2), _fmt(st["mean_train_progress"], 2)))
-        lines.append("paper (Table 1): first lap in training around episode 12-17, greedy lap 1710 steps, x0.74")
-    elif name == "soq-beacon":
-        lines.append("soq-beacon: {} seeds x {} episodes (last five greedy tests per seed)".format(
-            result["seeds"], result["episodes"]))
-        lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
-            "agent", "arrival rate", "steps to beacon", "table bytes", "flash min/ep"))
-        for agent, a in result["agents"].items():
-            lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
-                agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
-                a.get("table_bytes", "-"), "{:.2f}".format(a["flash_minutes_per_episode"])
-                if "flash_minutes_per_episode" in a else "-"))
-    elif name == "vamplew-walk":
-        from .vamplew_walk import format_walk
-
-        lines = [format_walk(result)]
-    else:
-        from .storage import format_report
-
-        lines = [format_report(r) for r in result["runs"]]
+def format_line(result):
+    """vamplew-line as a short text table (medians [quartiles] over seeds)."""
+    lines = ["vamplew-line: {} seeds x {} episodes; heuristic lap {:.0f} steps (paper: ~2300)".format(
+        result["seeds"], result["episodes"], result["heuristic_lap_steps"])]
+    lines.append("{:<16} {:>8} {:>16} {:>20} {:>18} {:>14}".format(
+        "variant", "success", "first test lap", "final lap steps", "x heuristic", "train progress"))
+    for variant, v in result["variants"].items():
+        st = v["stats"]
+        lines.append("{:<16} {:>8.0%} {:>16} {:>20} {:>18} {:>14}".format(
+            variant, v["success_rate"], _fmt(st["first_test_lap_episode"]), _fmt(st["final_test_lap_steps"]),
+            _fmt(st["ratio_to_heuristic"], 2), _fmt(st["mean_train_progress"], 2)))
+    lines.append("paper (Table 1): first lap in training around episode 12-17, greedy lap 1710 steps, x0.74")
     return "\n".join(lines)
+
+
+def format_beacon(result):
+    """soq-beacon as a short text table."""
+    lines = ["soq-beacon: {} seeds x {} episodes (last five greedy tests per seed)".format(
+        result["seeds"], result["episodes"])]
+    lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
+        "agent", "arrival rate", "steps to beacon", "table bytes", "flash min/ep"))
+    for agent, a in result["agents"].items():
+        lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
+            agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
+            a.get("table_bytes", "-"), "{:.2f}".format(a["flash_minutes_per_episode"])
+            if "flash_minutes_per_episode" in a else "-"))
+    return "\n".join(lines)
+
+
+def format_storage(result):
+    from .storage import format_report
+
+    return "\n".join(format_report(r) for r in result["runs"])
+
+
+def format_walk(result):
+    from .vamplew_walk import format_walk as walk
+
+    return walk(result)
+
+
+REPRODUCTIONS = {
+    "vamplew-line": (vamplew_line, format_line),
+    "vamplew-walk": (vamplew_walk, format_walk),
+    "soq-beacon": (soq_beacon, format_beacon),
+    "soq-storage": (soq_storage, format_storage),
+}
+"""name -> (the reproduction, its text summary)."""

@@ -22,12 +22,12 @@ from .reproduce import PAPER_AGENT
 from .rewards import load_reward
 from .runconfig import RunConfig
 from .rundir import load_run
-from .tasks import make_task
+from .taskspec import task_spec
+from .taskview import make_task
 from .traces import list_traces, read_trace
 from .trainer import train
 
 KINDS = ("no-progress", "turned-around", "oscillating")
-DEFAULT_REWARD = "forward-on-track"
 
 
 def forward_pace(config):
@@ -64,13 +64,14 @@ def lab(run_dir, reward=None):
         ValueError: not a run, not line-follow, no training traces, a bad reward.
     """
     config, _, _ = load_run(run_dir)
-    if config.task != "line-follow":
-        raise ValueError("reward-lab works on line-follow runs; {} is a {} run".format(run_dir, config.task))
+    if not task_spec(config.task).reward_files:
+        raise ValueError("reward-lab works on runs of tasks whose reward can be replaced (line-follow); {} is a {} "
+                         "run".format(run_dir, config.task))
     traces = list_traces(run_dir)
     if config.record != "all" or not any(mode == "train" for mode, _ in traces):
         raise ValueError("{} has no training traces (trained with record {!r}); train it with --record all".format(
             run_dir, config.record))
-    trained_with = config.reward or DEFAULT_REWARD
+    trained_with = config.reward or task_spec(config.task).default_reward
     spec = reward or trained_with
     function = reward_function(load_reward(spec))
     task, _ = make_task(config.task, config.seed, config.task_params)

@@ -1,6 +1,12 @@
-"""What defines a run: ``RunConfig``, a run directory's ``config.json``."""
+"""What defines a run: ``RunConfig``, a run directory's ``config.json``.
 
-from dataclasses import asdict, dataclass, field
+Each setting is declared once, as a field with its metadata (help, bounds, choices,
+whether a resumed run may change it, whether a sweep may set it); the CLI's options
+(``cli.run``), the sweep's keys (``sweep.py``) and validation (``check``) all come
+from these fields, as CleanRL declares each argument once.
+"""
+
+from dataclasses import asdict, dataclass, field, fields
 
 from brickrl.core.store import STRATEGIES
 
@@ -10,37 +16,46 @@ RECORD = ("none", "test", "all")
 """Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
 
 
+def setting(default, help, low=None, choices=None, option=None, resumable=False, sweep=True, low_open=False):
+    """A run setting: ``option`` is its CLI flag (None: none of its own, as for the
+    parameters given by ``--param``); ``resumable`` settings may change on ``--resume``;
+    ``sweep`` settings may be written in a sweep spec."""
+    meta = {"help": help, "low": low, "low_open": low_open, "choices": choices, "option": option,
+            "resumable": resumable, "sweep": sweep}
+    if isinstance(default, dict):
+        return field(default_factory=dict, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
 @dataclass
 class RunConfig:
     """Everything that defines a run; a run directory's ``config.json``."""
 
-    task: str
-    agent: str
-    episodes: int = 30
-    seed: int = 0
-    params: dict = field(default_factory=dict)
-    task_params: dict = field(default_factory=dict)
-    reward: str = None
-    test_every: int = 1
-    time_limit_s: float = None
-    store: str = "journal"
-    record: str = "test"
-    robot: str = None  # None: the simulator; "remote:HOST:PORT": a real robot
+    task: str = setting(None, "The task (brickrl tasks).")
+    agent: str = setting(None, "Agent name (brickrl agents).", option="--agent")
+    episodes: int = setting(30, "Training episodes (with --resume: the new total).", low=1, option="--episodes",
+                            resumable=True)
+    seed: int = setting(0, "Seeds the run: the same seed gives the same run.", low=0, option="--seed", sweep=False)
+    params: dict = setting({}, "The agent's parameters (--param key=value).")
+    task_params: dict = setting({}, "The task's options (--param task.key=value).")
+    reward: str = setting(None, "A reward name or file.py:function (default: the task's).", option="--reward")
+    test_every: int = setting(1, "A greedy test episode after every this many training episodes.", low=1,
+                              option="--test-every")
+    time_limit_s: float = setting(None, "Stop starting episodes after this many seconds (the run stays complete).",
+                                  low=0, low_open=True, option="--time-limit", resumable=True)
+    store: str = setting("journal", "How the learned values are kept on flash (core.store).", choices=STRATEGIES,
+                         option="--store")
+    record: str = setting("test", "Which episodes keep step-by-step traces (for replay and reward-lab).",
+                          choices=RECORD, option="--record")
+    robot: str = setting(None, "remote:HOST:PORT: train a real robot (brickrl serve) instead of the simulator.",
+                         option="--robot", sweep=False)
 
     def check(self):
-        """Refuse bad values with one clear message (before anything is written)."""
-        for name in ("episodes", "test_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError("{} must be an int >= 1, got {!r}".format(name, value))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError("seed must be an int >= 0, got {!r}".format(self.seed))
-        if self.record not in RECORD:
-            raise ValueError("record must be one of {}, got {!r}".format(", ".join(RECORD), self.record))
-        if self.store not in STRATEGIES:
-            raise ValueError("store must be one of {}, got {!r}".format(", ".join(STRATEGIES), self.store))
-        if self.time_limit_s is not None and not self.time_limit_s > 0:
-            raise ValueError("time_limit_s must be > 0, got {!r}".format(self.time_limit_s))
+        """Refuse bad values with one clear message naming the setting (before anything is written)."""
+        for f in fields(self):
+            _check(f, getattr(self, f.name))
+        if self.task is None or self.agent is None:
+            raise ValueError("a run needs a task and an agent")
         if self.agent != registry.HEURISTIC:
             registry.agent_class(self.agent)
         elif self.params:
@@ -52,5 +67,41 @@ class RunConfig:
 
     @classmethod
     def from_dict(cls, data):
+        """The config of a dict (``config.json``, a sweep's run); ValueError if it is not one."""
+        if not isinstance(data, dict):
+            raise ValueError("a run configuration must be a JSON object, got {}".format(type(data).__name__))
         known = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
         return cls(**known)
+
+    def resumed_with(self, given):
+        """This saved run's config with the settings a user ``given`` on ``--resume``
+        (field name -> value); a change to a setting that is not resumable is refused
+        later, by ``rundir.check_dir``, naming it."""
+        return type(self).from_dict(dict(self.to_dict(), **given))
+
+
+def resumable():
+    """The settings a resumed run may change; anything else would make it another run."""
+    return tuple(f.name for f in fields(RunConfig) if f.metadata["resumable"])
+
+
+def sweepable():
+    """The settings a sweep spec may give (at its top level or per run)."""
+    return tuple(f.name for f in fields(RunConfig) if f.metadata["sweep"])
+
+
+def _check(f, value):
+    meta = f.metadata
+    kind = {"int": int, "float": float, "str": str, "dict": dict}[f.type if isinstance(f.type, str) else f.type.__name__]
+    if value is None and f.default is None:
+        return
+    if kind is float and isinstance(value, int):
+        kind = int
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise ValueError("{} must be {}, got {!r}".format(f.name, {int: "an int", float: "a number", str: "a string",
+                                                                    dict: "a table of names"}[kind], value))
+    if meta["choices"] is not None and value not in meta["choices"]:
+        raise ValueError("{} must be one of {}, got {!r}".format(f.name, ", ".join(meta["choices"]), value))
+    low = meta["low"]
+    if low is not None and (value < low or (meta["low_open"] and value == low)):
+        raise ValueError("{} must be {} {}, got {!r}".format(f.name, ">" if meta["low_open"] else ">=", low, value))

@@ -10,7 +10,8 @@ file or the new one.
 import json
 import os
 
-from .runconfig import RunConfig
+from .rows import EpisodeRow
+from .runconfig import RunConfig, resumable
 
 
 def atomic_json(path, data):
@@ -20,10 +21,6 @@ def atomic_json(path, data):
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
-
-
-RESUMABLE = ("episodes", "time_limit_s")
-"""What a resumed run may change; anything else would make it another run."""
 
 
 def check_dir(run_dir, config, resume):
@@ -38,7 +35,7 @@ def check_dir(run_dir, config, resume):
     with open(config_path) as f:
         saved = RunConfig.from_dict(json.load(f)).to_dict()
     wanted = config.to_dict()
-    changed = sorted(k for k in wanted if k not in RESUMABLE and saved.get(k) != wanted[k])
+    changed = sorted(k for k in wanted if k not in resumable() and saved.get(k) != wanted[k])
     if changed:
         raise ValueError("{} holds a run with other settings ({}: {}); it cannot be resumed as this one".format(
             run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
@@ -61,8 +58,7 @@ def prepare_dir(run_dir, config, resume):
 
 
 def _lines(rows):
-    return "".join(json.dumps({"episode": e, "mode": m, "return": r, "steps": s, "metrics": x}, sort_keys=True)
-                   + "\n" for e, m, r, s, x in rows)
+    return "".join(json.dumps(row.to_json(), sort_keys=True) + "\n" for row in rows)
 
 
 def append_rows(run_dir, rows):
@@ -82,7 +78,7 @@ def write_rows(run_dir, rows):
 
 
 def read_rows(run_dir):
-    """The episode rows of a run directory; a torn last line (a crash) is dropped."""
+    """The ``EpisodeRow``s of a run directory; a torn last line (a crash) is dropped."""
     path = os.path.join(run_dir, "episodes.jsonl")
     rows = []
     if not os.path.exists(path):
@@ -93,7 +89,7 @@ def read_rows(run_dir):
                 d = json.loads(line)
             except ValueError:
                 break
-            rows.append((d["episode"], d["mode"], d["return"], d["steps"], d["metrics"]))
+            rows.append(EpisodeRow.from_json(d))
     return rows
 
 

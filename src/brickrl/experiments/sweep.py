@@ -24,15 +24,15 @@ import itertools
 import json
 import os
 
-from .runconfig import RunConfig
+from .runconfig import RunConfig, sweepable
 
 try:
     import tomllib
 except ImportError:  # Python 3.10
     import tomli as tomllib
 
-TOP_KEYS = {"task", "episodes", "seeds", "reward", "test_every", "store", "run", "time_limit_s"}
-RUN_KEYS = {"agent", "params", "task_params", "reward", "episodes"}
+SPEC_KEYS = ("seeds", "run")
+"""A spec's own keys; every other key is a ``RunConfig`` setting (``runconfig.sweepable``)."""
 
 
 def _grid(mapping):
@@ -41,56 +41,69 @@ def _grid(mapping):
     return [dict(zip(keys, combo)) for combo in itertools.product(*axes)]
 
 
-def load_spec(path):
-    """The run configurations of a spec file; ValueError for an unreadable or malformed one."""
+def _read(path):
     try:
         with open(path, "rb") as f:
-            spec = tomllib.load(f)
+            return tomllib.load(f)
     except FileNotFoundError:
         raise ValueError("sweep spec not found: {}".format(path)) from None
-    except (OSError, tomllib.TOMLDecodeError) as e:
+    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ValueError("sweep spec {} is not valid TOML: {}".format(path, e)) from None
-    unknown = set(spec) - TOP_KEYS
-    if unknown:
-        raise ValueError("sweep spec {}: unknown keys {}".format(path, ", ".join(sorted(unknown))))
-    for key in ("task", "run"):
-        if key not in spec:
-            raise ValueError("sweep spec {}: missing {!r}".format(path, key))
-    runs = spec["run"] if isinstance(spec["run"], list) else [spec["run"]]
+
+
+def _seeds(spec):
     seeds = spec.get("seeds", 1)
     seeds = list(range(seeds)) if isinstance(seeds, int) and not isinstance(seeds, bool) else seeds
-    if not isinstance(seeds, list) or not seeds:
-        raise ValueError("sweep spec {}: seeds must be a count or a non-empty list".format(path))
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
+        raise ValueError("seeds must be a count or a non-empty list of ints")
+    return seeds
+
+
+def _expand(defaults, entry, seeds):
+    """The configs of one ``[[run]]``: its settings over the spec's, a grid over every
+    list in ``params`` and ``task_params``, times the seeds."""
+    bad = sorted(set(entry) - set(sweepable()))
+    if bad:
+        raise ValueError("unknown keys {}".format(", ".join(bad)))
+    settings = dict(defaults, **entry)
+    if "agent" not in settings:
+        raise ValueError("has no agent")
+    for key in ("params", "task_params"):
+        if not isinstance(settings.get(key, {}), dict):
+            raise ValueError("{} must be a table such as {{ alpha = 0.1 }}".format(key))
+    return [RunConfig.from_dict(dict(settings, params=params, task_params=task_params, seed=seed)).check()
+            for params in _grid(settings.get("params", {}))
+            for task_params in _grid(settings.get("task_params", {})) for seed in seeds]
+
+
+def load_spec(path):
+    """The run configurations of a spec file; ValueError for an unreadable or malformed one."""
+    spec = _read(path)
+    unknown = sorted(set(spec) - set(sweepable()) - set(SPEC_KEYS))
+    if unknown:
+        raise ValueError("sweep spec {}: unknown keys {}".format(path, ", ".join(unknown)))
+    if "task" not in spec or "run" not in spec:
+        raise ValueError("sweep spec {}: missing {!r}".format(path, "task" if "task" not in spec else "run"))
+    runs = spec["run"] if isinstance(spec["run"], list) else [spec["run"]]
+    defaults = {k: v for k, v in spec.items() if k not in SPEC_KEYS}
     configs = []
-    for i, entry in enumerate(runs):
-        if not isinstance(entry, dict) or "agent" not in entry:
-            raise ValueError("sweep spec {}: run {} has no agent".format(path, i + 1))
-        bad = set(entry) - RUN_KEYS
-        if bad:
-            raise ValueError("sweep spec {}: run {} has unknown keys {}".format(path, i + 1, ", ".join(sorted(bad))))
-        for key in ("params", "task_params"):
-            if not isinstance(entry.get(key, {}), dict):
-                raise ValueError("sweep spec {}: run {}: {} must be a table such as {{ alpha = 0.1 }}".format(
-                    path, i + 1, key))
-        for params in _grid(entry.get("params", {})):
-            for task_params in _grid(entry.get("task_params", {})):
-                for seed in seeds:
-                    config = RunConfig(
-                        task=spec["task"], agent=entry["agent"], seed=seed,
-                        episodes=entry.get("episodes", spec.get("episodes", 30)),
-                        params=params, task_params=task_params,
-                        reward=entry.get("reward", spec.get("reward")),
-                        test_every=spec.get("test_every", 1), store=spec.get("store", "journal"),
-                        time_limit_s=spec.get("time_limit_s"))
-                    config.check()
-                    configs.append(config)
+    try:
+        seeds = _seeds(spec)
+        for i, entry in enumerate(runs):
+            if not isinstance(entry, dict):
+                raise ValueError("run {} is not a table".format(i + 1))
+            try:
+                configs += _expand(defaults, entry, seeds)
+            except ValueError as e:
+                raise ValueError("run {}: {}".format(i + 1, e)) from None
+    except ValueError as e:
+        raise ValueError("sweep spec {}: {}".format(path, e)) from None
     # Build one of each kind now, so a bad name or value fails before any run starts.
     from .trainer import Run
 
     seen = set()
     for config in configs:
-        key = (config.agent, repr(sorted(config.params.items())), repr(sorted(config.task_params.items())),
-               config.reward)
+        key = json.dumps(dict(config.to_dict(), seed=0), sort_keys=True)
         if key not in seen:
             seen.add(key)
             Run(config)
@@ -128,7 +141,7 @@ def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None):
     """
     configs = [c.to_dict() for c in load_spec(spec_path)]
     if scheduler is None:
-        return _local(configs, db_path, workers, out_dir)
+        return run_local(configs, db_path, workers, out_dir)
     return _dask(configs, db_path, workers, scheduler, out_dir)
 
 
@@ -139,7 +152,7 @@ def _create(db_path):
     ResultsDB(db_path).close()
 
 
-def _local(configs, db_path, workers, out_dir):
+def run_local(configs, db_path, workers, out_dir):
     import concurrent.futures
     import multiprocessing
 

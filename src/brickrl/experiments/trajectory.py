@@ -7,9 +7,9 @@ start is a circle, the end a cross. Picking the episode works as for the replay.
 import numpy as np
 
 from .replay import pick_episode
-from .report import _plt
+from .report import pyplot
 from .rundir import load_run
-from .tasks import make_task
+from .taskview import make_task
 from .traces import read_trace
 
 
@@ -20,7 +20,7 @@ def trajectory_png(run_dir, out, episode=None, mode="test"):
     _, steps = read_trace(run_dir, episode, mode)
     task, _ = make_task(config.task, config.seed, config.task_params)
     mat = task.world.mat
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.collections import LineCollection
 
     fig, ax = plt.subplots(figsize=(6, 6 * mat.height / mat.width + 0.4))

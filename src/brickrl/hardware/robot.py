@@ -1,4 +1,4 @@
-"""A task over a real robot for the PC's trainer: ``--robot remote:HOST:PORT``.
+"""Connecting the PC's trainer to a real robot: ``--robot remote:HOST:PORT``.
 
 The token comes from BRICKRL_TOKEN; the line follower's light scaling from a file
 ``brickrl calibrate`` wrote, given as ``--param task.calibration=FILE``.
@@ -9,10 +9,7 @@ import json
 from brickrl.core.features import Calibration
 
 from .remote import RemoteBrick, parse_robot
-from .robot_task import RobotTask
 from .server import read_token
-
-ROBOT_OPTIONS = ("calibration",)
 
 
 def load_calibration(path):
@@ -29,15 +26,3 @@ def connect(robot):
     """The RemoteBrick of a ``remote:HOST:PORT`` spec."""
     host, port = parse_robot(robot)
     return RemoteBrick(host, port, read_token())
-
-
-def robot_task(name, robot, options, reward=None, calibration=None):
-    """The ``RobotTask`` ``name`` over ``robot``."""
-    brick = connect(robot)
-    cal = None
-    if name == "line-follow":
-        if calibration is None:
-            raise ValueError("line following on a robot needs --param task.calibration=FILE; "
-                             "write one with: brickrl calibrate --robot {}".format(robot))
-        cal = load_calibration(calibration)
-    return RobotTask(name, brick, options, cal, reward, wait_for_start=True)

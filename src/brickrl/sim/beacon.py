@@ -74,6 +74,11 @@ class BeaconSim:
     def episode_over(self):
         return self.arrived() or self.world.crashed()
 
+    def reseed(self, seed):
+        """Reseed the world's noise and slip: an episode's own randomness (the trainer's
+        per-episode seed), apart from the start pose drawn in ``reset``."""
+        self.world.rng = random.Random(seed)
+
     def reset(self, rng):
         """A random pose clear of the walls and not already arrived, then the first state."""
         w, margin = self.world, self.world.robot.body_radius_mm + 50.0

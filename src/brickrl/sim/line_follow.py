@@ -81,6 +81,11 @@ class LineFollowSim:
         x0, y0 = self.track.points[i]
         return x0 - forward * math.cos(th), y0 - forward * math.sin(th), th
 
+    def reseed(self, seed):
+        """Reseed the world's noise and slip: an episode's own randomness (the trainer's
+        per-episode seed), apart from the start pose drawn in ``reset``."""
+        self.world.rng = random.Random(seed)
+
     def reset(self, rng):
         """Place the robot at the start (with jitter from ``rng``) and read the first obs."""
         x, y, th = self._start_pose() if self.track else (self.mat.width / 2, self.mat.height / 2, 0.0)

@@ -45,6 +45,11 @@ class WalkerSim:
         self.steps = 0
         self.world.set_pose(START_X_MM, self.mat.height / 2.0, 0.0)
 
+    def reseed(self, seed):
+        """Reseed the world's noise and slip: an episode's own randomness (the trainer's
+        per-episode seed), apart from the start pose drawn in ``reset``."""
+        self.world.rng = random.Random(seed)
+
     def reset(self, rng):
         """Place the robot at rest at the start and read the first observation."""
         self.world.set_pose(START_X_MM, self.mat.height / 2.0, 0.0)

@@ -94,24 +94,29 @@ def export(run_dir, target, out, calibration=None):
     """
     from brickrl.core.features import Calibration
     from brickrl.core.store import Store
-    from brickrl.experiments import registry
-    from brickrl.experiments.rundir import load_run
-    from brickrl.experiments.tasks import task_options
-    from brickrl.experiments.trainer import Run
+
+    from . import registry
+    from .rundir import load_run
+    from .taskspec import all_tasks, task_spec
+    from .trainer import Run
 
     if target not in SHEBANGS:
         raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
     config, _, _ = load_run(run_dir)
-    if config.task not in ("line-follow", "beacon"):
-        raise ValueError("the brick program runs line-follow and beacon; {} runs stay in the simulator".format(
-            config.task))
+    spec = task_spec(config.task)
+    if spec.ports is None:
+        raise ValueError("the {} task runs only in the simulator; the brick program runs {}".format(
+            config.task, ", ".join(s.name for s in all_tasks().values() if s.ports)))
     if config.agent == registry.HEURISTIC:
         raise ValueError("the heuristic learns nothing to export; export a learning agent's run")
-    if config.reward and config.reward not in ("on-track", "forward-on-track"):
+    if config.reward and config.reward not in spec.rewards:
         raise ValueError("reward {!r} is not built in; the brick program runs only the built-in rewards "
-                         "(on-track, forward-on-track)".format(config.reward))
+                         "({})".format(config.reward, ", ".join(spec.rewards)))
     if os.path.exists(out) and os.listdir(out):
         raise ValueError("{} is not empty; choose a new --out folder".format(out))
+    # A run trained on a robot names its calibration; it goes along unless another is given.
+    robot_only = [o.name for o in spec.options if o.only == "robot"]
+    calibration = calibration or config.task_params.get("calibration")
     cal = None
     if calibration is not None:
         if not os.path.isfile(calibration):
@@ -121,18 +126,17 @@ def export(run_dir, target, out, calibration=None):
                 cal = Calibration.from_dict(json.load(f)).to_dict()
             except ValueError as e:
                 raise ValueError("{} is not a calibration: {}".format(calibration, e)) from None
-    sim_config = type(config).from_dict(dict(config.to_dict(), robot=None))
+    sim_config = type(config).from_dict(dict(config.to_dict(), robot=None, task_params={
+        k: v for k, v in config.task_params.items() if k not in robot_only}))
     run = Run(sim_config)
     stores = [n for n in STORE_FILES if os.path.exists(os.path.join(run_dir, n))]
     if stores:
         Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=config.store).open()
-    options = task_options(config.task, config.task_params)
-    from brickrl.hardware import DEFAULT_PORTS
-
+    options = run.options
     program = {"format": 1, "target": target, "task": config.task, "agent": config.agent, "seed": config.seed,
                "options": options, "max_steps": options["max_steps"], "reward": config.reward,
                "encoding": run.view.spec,
-               "ports": DEFAULT_PORTS[config.task]}
+               "ports": spec.ports}
     os.makedirs(out, exist_ok=True)
     modules = needed_modules(target)
     for name in modules:

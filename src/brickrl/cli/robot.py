@@ -1,14 +1,14 @@
-"""The CLI commands of the hardware layer: ``export``, ``serve`` and ``calibrate``.
+"""The robot commands: ``export``, ``serve`` and ``calibrate``.
 
-Registered in ``brickrl.cli``; each is a thin layer over this package, and a user's
-mistake is one ``Error:`` line with exit code 2 (``cli.friendly``).
+Each is a thin layer over ``brickrl.hardware`` (and ``experiments.export``), and a
+user's mistake is one ``Error:`` line with exit code 2 (``group.friendly``).
 """
 
 import json
 
 import click
 
-from brickrl.cli import BadInput, friendly
+from .group import BadInput, friendly
 
 
 @click.command()
@@ -20,7 +20,7 @@ from brickrl.cli import BadInput, friendly
 @friendly
 def export(run_dir, target, out, calibration):
     """Write the brick program for RUN_DIR: main.py, the modules it needs and the learned table."""
-    from .export import export as export_run
+    from brickrl.experiments.export import export as export_run
 
     summary = export_run(run_dir, target, out, calibration)
     click.echo("Wrote {} ({} modules, {} bytes; table after {} episodes{}).".format(
@@ -46,12 +46,12 @@ def export(run_dir, target, out, calibration):
 @friendly
 def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
     """Serve the Brick operations over TCP, for training from a PC (--robot remote:HOST:PORT)."""
-    from . import DEFAULT_PORTS, open_brick
-    from .server import BrickServer, read_token
+    from brickrl.hardware import DEFAULT_PORTS, open_brick
+    from brickrl.hardware.server import BrickServer, read_token
 
     token = read_token(token_file)
     if sim_task is not None:
-        from .simserve import OperatedSimBrick
+        from brickrl.hardware.simserve import OperatedSimBrick
 
         brick = OperatedSimBrick(sim_task)
     else:
@@ -74,8 +74,8 @@ def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
 @friendly
 def calibrate(robot, out):
     """Sample the light sensors over the light and the dark surface; write the scaling."""
-    from .calibrate import calibrate as run_calibration
-    from .robot import connect
+    from brickrl.hardware.calibrate import calibrate as run_calibration
+    from brickrl.hardware.robot import connect
 
     brick = connect(robot)
 

@@ -1,53 +1,14 @@
-"""The ``brickrl`` command: a thin layer over the library.
+"""The commands that train, test, compare and show runs: a thin layer over ``experiments``."""
 
-A user's mistake (a bad name, value or file) prints one line, ``Error: ...``, and
-exits with code 2; nothing that looks like a complete result is left behind.
-"""
-
-import functools
 import json
 import os
-import sqlite3
-import sys
+from dataclasses import fields
 
 import click
 
-from brickrl import __version__
+from brickrl.experiments.runconfig import RunConfig
 
-
-class BadInput(click.ClickException):
-    exit_code = 2
-
-
-class OneLineGroup(click.Group):
-    """Every error is one line on stderr, ``Error: ...``, including click's own usage
-    errors (which would otherwise add the usage and a hint)."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        try:
-            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        except click.ClickException as e:
-            click.echo("Error: {}".format(e.format_message()), err=True)
-            sys.exit(e.exit_code)
-        except click.Abort:
-            click.echo("Aborted!", err=True)
-            sys.exit(1)
-        if isinstance(code, int) and code:
-            sys.exit(code)
-
-
-def friendly(fn):
-    """Turn what a user can cause (a bad value, a missing or unwritable file, a busy port,
-    an unreachable robot, a failed run) into one line and exit code 2."""
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except (ValueError, OSError, sqlite3.Error, RuntimeError) as e:
-            raise BadInput(str(e) or type(e).__name__) from None
-
-    return wrapper
+from .group import echo_json, friendly
 
 
 def parse_params(pairs):
@@ -68,17 +29,8 @@ def parse_params(pairs):
     return agent, task
 
 
-def _echo_json(data):
-    click.echo(json.dumps(data, indent=2, sort_keys=True))
 
-
-@click.group(cls=OneLineGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="brickrl")
-def main():
-    """Reinforcement learning on LEGO Mindstorms robots: simulator, PC and EV3 brick."""
-
-
-@main.command()
+@click.command()
 def agents():
     """List the learning agents and where each comes from."""
     from brickrl.experiments.registry import AGENTS, HEURISTIC, HEURISTIC_DOC, agent_parameters
@@ -89,19 +41,19 @@ def agents():
     click.echo("{:<14} {}".format(HEURISTIC, HEURISTIC_DOC))
 
 
-@main.command()
+@click.command()
 def tasks():
     """List the tasks, their options (--param task.NAME=VALUE) and rewards."""
-    from brickrl.experiments.tasks import REWARDS, TASK_DOCS, TASK_OPTIONS
+    from brickrl.experiments.taskspec import all_tasks
 
-    for name, doc in TASK_DOCS.items():
-        click.echo("{:<12} {}".format(name, doc))
-        click.echo("{:<12} options: {}".format("", ", ".join(
-            "{}={}".format(k, v) for k, v in TASK_OPTIONS[name].items())))
-        click.echo("{:<12} rewards: {}".format("", ", ".join(REWARDS[name])))
+    for name, spec in all_tasks().items():
+        click.echo("{:<12} {}".format(name, spec.doc))
+        click.echo("{:<12} options: {}".format("", ", ".join(o.describe() for o in spec.options)))
+        click.echo("{:<12} rewards: {} (default {}){}".format("", ", ".join(spec.rewards), spec.default_reward,
+                                                              "; or file.py:function" if spec.reward_files else ""))
 
 
-@main.command()
+@click.command()
 @click.option("--out", default="reports/demo", show_default=True, help="Report folder.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1))
 @click.option("--episodes", default=15, show_default=True, type=click.IntRange(min=1))
@@ -126,63 +78,63 @@ def demo(out, seeds, episodes):
     click.echo("Report: {}".format(os.path.abspath(out)))
 
 
-@main.command()
+def config_options(command):
+    """The ``RunConfig`` settings that have a flag, as click options: declared once there."""
+    for f in reversed(fields(RunConfig)):
+        meta = f.metadata
+        if meta["option"] is None:
+            continue
+        if meta["choices"] is not None:
+            kind = click.Choice(meta["choices"])
+        elif f.type is int:
+            kind = click.IntRange(min=meta["low"])
+        elif f.type is float:
+            kind = click.FloatRange(min=meta["low"], min_open=meta["low_open"])
+        else:
+            kind = str
+        command = click.option(meta["option"], f.name, default=f.default, type=kind, help=meta["help"],
+                               required=f.default is None and f.name == "agent",
+                               show_default=f.default is not None)(command)
+    return command
+
+
+@click.command()
 @click.argument("task")
-@click.option("--agent", required=True, help="Agent name (brickrl agents).")
-@click.option("--episodes", default=30, show_default=True, type=click.IntRange(min=1))
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
-@click.option("--reward", default=None, help="A reward name or file.py:function.")
+@config_options
 @click.option("--param", "params", multiple=True, help="key=value for the agent, task.key=value for the task.")
 @click.option("--out", default=None, help="Run directory (default runs/TASK-AGENT-sSEED).")
-@click.option("--store", default="journal", show_default=True, type=click.Choice(["journal", "full", "best-action"]))
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
-@click.option("--test-every", default=1, show_default=True, type=click.IntRange(min=1))
 @click.option("--db", default=None, help="Also record the run in this results database.")
-@click.option("--record", default="test", show_default=True, type=click.Choice(["none", "test", "all"]),
-              help="Which episodes keep step-by-step traces (for replay and reward-lab).")
-@click.option("--time-limit", default=None, type=click.FloatRange(min=0, min_open=True),
-              help="Stop starting episodes after this many seconds (the run stays complete).")
-@click.option("--robot", default=None, help="remote:HOST:PORT: train a real robot (brickrl serve) instead.")
 @friendly
-def train(task, agent, episodes, seed, reward, params, out, store, resume, test_every, db, record, time_limit,
-          robot):
+def train(task, params, out, resume, db, **settings):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes.
 
     With --resume, the run's own settings are read from --out; give --episodes (the new
     total) and, if you like, --time-limit; other options given must match the run's."""
     from brickrl.experiments.results import ResultsDB
-    from brickrl.experiments.runconfig import RunConfig
     from brickrl.experiments.rundir import load_run
     from brickrl.experiments.trainer import train as train_run
 
     agent_params, task_params = parse_params(params)
-    config = RunConfig(task, agent, episodes, seed, agent_params, task_params, reward, test_every,
-                       time_limit_s=time_limit, store=store, record=record, robot=robot)
+    config = RunConfig(task=task, params=agent_params, task_params=task_params, **settings)
     if resume:
         if out is None:
             raise ValueError("--resume needs --out RUN_DIR, the run to continue")
         ctx = click.get_current_context()
-        given = {name for name in ctx.params
+        given = {name: value for name, value in settings.items()
                  if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE}
-        saved = load_run(out)[0].to_dict()
-        mine = config.to_dict()
-        for field, option in (("episodes", "episodes"), ("time_limit_s", "time_limit"), ("seed", "seed"),
-                              ("reward", "reward"), ("store", "store"), ("record", "record"),
-                              ("test_every", "test_every"), ("robot", "robot")):
-            if option in given:
-                saved[field] = mine[field]
-        if "params" in given:
-            saved["params"], saved["task_params"] = agent_params, task_params
-        saved["task"], saved["agent"] = task, agent  # the trainer refuses them if they differ
-        config = RunConfig.from_dict(saved)
-    out = out or os.path.join("runs", "{}-{}-s{}".format(task, agent, seed))
+        if params:
+            given.update(params=agent_params, task_params=task_params)
+        # The task and agent are always the user's: the trainer refuses them if they differ.
+        config = load_run(out)[0].resumed_with(dict(given, task=task, agent=config.agent))
+    out = out or os.path.join("runs", "{}-{}-s{}".format(task, config.agent, config.seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume)
-    _echo_json(summary)
+    echo_json(summary)
     click.echo("Run: {}".format(os.path.abspath(out)))
 
 
-@main.command()
+@click.command()
 @click.argument("run_dir")
 @click.option("--episodes", default=10, show_default=True, type=click.IntRange(min=1))
 @friendly
@@ -192,10 +144,10 @@ def evaluate(run_dir, episodes):
 
     result = evaluate_run(run_dir, episodes)
     result.pop("rows")
-    _echo_json(result)
+    echo_json(result)
 
 
-@main.command()
+@click.command()
 @click.argument("spec")
 @click.option("--db", required=True, help="Results database (SQLite file).")
 @click.option("--workers", default=None, type=click.IntRange(min=1), help="Parallel workers.")
@@ -217,7 +169,7 @@ def sweep(spec, db, workers, scheduler, out):
         raise SystemExit(1)
 
 
-@main.command()
+@click.command()
 @click.argument("source")
 @click.option("--out", required=True, help="Report folder.")
 @friendly
@@ -229,7 +181,7 @@ def report(source, out):
     click.echo("{} groups reported in {}".format(len(summary["groups"]), os.path.abspath(out)))
 
 
-@main.command()
+@click.command()
 @click.argument("name")
 @click.option("--seeds", default=None, type=click.IntRange(min=1), help="Seeds (default per reproduction).")
 @click.option("--out", default=None, help="Output folder (default reproduce-NAME).")
@@ -238,8 +190,8 @@ def report(source, out):
 @friendly
 def reproduce(name, seeds, out, episodes, as_json):
     """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage."""
-    from brickrl.experiments.registry import unknown_name
-    from brickrl.experiments.reproduce import REPRODUCTIONS, summarize
+    from brickrl.experiments.names import unknown_name
+    from brickrl.experiments.reproduce import REPRODUCTIONS
 
     if name not in REPRODUCTIONS:
         raise unknown_name("reproduction", name, REPRODUCTIONS)
@@ -250,14 +202,15 @@ def reproduce(name, seeds, out, episodes, as_json):
         kwargs["episodes"] = episodes
     if out is not None:
         kwargs["out_dir"] = out
-    result = REPRODUCTIONS[name](**kwargs)
+    reproduction, text = REPRODUCTIONS[name]
+    result = reproduction(**kwargs)
     if as_json:
-        _echo_json(result)
+        echo_json(result)
     else:
-        click.echo(summarize(name, result))
+        click.echo(text(result))
 
 
-@main.command()
+@click.command()
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
 @click.option("--steps", default=30000, show_default=True, type=click.IntRange(min=1000),
               help="Steps per workload.")
@@ -267,7 +220,7 @@ def bench(as_json, steps):
 
     figures = measure(steps)
     if as_json:
-        _echo_json(figures)
+        echo_json(figures)
         return
     ref = figures["cartpole_random_steps_per_s"]
     click.echo("{:<44} {:>12} {:>8}".format("workload", "steps/s", "x CartPole"))
@@ -277,7 +230,7 @@ def bench(as_json, steps):
         click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))
 
 
-@main.command()
+@click.command()
 @click.argument("run_dir")
 @click.option("--episode", default=None, type=click.IntRange(min=0), help="Episode (default: the last recorded).")
 @click.option("--mode", default="test", show_default=True, type=click.Choice(["test", "train"]))
@@ -329,7 +282,7 @@ def _echo_example(result):
     click.echo("Runs: {}".format(os.path.abspath(result["out_dir"])))
 
 
-@main.command("reward-lab")
+@click.command("reward-lab")
 @click.argument("run_dir", required=False)
 @click.option("--reward", default=None, help="A reward name or file.py:function (default: the run's own).")
 @click.option("--example", is_flag=True, help="Reproduce Vamplew's hack: on-track runs, then the fix.")
@@ -346,16 +299,10 @@ def reward_lab(run_dir, reward, example, seeds, episodes, out, as_json):
         raise ValueError("give either RUN_DIR or --example")
     result = lab.example(out, seeds, episodes) if example else lab.lab(run_dir, reward)
     if as_json:
-        _echo_json(result)
+        echo_json(result)
     elif example:
         _echo_example(result)
     else:
         _echo_lab(result)
 
 
-# The hardware layer's commands (brickrl.hardware.commands).
-from brickrl.hardware.commands import calibrate, export, serve  # noqa: E402
-
-main.add_command(export)
-main.add_command(serve)
-main.add_command(calibrate)

@@ -1,0 +1,61 @@
+"""The ``brickrl`` group and its error handling.
+
+A user's mistake (a bad name, value or file) prints one line, ``Error: ...``, and
+exits with code 2; nothing that looks like a complete result is left behind.
+"""
+
+import functools
+import json
+import sqlite3
+import sys
+
+import click
+
+from brickrl import __version__
+
+
+class BadInput(click.ClickException):
+    exit_code = 2
+
+
+class OneLineGroup(click.Group):
+    """Every error is one line on stderr, ``Error: ...``, including click's own usage
+    errors (which would otherwise add the usage and a hint)."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as e:
+            click.echo("Error: {}".format(e.format_message()), err=True)
+            sys.exit(e.exit_code)
+        except click.Abort:
+            click.echo("Aborted!", err=True)
+            sys.exit(1)
+        if isinstance(code, int) and code:
+            sys.exit(code)
+
+
+def friendly(fn):
+    """Turn what a user can cause (a bad value, a missing or unwritable file, a busy port,
+    an unreachable robot, a failed run) into one line and exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (ValueError, OSError, sqlite3.Error, RuntimeError) as e:
+            raise BadInput(str(e) or type(e).__name__) from None
+
+    return wrapper
+
+
+def echo_json(data):
+    click.echo(json.dumps(data, indent=2, sort_keys=True))
+
+
+@click.group(cls=OneLineGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="brickrl")
+def main():
+    """Reinforcement learning on LEGO Mindstorms robots: simulator, PC and EV3 brick."""
+
+

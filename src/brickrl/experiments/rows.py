@@ -1,0 +1,37 @@
+"""An episode's row: what the trainer logs, the database keeps and summaries read."""
+
+from typing import NamedTuple
+
+
+class EpisodeRow(NamedTuple):
+    """One training or test episode: its 0-based number, mode ("train" or "test"),
+    return, steps, and the task's figures (``TaskSpec.metrics`` plus ``truncated``)."""
+
+    episode: int
+    mode: str
+    ret: float
+    steps: int
+    metrics: dict
+
+    def flat(self):
+        """The row as one dict (``return`` beside the metrics), as plots and JSON read it."""
+        return dict(self.metrics, episode=self.episode, mode=self.mode, steps=self.steps, **{"return": self.ret})
+
+    def to_json(self):
+        return {"episode": self.episode, "mode": self.mode, "return": self.ret, "steps": self.steps,
+                "metrics": self.metrics}
+
+    @classmethod
+    def from_json(cls, data):
+        return cls(data["episode"], data["mode"], data["return"], data["steps"], data["metrics"])
+
+    @classmethod
+    def from_flat(cls, data):
+        """The row of a ``flat()`` dict (as the results database returns episodes)."""
+        metrics = {k: v for k, v in data.items() if k not in ("episode", "mode", "return", "steps")}
+        return cls(data["episode"], data["mode"], data["return"], data["steps"], metrics)
+
+
+def split(rows):
+    """(training rows, test rows) in order."""
+    return [r for r in rows if r.mode == "train"], [r for r in rows if r.mode == "test"]

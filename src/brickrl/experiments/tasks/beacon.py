@@ -1,0 +1,68 @@
+"""The beacon task's spec: the SOQ paper's tracked robot finding an IR beacon."""
+
+from brickrl.core.tasks.beacon import ACTION_NAMES
+
+from ..taskspec import Option, TaskSpec, flag, mean, register
+
+RECENT_TESTS = 10
+"""A run's summary reads its last this many greedy tests."""
+
+OPTIONS = (
+    Option("period_ms", 100, "decision period, ms", low=1, high=1000),
+    Option("max_steps", 500, "decisions before an episode is cut short", low=1),
+    Option("heading_bins", 25, "bins of the IR heading (-25..25) in the state", low=1, high=51),
+    Option("distance_bins", 40, "bins of the IR distance (0..100) in the state", low=1, high=101),
+)
+
+
+def make_sim(options, seed, reward):
+    from brickrl.sim import BeaconSim
+
+    return BeaconSim(seed=seed, period_ms=options["period_ms"], heading_bins=options["heading_bins"],
+                     distance_bins=options["distance_bins"])
+
+
+def make_robot(robot, options, reward):
+    from brickrl.hardware.robot import connect
+    from brickrl.hardware.robot_task import RobotTask
+
+    return RobotTask(SPEC.name, connect(robot), options, None, reward, wait_for_start=True)
+
+
+def metrics(info):
+    return {"arrived": flag(info["arrived"]), "crashed": flag(info["crashed"])}
+
+
+def summarize(train, test):
+    """Arrival over the last greedy tests, and the steps they took when they arrived."""
+    recent = test[-RECENT_TESTS:]
+    arrived = [r.steps for r in recent if r.metrics["arrived"]]
+    return {"test_arrival_rate": len(arrived) / len(recent) if recent else None,
+            "test_steps_to_beacon": mean(arrived)}
+
+
+def evaluate(rows):
+    return {"arrival_rate": sum(1 for r in rows if r.metrics["arrived"]) / len(rows)}
+
+
+def test_figure(row):
+    """Steps to the beacon; NaN when the robot did not arrive."""
+    return row["steps"] if row["arrived"] else float("nan")
+
+
+def outcome(last):
+    return "arrived" if last.get("arrived") else ("crashed" if last.get("crashed") else "did not arrive")
+
+
+def _ports():
+    from brickrl.hardware import DEFAULT_PORTS
+
+    return DEFAULT_PORTS["beacon"]
+
+
+SPEC = register(TaskSpec(
+    name="beacon", doc="the SOQ paper's tracked robot finding an IR beacon (1002 states, 8 actions)",
+    options=OPTIONS, rewards=("arrival",), action_names=ACTION_NAMES, make_sim=make_sim, metrics=metrics,
+    summarize=summarize, evaluate=evaluate, test_figure=test_figure, success="arrived", test_label="steps to beacon",
+    ports=_ports(), make_robot=make_robot, outcome=outcome, obs_names=("state",), truth_charts=("beacon_mm",),
+    gym_id="brickrl/BeaconSeek-v0"))

@@ -1,0 +1,56 @@
+"""The walker's spec: Vamplew's four-legged shuffler on the gradient mat (Sections 3.1, 5.1).
+
+A simulator-only task: its light signal is too noisy to learn from on a real robot, as
+the paper found, so it has no ports and no robot factory.
+"""
+
+from brickrl.core.tasks.walker import ACTION_NAMES
+
+from ..taskspec import Option, TaskSpec, mean, register
+
+RECENT_TESTS = 10
+
+OPTIONS = (
+    Option("period_ms", 150, "decision period, ms", low=1, high=1000),
+    Option("max_steps", 200, "decisions before an episode is cut short", low=1),
+    Option("encoders", False, "add the motor encoder angles to the observation (the paper's Section 6 fix)"),
+    Option("pause", 5, "the heuristic gait's pause, in decisions", low=0, high=100),
+    Option("stop_action", "coast", "what a stopped motor does", choices=("coast", "brake")),
+)
+
+
+def make_sim(options, seed, reward):
+    from brickrl.core.tasks.walker import PauseGait
+    from brickrl.sim.walker import WalkerSim
+
+    task = WalkerSim(seed=seed, encoders=options["encoders"], stop_action=options["stop_action"],
+                     period_ms=options["period_ms"])
+    gait = PauseGait(options["pause"])
+    task.heuristic = lambda obs: gait.act(task.brick)
+    task.heuristic_reset = gait.reset
+    return task
+
+
+def metrics(info):
+    return {"distance_mm": info["distance_mm"], "speed_mm_s": info["speed_mm_s"]}
+
+
+def summarize(train, test):
+    recent = test[-RECENT_TESTS:]
+    return {"test_speed_mm_s": mean(r.metrics["speed_mm_s"] for r in recent),
+            "test_distance_mm": recent[-1].metrics["distance_mm"] if recent else None}
+
+
+def evaluate(rows):
+    return {"mean_speed_mm_s": mean(r.metrics["speed_mm_s"] for r in rows)}
+
+
+def test_figure(row):
+    return row["speed_mm_s"]
+
+
+SPEC = register(TaskSpec(
+    name="walker", doc="Vamplew's four-legged shuffler on the gradient mat (3 actions; linear agents)",
+    options=OPTIONS, rewards=("brightness-change",), action_names=ACTION_NAMES, make_sim=make_sim,
+    metrics=metrics, summarize=summarize, evaluate=evaluate, test_figure=test_figure, test_label="speed (mm/s)",
+    gym_id="brickrl/Walker-v0"))

@@ -1,0 +1,196 @@
+"""A task's PC-side record, declared once beside the task: ``TaskSpec``.
+
+As Gymnasium's ``EnvSpec`` is the one record of an environment, a task spec is the one
+record of a brickrl task: its options (type, default, range, help), reward names (the
+first is the default), action names, how its truth ``info()`` becomes an episode's
+figures and a run's summary, its test figure for plots, the EV3 ports a robot uses,
+and the factories of its simulator and robot task. The trainer, report, replay,
+reward lab, export, sweep and CLI read it; nothing else branches on a task's name.
+
+A task registers itself with ``register(spec)`` (``experiments/tasks/``); adding a task
+takes its own modules and one line in ``experiments/tasks/__init__.py``.
+"""
+
+from dataclasses import dataclass
+
+from .names import unknown_name
+
+
+@dataclass(frozen=True)
+class Option:
+    """One task option a user sets with ``--param task.NAME=VALUE``.
+
+    The value's type is the default's, or ``kind`` (an int is accepted for a float);
+    ``choices`` or ``low``/``high`` bound it; ``nullable`` options may be None (a file
+    not given); ``only`` names the runs it applies to ("tabular" or "linear" agents,
+    a "robot"), so that a setting that would be ignored is refused instead.
+    """
+
+    name: str
+    default: object
+    help: str
+    choices: tuple = None
+    low: float = None
+    high: float = None
+    nullable: bool = False
+    kind: type = None
+    only: str = None
+
+    def check(self, value):
+        """``value`` if it fits this option, else ValueError naming the option."""
+        if value is None and self.nullable:
+            return value
+        kind = self.kind or type(self.default)
+        ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value, ok = float(value), True
+        if not ok:
+            raise ValueError("task option {} must be {}, got {!r}".format(self.name, kind.__name__, value))
+        if self.choices is not None and value not in self.choices:
+            raise unknown_name("value of task option {}".format(self.name), value, self.choices)
+        if (self.low is not None and value < self.low) or (self.high is not None and value > self.high):
+            raise ValueError("task option {} must be in [{}, {}], got {!r}".format(
+                self.name, self.low, self.high, value))
+        return value
+
+    def describe(self):
+        """``name=default`` with its range, for ``brickrl tasks``."""
+        bounds = ""
+        if self.choices is not None:
+            bounds = " ({})".format("|".join(map(str, self.choices)))
+        elif self.low is not None or self.high is not None:
+            bounds = " ({}..{})".format("" if self.low is None else self.low, "" if self.high is None else self.high)
+        return "{}={}{}".format(self.name, self.default, bounds)
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """Everything the PC side knows about one task.
+
+    Attributes:
+        name: as the CLI spells it.
+        doc: one line for ``brickrl tasks``.
+        options: ``Option``s; every task has ``period_ms`` and ``max_steps``.
+        rewards: built-in reward names; the first is the default.
+        action_names: one per action index.
+        make_sim: ``make_sim(options, seed, reward)`` -> the simulated task (``reseed``,
+            ``reset``, ``step``, ``info``, ``heuristic``).
+        metrics: ``metrics(info)`` -> the episode's figures (None where unknown).
+        summarize: ``summarize(train_rows, test_rows)`` -> the run's figures.
+        evaluate: ``evaluate(rows)`` -> figures of greedy evaluation episodes.
+        test_figure: ``test_figure(row)`` -> the number a greedy test is plotted by (NaN: unknown).
+        test_label: that number's axis label.
+        success: the metric that marks a successful greedy test ("lap", "arrived"), if any.
+        reward_files: whether a user's ``file.py:function`` may replace the reward.
+        ports: EV3 ports of a robot doing the task; None: simulator only.
+        make_robot: ``make_robot(brick, options, reward)`` -> the task over a real robot.
+        outcome: ``outcome(last_step)`` -> how a recorded episode ended, in words (replay).
+        obs_names: names of the raw observation's parts (replay charts); empty: no replay.
+        truth_charts: truth ``info()`` keys the replay charts.
+        policy_grid: the observation is two readings in -0.5..0.5, so a learned policy
+            can be drawn as a grid over them (``learned.policy_grid``).
+        gym_id: the registered Gymnasium id.
+    """
+
+    name: str
+    doc: str
+    options: tuple
+    rewards: tuple
+    action_names: tuple
+    make_sim: object
+    metrics: object
+    summarize: object
+    evaluate: object
+    test_figure: object
+    test_label: str
+    success: str = None
+    reward_files: bool = False
+    ports: dict = None
+    make_robot: object = None
+    outcome: object = None
+    obs_names: tuple = ()
+    truth_charts: tuple = ()
+    policy_grid: bool = False
+    gym_id: str = None
+
+    @property
+    def default_reward(self):
+        return self.rewards[0]
+
+    def option(self, name):
+        for option in self.options:
+            if option.name == name:
+                return option
+        raise unknown_name("option of task {}".format(self.name), name, [o.name for o in self.options])
+
+    def defaults(self):
+        return {o.name: o.default for o in self.options}
+
+    def resolve(self, params, kinds=None):
+        """The task's options with the user's ``params`` checked and applied.
+
+        Args:
+            params: option name -> value.
+            kinds: what the run is ("tabular" or "linear", and "robot"); an option
+                for another kind of run is refused. None: accept every option.
+        """
+        options = self.defaults()
+        for key, value in (params or {}).items():
+            option = self.option(key)
+            if kinds is not None and option.only is not None and option.only not in kinds:
+                fits = [o.name for o in self.options if o.only is None or o.only in kinds]
+                raise ValueError("task option {} is for {} runs, not this one; options that apply: {}".format(
+                    key, option.only, ", ".join(fits)))
+            options[key] = option.check(value)
+        return options
+
+    def check_reward(self, reward):
+        """``reward`` (None, a built-in name, a ``file.py:function`` spec or a callable) if the task takes it."""
+        if reward is None:
+            return reward
+        if callable(reward) or (isinstance(reward, str) and ":" in reward and reward.split(":")[0].endswith(".py")):
+            if not self.reward_files:
+                raise ValueError("the {} task's reward is fixed ({!r}); a reward file is for tasks that take "
+                                 "one ({})".format(self.name, self.default_reward, ", ".join(
+                                     s.name for s in TASKS.values() if s.reward_files)))
+            return reward
+        if isinstance(reward, str) and reward.endswith(".py"):
+            raise ValueError("a reward file is given as file.py:function, got {!r}".format(reward))
+        if reward not in self.rewards:
+            raise unknown_name("reward of task {}".format(self.name), reward, self.rewards)
+        return reward
+
+
+TASKS = {}
+"""name -> TaskSpec, filled by ``register``."""
+
+
+def register(spec):
+    """Make ``spec`` known by its name (a task module calls this once)."""
+    TASKS[spec.name] = spec
+    return spec
+
+
+def task_spec(name):
+    """The spec of task ``name``; unknown names suggest the closest."""
+    from . import tasks  # noqa: F401  (the built-in tasks register themselves)
+
+    if name not in TASKS:
+        raise unknown_name("task", name, TASKS)
+    return TASKS[name]
+
+
+def all_tasks():
+    from . import tasks  # noqa: F401
+
+    return dict(TASKS)
+
+
+def flag(value):
+    """A truth flag as a bool, None where unknown (a real robot)."""
+    return None if value is None else bool(value)
+
+
+def mean(values):
+    values = list(values)
+    return sum(values) / len(values) if values else None
