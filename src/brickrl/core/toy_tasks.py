@@ -16,6 +16,9 @@ __all__ = ["Chain", "Grid"]
 
 
 class _Task:
+    def reseed(self, seed):
+        """Nothing to reseed: the toy tasks have no noise (their start comes from ``reset``'s rng)."""
+
     def features(self, state):
         x = [0.0] * self.n_states
         x[state] = 1.0

@@ -85,25 +85,13 @@ def needed_modules(target):
     return sorted(seen - set(a for t, a in ADAPTERS.items() if t != target))
 
 
-def export(run_dir, target, out, calibration=None):
-    """Write the brick folder for the run in ``run_dir``; returns a summary dict.
-
-    Raises:
-        ValueError: an unknown target, a run that cannot go on a brick, or an ``out``
-            folder that is not empty.
-    """
-    from brickrl.core.features import Calibration
-    from brickrl.core.store import Store
-
+def _refuse(config, spec, target, out):
+    """Refuse (ValueError) a run that cannot go on a brick, before anything is written."""
     from . import registry
-    from .rundir import load_run
-    from .taskspec import all_tasks, task_spec
-    from .trainer import Run
+    from .taskspec import all_tasks
 
     if target not in SHEBANGS:
         raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
-    config, _, _ = load_run(run_dir)
-    spec = task_spec(config.task)
     if spec.ports is None:
         raise ValueError("the {} task runs only in the simulator; the brick program runs {}".format(
             config.task, ", ".join(s.name for s in all_tasks().values() if s.ports)))
@@ -114,18 +102,42 @@ def export(run_dir, target, out, calibration=None):
                          "({})".format(config.reward, ", ".join(spec.rewards)))
     if os.path.exists(out) and os.listdir(out):
         raise ValueError("{} is not empty; choose a new --out folder".format(out))
+
+
+def _read_calibration(path):
+    """The calibration dict in ``path`` (checked), or None when no path is given."""
+    from brickrl.core.features import Calibration
+
+    if path is None:
+        return None
+    if not os.path.isfile(path):
+        raise ValueError("calibration file not found: {}".format(path))
+    with open(path) as f:
+        try:
+            return Calibration.from_dict(json.load(f)).to_dict()
+        except ValueError as e:
+            raise ValueError("{} is not a calibration: {}".format(path, e)) from None
+
+
+def export(run_dir, target, out, calibration=None):
+    """Write the brick folder for the run in ``run_dir``; returns a summary dict.
+
+    Raises:
+        ValueError: an unknown target, a run that cannot go on a brick, or an ``out``
+            folder that is not empty.
+    """
+    from brickrl.core.store import Store
+
+    from .rundir import load_run
+    from .taskspec import task_spec
+    from .trainer import Run
+
+    config, _, _ = load_run(run_dir)
+    spec = task_spec(config.task)
+    _refuse(config, spec, target, out)
     # A run trained on a robot names its calibration; it goes along unless another is given.
+    cal = _read_calibration(calibration or config.task_params.get("calibration"))
     robot_only = [o.name for o in spec.options if o.only == "robot"]
-    calibration = calibration or config.task_params.get("calibration")
-    cal = None
-    if calibration is not None:
-        if not os.path.isfile(calibration):
-            raise ValueError("calibration file not found: {}".format(calibration))
-        with open(calibration) as f:
-            try:
-                cal = Calibration.from_dict(json.load(f)).to_dict()
-            except ValueError as e:
-                raise ValueError("{} is not a calibration: {}".format(calibration, e)) from None
     sim_config = type(config).from_dict(dict(config.to_dict(), robot=None, task_params={
         k: v for k, v in config.task_params.items() if k not in robot_only}))
     run = Run(sim_config)

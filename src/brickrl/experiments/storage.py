@@ -10,10 +10,8 @@ dense table (``full``) and of SOQ's best-action table (``best-action``), and for
 
 The files live in memory (``core.fs.MemoryFS``): the counts are exact, and the time
 is the cost model's, not this machine's. It is task-agnostic: anything with
-``reset(rng)``, ``step(action)``, ``n_states`` and ``n_actions`` will do.
+``reseed(seed)``, ``reset(rng)``, ``step(action)``, ``n_states`` and ``n_actions`` will do.
 """
-
-import random
 
 from brickrl.core import Random, run_episode
 from brickrl.core.cost import PRESETS
@@ -55,6 +53,9 @@ class Embedded:
         self.n_states = n_states
         self.n_actions = n_actions
 
+    def reseed(self, seed):
+        self.task.reseed(seed)
+
     def reset(self, rng):
         return self.task.reset(rng)
 
@@ -65,8 +66,7 @@ class Embedded:
 def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ratio):
     # Every (agent, strategy) run trains the same way whatever runs come before it: the
     # world's noise and the task's starts are reseeded, apart from the agent's generator.
-    if hasattr(task, "world"):
-        task.world.rng = random.Random(seed)
+    task.reseed(seed)
     starts = Random(seed + 1)
     rng = Random(seed)
     agent = make_agent(name, rng)

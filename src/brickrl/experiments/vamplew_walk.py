@@ -10,14 +10,20 @@ from the noisy light signal the robot learns from:
 2. The same with the motor encoder angles in the observation (Section 6's fix).
 3. The heuristic gait (Section 3.1) for each pause length.
 
-Each seed seeds the world (light noise, motor jitter) and the agent's ``core.Random``,
-so the same arguments give the same result.
+Episodes are played by the trainer's ``engine.Engine``: each seed seeds the agent's
+``core.Random`` and, with the episode number, each episode's world (light noise,
+motor jitter), so the same arguments give the same result.
 """
 
-from brickrl.core import LinearSarsa, Random, run_episode
+from brickrl.core import LinearSarsa, Random
 from brickrl.core.tasks.walker import BOTH, PauseGait
 from brickrl.sim.sensors import LightModel
 from brickrl.sim.walker import LIGHT, WalkerSim
+
+from .engine import Engine
+from .registry import HeuristicAgent
+from .tasks.walker import SPEC
+from .taskview import view
 
 NO_PROGRESS_MM = 10.0
 """A test episode that ends less than this far ahead made no forward progress."""
@@ -29,31 +35,23 @@ PAPER = dict(alpha=0.1, gamma=0.9, epsilon=0.05, init_scale=0.01)
 3.1: small random initial weights."""
 
 
-def _test_episode(sim, act, rng, steps):
-    """One test episode from the symmetric start; ``act(obs)`` picks each action."""
-    obs = sim.reset(rng)
-    both = taken = 0
-    for _ in range(steps):
-        action = act(obs)
-        both += action == BOTH
-        taken += 1
-        obs, _, done = sim.step(action)
-        if done:
-            break
-    info = sim.info()
-    return {"distance_mm": info["distance_mm"], "speed_mm_s": info["speed_mm_s"],
-            "both_share": both / float(taken)}
+def _test(engine, episode, test_steps):
+    """One greedy test episode from the symmetric start, played by ``engine``; its true
+    distance and speed, and the share of its steps that chose "both on"."""
+    engine.max_steps = test_steps
+    row, trace = engine.play(episode, "test", record=True)
+    actions = [action for _, action, _, _ in trace[1:]]
+    return {"distance_mm": row.metrics["distance_mm"], "speed_mm_s": row.metrics["speed_mm_s"],
+            "both_share": actions.count(BOTH) / float(len(actions))}
 
 
 def _learner(seed, encoders, episodes, steps, test_steps, sim_options):
     sim = WalkerSim(seed=seed, encoders=encoders, **sim_options)
-    rng = Random(seed)
-    agent = LinearSarsa(sim.n_features, sim.n_actions, rng=rng, **PAPER)
-    for _ in range(episodes):
-        run_episode(sim, agent, rng, steps)
-    agent.greedy = True
-    result = _test_episode(sim, agent.act, rng, test_steps)
-    agent.greedy = False
+    agent = LinearSarsa(sim.n_features, sim.n_actions, rng=Random(seed), **PAPER)
+    engine = Engine(SPEC, view(sim, {}, tabular=False), agent, steps, seed)
+    for episode in range(episodes):
+        engine.play(episode, "train")
+    result = _test(engine, episodes, test_steps)
     result["seed"] = seed
     result["both_on"] = result["both_share"] >= BOTH_ON_SHARE
     result["no_progress"] = result["distance_mm"] < NO_PROGRESS_MM
@@ -78,8 +76,9 @@ def _heuristic(pause, seeds, test_steps, sim_options):
     for seed in seeds:
         sim = WalkerSim(seed=seed, **sim_options)
         gait = PauseGait(pause)
-        gait.reset()
-        speeds.append(_test_episode(sim, lambda obs: gait.act(sim.brick), Random(seed), test_steps)["speed_mm_s"])
+        agent = HeuristicAgent(lambda: gait.act(sim.brick), gait.reset)
+        speeds.append(_test(Engine(SPEC, view(sim, {}, tabular=False), agent, test_steps, seed), 0,
+                            test_steps)["speed_mm_s"])
     return {"pause": pause, "mean_speed_mm_s": sum(speeds) / len(speeds),
             "min_speed_mm_s": min(speeds), "max_speed_mm_s": max(speeds)}
 

@@ -10,7 +10,6 @@ Each env owns its generator (``self.np_random``); ``reset(seed=...)`` reseeds th
 world's noise and the start pose from it, so a seeded rollout repeats exactly.
 """
 
-import random
 
 import gymnasium as gym
 import numpy as np
@@ -48,7 +47,7 @@ class _SimEnv(gym.Env):
         return np.asarray(obs, dtype=np.float32)
 
     def _reseed(self):
-        self.sim.world.rng = random.Random(int(self.np_random.integers(2 ** 63)))
+        self.sim.reseed(int(self.np_random.integers(2 ** 63)))
         self._rng = Random(int(self.np_random.integers(2 ** 32)))
 
     def render(self):
