@@ -23,7 +23,7 @@ class CountingFS(MemoryFS):
 
 
 def test_the_counts_are_those_of_the_write_calls_made():
-    for strategy in ("journal", "full", "best-action"):
+    for strategy in ("journal", "full"):
         for kind in ("q-table", "best-action", "linear"):
             fs = CountingFS()
             store, _ = history(kind, fs, 12, strategy=strategy)

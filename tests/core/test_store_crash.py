@@ -63,7 +63,6 @@ def test_a_power_cut_at_any_step_of_a_journal_save():
 def test_a_power_cut_at_any_step_of_a_whole_rewrite():
     for kind in KINDS:
         _check_every_cut(kind, "full")
-    _check_every_cut("best-action", "best-action")
 
 
 def test_a_save_that_failed_is_followed_by_a_snapshot_not_an_append():

@@ -139,11 +139,20 @@ class Agent:
                       epsilon=from_dict(data["epsilon"]), rng=rng)
         kwargs[cls.table_argument] = from_dict(data["table"])
         agent = cls(**kwargs)
-        agent.episodes = checks.count("episodes", data["episodes"], minimum=0)
-        agent.updates = checks.count("updates", data["updates"], minimum=0)
-        agent.visits = dict((k, n) for k, n in data["visits"])
-        agent.epsilon = agent.policy.epsilon_at(max(0, agent.episodes - 1))
+        agent.restore(data["episodes"], data["updates"], dict((k, n) for k, n in data["visits"]))
         return agent
+
+    def restore(self, episodes, updates, visits):
+        """Take saved counters (a store's or a dict's): episodes, which drive the
+        exploration schedule, updates and visits; ValueError, changing nothing, if bad."""
+        episodes = checks.count("episodes", episodes, minimum=0)
+        updates = checks.count("updates", updates, minimum=0)
+        if not isinstance(visits, dict):
+            raise ValueError("visits must be a dict, got {!r}".format(type(visits).__name__))
+        self.episodes = episodes
+        self.updates = updates
+        self.visits = dict(visits)
+        self.epsilon = self.policy.epsilon_at(max(0, episodes - 1))
 
 
 class TabularAgent(Agent):

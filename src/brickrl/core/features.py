@@ -11,7 +11,7 @@
 """
 
 from . import checks
-from .serialize import expect, header
+from .serialize import expect, header, register
 
 __all__ = ["Discretizer", "StateIndex", "Calibration", "TileCoder"]
 
@@ -207,3 +207,6 @@ class TileCoder:
     def from_dict(cls, data):
         expect(data, "TileCoder", cls.VERSION, "lows", "highs", "tiles", "tilings")
         return cls(data["lows"], data["highs"], data["tiles"], data["tilings"])
+
+
+register(Discretizer, StateIndex, Calibration, TileCoder)

@@ -6,7 +6,7 @@ gradient step on action ``a`` adds ``amount * x`` to ``w_a`` and ``amount`` to `
 """
 
 from . import checks
-from .serialize import expect, header
+from .serialize import expect, header, register
 
 __all__ = ["LinearApproximator"]
 
@@ -69,6 +69,18 @@ class LinearApproximator:
         """Packed size: one float32 per weight and bias."""
         return 4 * self.n_actions * (self.n_features + 1)
 
+    # How a store keeps the approximator (``core.store``): one float32 column per action.
+    PACKED = ("weights",)
+
+    def codes(self):
+        return "f" * self.n_actions
+
+    def layout(self):
+        return {"type": "LinearApproximator", "n_features": self.n_features, "n_actions": self.n_actions}
+
+    def columns(self):
+        return list(self.weights)
+
     def to_dict(self):
         data = header(self, self.VERSION)
         data.update(n_features=self.n_features, n_actions=self.n_actions,
@@ -84,3 +96,6 @@ class LinearApproximator:
             checks.length("weights[a]", w, approx.n_features + 1)
         approx.weights = [[float(v) for v in w] for w in data["weights"]]
         return approx
+
+
+register(LinearApproximator)

@@ -10,6 +10,7 @@ usual choice for binary tile-coded features); every weight moves by alpha * delt
 from . import checks
 from .agent import Agent
 from .linear import LinearApproximator
+from .serialize import register
 
 __all__ = ["LinearSarsa"]
 
@@ -89,3 +90,6 @@ class LinearSarsa(Agent):
     def _params(self):
         return {"n_features": self.n_features, "n_actions": self.n_actions,
                 "lam": self.lam, "trace": self.trace}
+
+
+register(LinearSarsa)

@@ -8,7 +8,7 @@ in the direction of action 0.
 """
 
 from . import checks
-from .serialize import expect, header
+from .serialize import expect, header, register
 
 __all__ = ["Greedy", "EpsilonGreedy", "UntriedFirst"]
 
@@ -92,3 +92,6 @@ class UntriedFirst(EpsilonGreedy):
             return best
         untried = table.untried(state)
         return rng.choice(untried) if untried else rng.randrange(table.n_actions)
+
+
+register(Greedy, EpsilonGreedy, UntriedFirst)

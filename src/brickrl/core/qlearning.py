@@ -5,6 +5,7 @@ future (a terminal s') taken as 0.
 """
 
 from .agent import TabularAgent
+from .serialize import register
 from .tables import QTable
 
 __all__ = ["QLearning"]
@@ -38,3 +39,6 @@ class QLearning(TabularAgent):
         q = self.table.get(state, action)
         alpha = self._alpha(state * self.n_actions + action)
         self.table.set(state, action, q + alpha * (target - q))
+
+
+register(QLearning)

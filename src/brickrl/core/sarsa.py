@@ -4,6 +4,7 @@ Q(s, a) += alpha * (r + gamma * Q(s', a') - Q(s, a)).
 """
 
 from .agent import TabularAgent
+from .serialize import register
 from .tables import QTable
 
 __all__ = ["Sarsa"]
@@ -35,3 +36,6 @@ class Sarsa(TabularAgent):
         q = self.table.get(state, action)
         alpha = self._alpha(state * self.n_actions + action)
         self.table.set(state, action, q + alpha * (target - q))
+
+
+register(Sarsa)

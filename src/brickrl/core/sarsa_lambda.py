@@ -10,6 +10,7 @@ below ``cutoff``, so memory follows the recent path rather than the table's size
 
 from . import checks
 from .agent import TabularAgent
+from .serialize import register
 from .tables import QTable
 
 __all__ = ["SarsaLambda"]
@@ -72,3 +73,6 @@ class SarsaLambda(TabularAgent):
         params = TabularAgent._params(self)
         params.update(lam=self.lam, trace=self.trace, cutoff=self.cutoff)
         return params
+
+
+register(SarsaLambda)

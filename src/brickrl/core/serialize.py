@@ -29,27 +29,14 @@ def expect(data, type_name, version, *fields):
     return data
 
 
-def _registry():
-    # Imported here, not at the top, so that each module can import this one.
-    from . import (
-        features,
-        linear,
-        linear_sarsa,
-        policies,
-        qlearning,
-        sarsa,
-        sarsa_lambda,
-        soq,
-        step_sizes,
-        tables,
-    )
+_CLASSES = {}
 
-    classes = {}
-    for module in (features, linear, linear_sarsa, policies, qlearning, sarsa, sarsa_lambda,
-                   soq, step_sizes, tables):
-        for name in module.__all__:
-            classes[name] = getattr(module, name)
-    return classes
+
+def register(*classes):
+    """Make ``classes`` readable by ``from_dict``; each module registers its own, where
+    they are defined (importing ``brickrl.core`` registers them all)."""
+    for cls in classes:
+        _CLASSES[cls.__name__] = cls
 
 
 def from_dict(data, rng=None):
@@ -60,7 +47,7 @@ def from_dict(data, rng=None):
     """
     if not isinstance(data, dict) or "type" not in data:
         raise ValueError("not a brickrl object: no 'type' field")
-    cls = _registry().get(data["type"])
+    cls = _CLASSES.get(data["type"])
     if cls is None:
         raise ValueError("unknown brickrl object type {!r}".format(data["type"]))
     try:

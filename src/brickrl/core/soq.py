@@ -21,6 +21,7 @@ Variants, as parameters rather than forks:
 from . import checks
 from .agent import TabularAgent
 from .policies import UntriedFirst
+from .serialize import register
 from .tables import BestActionTable
 
 __all__ = ["SOQ"]
@@ -84,3 +85,6 @@ class SOQ(TabularAgent):
         params = TabularAgent._params(self)
         params.update(explore=self.explore, challenger=self.challenger)
         return params
+
+
+register(SOQ)

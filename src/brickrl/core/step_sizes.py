@@ -6,7 +6,7 @@ agent must keep visit counts for it; a constant step size costs no memory.
 """
 
 from . import checks
-from .serialize import expect, header
+from .serialize import expect, header, register
 
 __all__ = ["Constant", "InverseVisits", "Decaying"]
 
@@ -94,3 +94,6 @@ def as_step_size(alpha):
     if callable(alpha):
         return alpha
     return Constant(alpha)
+
+
+register(Constant, InverseVisits, Decaying)

@@ -9,11 +9,8 @@ Strategies:
     ``journal`` (default): append only what changed since the last save, as a record
         with a sequence number and a checksum; when the journal reaches
         ``compact_ratio`` times a snapshot's size, write a snapshot instead.
-    ``full``: rewrite everything on every save (the paper's Q-learning baseline when
-        the table is a ``QTable``).
-    ``best-action``: the same whole rewrite, the paper's SOQ baseline when the table
-        is a ``BestActionTable``; the two names keep the paper's two cases apart in
-        experiments, the bytes written are those of the table kept.
+    ``full``: rewrite everything on every save (the SOQ paper's baselines: Q-learning's
+        ``QTable`` and SOQ's ``BestActionTable`` rewritten whole after each episode).
 
 Files: ``path`` and ``path + ".1"`` are two snapshot slots, ``path + ".log"`` the
 journal. A snapshot always goes to the slot that does not hold the newest valid one,
@@ -29,7 +26,6 @@ one hold the same numbers.
 
 import struct
 
-from . import store_tables
 from .fs import Files
 from .store_format import (
     JOURNAL_HEADER_SIZE,
@@ -48,7 +44,7 @@ from .store_format import (
 
 __all__ = ["Store", "Recovery", "STRATEGIES"]
 
-STRATEGIES = ("journal", "full", "best-action")
+STRATEGIES = ("journal", "full")
 _CHUNK = 32
 _COUNTERS = ("table", "episodes", "updates", "visits", "type", "version")
 
@@ -87,8 +83,7 @@ class Recovery:
 def _settings(agent):
     data = agent.to_dict()
     settings = dict((k, v) for k, v in data.items() if k not in _COUNTERS)
-    settings["table"] = dict((k, v) for k, v in data["table"].items()
-                             if k not in store_tables.ARRAY_FIELDS)
+    settings["table"] = dict((k, v) for k, v in data["table"].items() if k not in agent.table.PACKED)
     return settings
 
 
@@ -139,7 +134,7 @@ class Store:
         path: the first snapshot file; the others are ``path + ".1"`` and ``path + ".log"``.
         agent: the agent whose table and counters are kept; ``open`` loads into it.
         rng: the agent's generator; its state is kept when it has getstate/setstate.
-        strategy: ``"journal"``, ``"full"`` or ``"best-action"``.
+        strategy: ``"journal"`` or ``"full"``.
         fs: the file system (``core.fs``); default real files.
         compact_ratio: the journal is compacted when it would exceed this many
             snapshots in size (4: at most 25% of journal bytes are rewritten again).
@@ -164,8 +159,10 @@ class Store:
         self.fs = Files() if fs is None else fs
         self.compact_ratio = compact_ratio
         table = getattr(agent, "table", None)
-        self.shape = store_tables.shape(table)
-        self.codes = store_tables.codes(table)
+        if not hasattr(table, "layout"):
+            raise ValueError("the store cannot keep a {}".format(type(table).__name__))
+        self.shape = table.layout()
+        self.codes = table.codes()
         self.seq = 0
         self.bytes_written = 0
         self.write_calls = 0
@@ -196,7 +193,7 @@ class Store:
             if data is not None and not looks_like_store(data):
                 raise ValueError("{} is not a brickrl store; it was left untouched".format(name))
         report = Recovery()
-        lengths = [len(c) for c in store_tables.columns(self.agent.table)]
+        lengths = [len(c) for c in self.agent.table.columns()]
         candidates = []
         generation = 0
         for slot in (0, 1):
@@ -288,30 +285,24 @@ class Store:
     def _finish(self, report, state, meta):
         agent = self.agent
         if state is not None:
-            columns = store_tables.columns(agent.table)
+            columns = agent.table.columns()
             before = _copy(columns)
             for live, col in zip(columns, state.columns):
                 live[:] = col
-            data = agent.to_dict()
-            data.update(episodes=state.episodes, updates=state.updates,
-                        visits=sorted([k, n] for k, n in state.visits.items()))
             try:
-                checked = type(agent).from_dict(data)
+                type(agent.table).from_dict(agent.table.to_dict())  # the recovered values are a valid table
+                agent.restore(state.episodes, state.updates, state.visits)
             except ValueError:
                 for live, col in zip(columns, before):  # refused: the agent is as it was
                     live[:] = col
                 raise
-            agent.episodes = checked.episodes
-            agent.updates = checked.updates
-            agent.visits = checked.visits
-            agent.epsilon = checked.epsilon
             if state.rng is not None and hasattr(self.rng, "setstate"):
                 self.rng.setstate(state.rng)
                 report.rng_restored = True
             saved = meta.get("settings", {})
             now = _settings(agent)
             report.settings_changed = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
-            self._saved = State(_copy(store_tables.columns(agent.table)), agent.episodes,
+            self._saved = State(_copy(agent.table.columns()), agent.episodes,
                                 agent.updates, dict(agent.visits), self._rng_state())
         report.seq = self.seq
         self._opened = True
@@ -357,7 +348,7 @@ class Store:
         agent = self.agent
         saved = self._saved
         changes = []
-        for code, live, old in zip(self.codes, store_tables.columns(agent.table), saved.columns):
+        for code, live, old in zip(self.codes, agent.table.columns(), saved.columns):
             changes.append(_diff(live, old, code == "f"))
         visits = _diff_visits(agent.visits, saved.visits)
         rng = self._rng_state()
@@ -373,7 +364,7 @@ class Store:
 
     def _write_snapshot(self):
         agent = self.agent
-        cols = store_tables.columns(agent.table)
+        cols = agent.table.columns()
         for code, col in zip(self.codes, cols):
             if code == "f":
                 _round_all(col)

@@ -16,7 +16,7 @@ Journal (appended)::
     record*: varint seq | varint n | n bytes delta | u32 crc32(seq..delta, start=snapshot crc)
 
 ``state`` is dense: varint episodes, varint updates, the generator state, every column
-packed (float32 or bytes, as ``store_tables``), then the visit counts. A ``delta`` has
+packed (float32 or bytes, as each table's ``codes()`` says), then the visit counts. A ``delta`` has
 the same counters and generator state, then per column the changed entries as (varint
 gap since the previous changed index, packed value), then the changed visit counts.
 CRC-32 detects every error burst of up to 32 bits (so any single damaged byte); seeding

@@ -7,7 +7,7 @@ argument is about; in memory they are Python lists.
 """
 
 from . import checks
-from .serialize import expect, header
+from .serialize import expect, header, register
 
 __all__ = ["QTable", "BestActionTable"]
 
@@ -56,6 +56,19 @@ class QTable:
     def nbytes(self):
         """Packed size: one float32 per entry."""
         return 4 * self.n_states * self.n_actions
+
+    # How a store keeps the table (``core.store``): the fields that fix its layout,
+    # its live sequences, and their packing codes ("f" float32, "B" byte).
+    PACKED = ("values",)
+
+    def codes(self):
+        return "f"
+
+    def layout(self):
+        return {"type": "QTable", "n_states": self.n_states, "n_actions": self.n_actions}
+
+    def columns(self):
+        return [self.values]
 
     def to_dict(self):
         data = header(self, self.VERSION)
@@ -136,6 +149,18 @@ class BestActionTable:
         """Packed size: a float32 value and a one-byte action per state, plus the mask."""
         return self.n_states * (4 + 1 + (self.mask_bytes if self.track_tried else 0))
 
+    PACKED = ("values", "actions", "tried")
+
+    def codes(self):
+        return "fBB"
+
+    def layout(self):
+        return {"type": "BestActionTable", "n_states": self.n_states, "n_actions": self.n_actions,
+                "track_tried": self.track_tried}
+
+    def columns(self):
+        return [self.values, self.actions, self.tried]
+
     def to_dict(self):
         data = header(self, self.VERSION)
         data.update(n_states=self.n_states, n_actions=self.n_actions, initial=self.initial,
@@ -158,3 +183,6 @@ class BestActionTable:
         table.values = [float(v) for v in data["values"]]
         table.tried = bytearray(data["tried"])
         return table
+
+
+register(QTable, BestActionTable)

@@ -116,7 +116,7 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
     for name, params in BEACON_AGENTS:
         jobs += [(name, RunConfig("beacon", name, episodes=episodes, seed=s, params=params,
-                                  test_every=test_every, store="full" if name == "q-learning" else "best-action"))
+                                  test_every=test_every, store="full"))
                  for s in range(seeds)]
     grouped = run_all(jobs, out_dir, workers)
     lejos = preset("lejos-paper")

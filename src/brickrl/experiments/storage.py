@@ -23,7 +23,11 @@ from .registry import make_agent as _registry_agent
 __all__ = ["RUNS", "storage_experiment", "registry_agents", "Embedded", "format_report"]
 
 RUNS = (("q-learning", "full"), ("soq", "best-action"), ("q-learning", "journal"), ("soq", "journal"))
-"""(agent name, store strategy) pairs: the paper's two baselines, then ours for each agent."""
+"""(agent name, strategy) pairs: the paper's two baselines, then ours for each agent.
+"best-action" is this experiment's name for the paper's SOQ baseline: the store's
+``full`` rewrite of SOQ's best-action table."""
+STORE_STRATEGY = {"best-action": "full"}
+"""The store strategy behind each of this experiment's strategy names."""
 
 
 def registry_agents(n_states, n_actions, **params):
@@ -70,7 +74,8 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
     starts = Random(seed + 1)
     rng = Random(seed)
     agent = make_agent(name, rng)
-    store = Store("store", agent, rng, strategy=strategy, fs=MemoryFS(), compact_ratio=compact_ratio)
+    store = Store("store", agent, rng, strategy=STORE_STRATEGY.get(strategy, strategy), fs=MemoryFS(),
+                  compact_ratio=compact_ratio)
     store.open()
     rows = []
     visited = set()
