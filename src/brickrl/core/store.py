@@ -194,42 +194,12 @@ class Store:
                 raise ValueError("{} is not a brickrl store; it was left untouched".format(name))
         report = Recovery()
         lengths = [len(c) for c in self.agent.table.columns()]
-        candidates = []
-        generation = 0
-        for slot in (0, 1):
-            data = files[slot]
-            if data is None:
-                continue
-            try:
-                gen, seq, meta, reader, crc = decode_snapshot(data)
-            except Corrupt as e:
-                report.discarded.append({"file": self.slots[slot], "reason": "snapshot: {}".format(e),
-                                         "bytes": len(data)})
-                continue
-            self._check(self.slots[slot], meta)
-            generation = max(generation, gen)
-            candidates.append((gen, seq, slot, meta, reader, crc, len(data)))
+        candidates, generation = self._snapshots(files, report)
         journal = files[2]
-        jheader = None
-        if journal is not None:
-            try:
-                jheader = decode_journal_header(journal)
-                generation = max(generation, jheader[0])
-            except Corrupt as e:
-                report.discarded.append({"file": self.journal, "reason": "journal header: {}".format(e),
-                                         "bytes": len(journal)})
-        candidates.sort(key=lambda c: (c[0], c[1]))
-        base = None
-        state = None
-        while candidates:
-            base = candidates.pop()
-            try:
-                state = decode_state(base[4], self.codes, lengths)
-                break
-            except Corrupt as e:
-                report.discarded.append({"file": self.slots[base[2]], "reason": "snapshot: {}".format(e),
-                                         "bytes": base[6]})
-                base = None
+        jheader = self._journal_header(journal, report)
+        if jheader is not None:
+            generation = max(generation, jheader[0])
+        base, state = self._newest(candidates, lengths, report)
         self._generation = generation
         self._append = False
         self._journal_size = 0
@@ -255,6 +225,48 @@ class Store:
                                          "bytes": len(journal) - JOURNAL_HEADER_SIZE})
         self.seq = seq
         return self._finish(report, state, meta)
+
+    def _snapshots(self, files, report):
+        """The snapshot slots whose headers decode (a foreign one is refused), and the
+        highest generation among them."""
+        candidates = []
+        generation = 0
+        for slot in (0, 1):
+            data = files[slot]
+            if data is None:
+                continue
+            try:
+                gen, seq, meta, reader, crc = decode_snapshot(data)
+            except Corrupt as e:
+                report.discarded.append({"file": self.slots[slot], "reason": "snapshot: {}".format(e),
+                                         "bytes": len(data)})
+                continue
+            self._check(self.slots[slot], meta)
+            generation = max(generation, gen)
+            candidates.append((gen, seq, slot, meta, reader, crc, len(data)))
+        return candidates, generation
+
+    def _journal_header(self, journal, report):
+        if journal is None:
+            return None
+        try:
+            return decode_journal_header(journal)
+        except Corrupt as e:
+            report.discarded.append({"file": self.journal, "reason": "journal header: {}".format(e),
+                                     "bytes": len(journal)})
+            return None
+
+    def _newest(self, candidates, lengths, report):
+        """(snapshot, state) of the newest snapshot whose body decodes, or (None, None)."""
+        candidates.sort(key=lambda c: (c[0], c[1]))
+        while candidates:
+            base = candidates.pop()
+            try:
+                return base, decode_state(base[4], self.codes, lengths)
+            except Corrupt as e:
+                report.discarded.append({"file": self.slots[base[2]], "reason": "snapshot: {}".format(e),
+                                         "bytes": base[6]})
+        return None, None
 
     def _check(self, name, meta):
         agent = type(self.agent).__name__
