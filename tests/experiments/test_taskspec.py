@@ -9,10 +9,10 @@ import pathlib
 import pytest
 
 from brickrl.core.toy_tasks import Chain
-from brickrl.experiments import taskspec
 from brickrl.experiments.report import report
 from brickrl.experiments.runconfig import RunConfig
-from brickrl.experiments.taskspec import TASKS, Option, TaskSpec, register, task_spec
+from brickrl.experiments.tasks import all_tasks, task_spec
+from brickrl.experiments.taskspec import TASKS, Option, TaskSpec, register
 from brickrl.experiments.trainer import evaluate, train
 
 SRC = pathlib.Path(__file__).resolve().parents[2] / "src" / "brickrl"
@@ -87,7 +87,7 @@ def test_unknown_tasks_suggest_the_closest():
 
 
 def _task_names():
-    return {s.name for s in taskspec.all_tasks().values()}
+    return {s.name for s in all_tasks().values()}
 
 
 def test_nothing_outside_a_tasks_own_modules_branches_on_its_name():

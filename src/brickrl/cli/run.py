@@ -44,7 +44,7 @@ def agents():
 @click.command()
 def tasks():
     """List the tasks, their options (--param task.NAME=VALUE) and rewards."""
-    from brickrl.experiments.taskspec import all_tasks
+    from brickrl.experiments.tasks import all_tasks
 
     for name, spec in all_tasks().items():
         click.echo("{:<12} {}".format(name, spec.doc))

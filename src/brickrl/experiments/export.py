@@ -88,7 +88,7 @@ def needed_modules(target):
 def _refuse(config, spec, target, out):
     """Refuse (ValueError) a run that cannot go on a brick, before anything is written."""
     from . import registry
-    from .taskspec import all_tasks
+    from .tasks import all_tasks
 
     if target not in SHEBANGS:
         raise ValueError("target must be one of {}, got {!r}".format(", ".join(SHEBANGS), target))
@@ -129,7 +129,7 @@ def export(run_dir, target, out, calibration=None):
     from brickrl.core.store import Store
 
     from .rundir import load_run
-    from .taskspec import task_spec
+    from .tasks import task_spec
     from .trainer import Run
 
     config, _, _ = load_run(run_dir)

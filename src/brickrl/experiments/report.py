@@ -17,7 +17,7 @@ import numpy as np
 from .results import ResultsDB
 from .rundir import load_run, read_rows
 from .stats import band, describe
-from .taskspec import task_spec
+from .tasks import task_spec
 
 
 def pyplot():

@@ -15,7 +15,7 @@ from .rows import EpisodeRow, split
 from .runconfig import RunConfig
 from .stats import describe
 from .sweep import run_local
-from .taskspec import task_spec
+from .tasks import task_spec
 from .taskview import make_task
 
 PAPER_AGENT = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}

@@ -22,7 +22,7 @@ from .reproduce import PAPER_AGENT
 from .rewards import load_reward
 from .runconfig import RunConfig
 from .rundir import load_run
-from .taskspec import task_spec
+from .tasks import task_spec
 from .taskview import make_task
 from .traces import list_traces, read_trace
 from .trainer import train

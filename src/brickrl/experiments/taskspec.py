@@ -7,8 +7,9 @@ figures and a run's summary, its test figure for plots, the EV3 ports a robot us
 and the factories of its simulator and robot task. The trainer, report, replay,
 reward lab, export, sweep and CLI read it; nothing else branches on a task's name.
 
-A task registers itself with ``register(spec)`` (``experiments/tasks/``); adding a task
-takes its own modules and one line in ``experiments/tasks/__init__.py``.
+A task registers itself with ``register(spec)``; the built-in tasks do so in
+``experiments/tasks/``, whose ``task_spec(name)`` is how the rest of the code finds one.
+Adding a task takes its own modules and one line in ``experiments/tasks/__init__.py``.
 """
 
 from dataclasses import dataclass
@@ -169,21 +170,6 @@ def register(spec):
     """Make ``spec`` known by its name (a task module calls this once)."""
     TASKS[spec.name] = spec
     return spec
-
-
-def task_spec(name):
-    """The spec of task ``name``; unknown names suggest the closest."""
-    from . import tasks  # noqa: F401  (the built-in tasks register themselves)
-
-    if name not in TASKS:
-        raise unknown_name("task", name, TASKS)
-    return TASKS[name]
-
-
-def all_tasks():
-    from . import tasks  # noqa: F401
-
-    return dict(TASKS)
 
 
 def flag(value):

@@ -10,7 +10,7 @@ tile coded with ``features=tiles``). The heuristic acts on the task's own observ
 
 from brickrl.core.encoding import encoder, encoding_spec
 
-from .taskspec import task_spec
+from .tasks import task_spec
 
 
 def make_task(name, seed, params=None, reward=None, robot=None, kinds=None):

@@ -24,7 +24,7 @@ from .engine import Engine
 from .rewards import load_reward
 from .rows import split
 from .rundir import append_rows, atomic_json, check_dir, load_run, prepare_dir, write_rows
-from .taskspec import task_spec
+from .tasks import task_spec
 from .taskview import make_task, view
 from .traces import write_trace
 
