@@ -14,7 +14,7 @@ import math
 import random
 
 from brickrl.core.features import Calibration
-from brickrl.core.tasks.line_follow import LineFollowTask
+from brickrl.core.tasks.line_follow import DEFAULT_REWARD, LineFollowTask
 
 from .brick import SimBrick
 from .mats import make_mat
@@ -39,7 +39,7 @@ class LineFollowSim:
         start_jitter: random start offset, (mm, degrees), per episode.
     """
 
-    def __init__(self, mat="vamplew", robot="roverbot", reward="forward-on-track", period_ms=30,
+    def __init__(self, mat="vamplew", robot="roverbot", reward=DEFAULT_REWARD, period_ms=30,
                  seed=0, light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, powers=(15, 15, 6)):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         self.track = self.mat.track

@@ -55,6 +55,8 @@ def forward_on_track(obs, action, next_obs):
 
 
 REWARDS = {"on-track": on_track, "forward-on-track": forward_on_track}
+DEFAULT_REWARD = "forward-on-track"
+"""Vamplew's fixed reward (Section 5.2): paid only for driving forward on the line."""
 
 
 def reward_function(reward):
@@ -74,7 +76,7 @@ class LineFollowTask:
     n_actions = 3
     n_features = 2
 
-    def __init__(self, brick, calibration, episode_over, reward="forward-on-track",
+    def __init__(self, brick, calibration, episode_over, reward=DEFAULT_REWARD,
                  period_ms=30, powers=(15, 15, 6)):
         period_ms = checks.count("period_ms", period_ms)
         if len(powers) != 3:

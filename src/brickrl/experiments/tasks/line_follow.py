@@ -4,7 +4,7 @@ Its figures come from the simulator's truth (progress along the track, bends, la
 over a real robot they are None, and every figure built from them is None too.
 """
 
-from brickrl.core.tasks.line_follow import ACTION_NAMES, REWARDS
+from brickrl.core.tasks.line_follow import ACTION_NAMES, DEFAULT_REWARD, REWARDS
 
 from ..taskspec import Option, TaskSpec, flag, mean, register
 
@@ -98,7 +98,7 @@ def _ports():
 
 SPEC = register(TaskSpec(
     name="line-follow", doc="Vamplew's two-sensor line follower on the vamplew mat (3 actions)",
-    options=OPTIONS, rewards=("forward-on-track",) + tuple(r for r in sorted(REWARDS) if r != "forward-on-track"),
+    options=OPTIONS, rewards=(DEFAULT_REWARD,) + tuple(r for r in sorted(REWARDS) if r != DEFAULT_REWARD),
     action_names=ACTION_NAMES, make_sim=make_sim, metrics=metrics, summarize=summarize, evaluate=evaluate,
     test_figure=test_figure, success="lap", test_label="lap progress", reward_files=True, ports=_ports(),
     make_robot=make_robot, outcome=outcome, obs_names=("left", "right"), truth_charts=("progress",),
