@@ -10,6 +10,8 @@ import click
 
 from brickrl.cli import BadInput, friendly
 
+LOW_CONTRAST = 20  # two noise ranges: Vamplew saw noise up to 10% of range on a still surface
+
 
 @click.command()
 @click.argument("run_dir")
@@ -33,7 +35,7 @@ def export(run_dir, target, out, calibration):
 
 
 @click.command()
-@click.option("--host", default="0.0.0.0", show_default=True, help="Address to listen on.")
+@click.option("--host", default=None, help="Address to listen on [default: 0.0.0.0; 127.0.0.1 with --sim].")
 @click.option("--port", default=8765, show_default=True, type=click.IntRange(0, 65535))
 @click.option("--token-file", default=None, help="File holding the shared token (else env BRICKRL_TOKEN).")
 @click.option("--sim", "sim_task", default=None, help="Serve a simulated robot for TASK (line-follow, beacon).")
@@ -47,9 +49,11 @@ def export(run_dir, target, out, calibration):
 def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
     """Serve the Brick operations over TCP, for training from a PC (--robot remote:HOST:PORT)."""
     from . import DEFAULT_PORTS, open_brick
-    from .server import BrickServer, read_token
+    from .server import BrickServer, read_token, run
 
     token = read_token(token_file)
+    if host is None:
+        host = "0.0.0.0" if sim_task is None else "127.0.0.1"  # a simulator need not be reachable
     if sim_task is not None:
         from .simserve import OperatedSimBrick
 
@@ -60,12 +64,8 @@ def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
         except (ImportError, RuntimeError) as e:
             raise BadInput(str(e)) from None
     server = BrickServer(brick, token, host, port, deadman_ms)
-    click.echo("brickrl serving {} on {}:{} (deadman {} ms)".format(
+    run(server, "brickrl serving {} on {}:{} (deadman {} ms)".format(
         "a simulated " + sim_task if sim_task else "this robot", server.address[0], server.address[1], deadman_ms))
-    try:
-        server.serve_forever()
-    finally:
-        server.close()
 
 
 @click.command()
@@ -80,8 +80,14 @@ def calibrate(robot, out):
     brick = connect(robot)
 
     def ready(surface):
-        click.prompt("Put both light sensors over the {} surface, then press Enter".format(
-            "LIGHT (paper)" if surface == "light" else "DARK (line)"), default="", show_default=False)
+        brick.prompt(surface)  # the robot shows it; serve --sim's simulated user does it
+        try:
+            click.prompt("Put both light sensors over the {} surface, then press Enter".format(
+                "LIGHT (paper)" if surface == "light" else "DARK (line)"), default="", show_default=False)
+        except click.Abort:
+            raise BadInput("calibrate waits for Enter twice (sensors over the paper, then over the line): "
+                           "run it in a terminal, or pipe two empty lines: printf '\\n\\n' | brickrl calibrate "
+                           "...") from None
 
     try:
         cal = run_calibration(brick, ready)
@@ -90,3 +96,6 @@ def calibrate(robot, out):
     with open(out, "w") as f:
         json.dump(cal.to_dict(), f, indent=1, sort_keys=True)
     click.echo("light {:.1f}, dark {:.1f}: written to {}".format(cal.light, cal.dark, out))
+    if cal.light - cal.dark < LOW_CONTRAST:
+        click.echo("Warning: light and dark differ by only {:.1f} (of 100): were the sensors over white paper, "
+                   "then over the line?".format(cal.light - cal.dark))

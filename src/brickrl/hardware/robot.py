@@ -8,8 +8,8 @@ import json
 
 from brickrl.core.features import Calibration
 
-from .remote import RemoteBrick, parse_robot
-from .robot_task import RobotTask
+from .remote import RemoteBrick, SensingBrick, parse_robot
+from .robot_task import READINGS, RobotTask
 from .server import read_token
 
 ROBOT_OPTIONS = ("calibration",)
@@ -32,12 +32,12 @@ def connect(robot):
 
 
 def robot_task(name, robot, options, reward=None, calibration=None):
-    """The ``RobotTask`` ``name`` over ``robot``."""
+    """The ``RobotTask`` ``name`` over ``robot``; a decision costs two round trips."""
     brick = connect(robot)
     cal = None
     if name == "line-follow":
         if calibration is None:
             raise ValueError("line following on a robot needs --param task.calibration=FILE; "
-                             "write one with: brickrl calibrate --robot {}".format(robot))
+                             "write one with: brickrl calibrate --robot {} --out cal.json".format(robot))
         cal = load_calibration(calibration)
-    return RobotTask(name, brick, options, cal, reward, wait_for_start=True)
+    return RobotTask(name, SensingBrick(brick, READINGS.get(name, ())), options, cal, reward, wait_for_start=True)

@@ -15,6 +15,10 @@ from .ui import wait_press
 # 45 of 100 (80 cm full scale) is about 36 cm.
 ARRIVE_DISTANCE = 45
 ARRIVE_HEADING = 2
+# All a task reads in one step (its observation, then the centre button that ends an
+# episode): over a remote link they come in one ``sense`` round trip.
+READINGS = {"line-follow": (("light", "left"), ("light", "right"), ("buttons",)),
+            "beacon": (("beacon",), ("buttons",))}
 
 
 class RobotTask:

@@ -5,9 +5,12 @@ back and starts the next with another press (Vamplew did). Here ``buttons()`` do
 that: when the simulator says the episode is over (off the mat, a lap, arrival, a
 wall), it puts the robot back at a start drawn from its own generator and presses
 centre; while the motors rest, it presses centre to start. Every press is released
-at the next poll.
+at the next poll. When ``brickrl calibrate`` asks for the light, then the dark
+surface (the ``prompt`` operation), it puts the robot over white paper beside the
+line, then over the line, as a person holding the robot would.
 """
 
+import math
 import random
 
 from brickrl.sim import BeaconSim, LineFollowSim
@@ -21,6 +24,7 @@ class OperatedSimBrick:
     def __init__(self, task, seed=0):
         if task not in SIMS:
             raise ValueError("--sim must be one of {}, got {!r}".format(", ".join(SIMS), task))
+        self.task = task
         self.sim = SIMS[task](seed=seed)
         self.rng = random.Random(seed)
         self.sim.reset(self.rng)
@@ -39,6 +43,16 @@ class OperatedSimBrick:
         self._held = True
         self.presses += 1
         return ["center"]
+
+    def prompt(self, surface):
+        """Put the robot's sensors over ``surface``: "light" (paper, three line widths
+        beside the line) or "dark" (the line), at the start pose."""
+        track = getattr(self.sim, "track", None)
+        if track is None:
+            raise ValueError("the simulated {} robot has no line to calibrate over".format(self.task))
+        offset = 3 * track.width if surface == "light" else 0.0
+        x, y, th = self.sim._start_pose()
+        self.sim.world.set_pose(x - math.sin(th) * offset, y + math.cos(th) * offset, th)
 
     def __getattr__(self, name):
         return getattr(self.brick, name)
