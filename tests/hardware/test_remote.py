@@ -17,6 +17,7 @@ from brickrl.hardware import protocol
 from brickrl.hardware.remote import RemoteBrick, RemoteError, parse_robot
 from brickrl.hardware.server import BrickServer, read_token
 from brickrl.hardware.simserve import OperatedSimBrick
+from linkkit import Session
 from brickrl.sim import LineFollowSim
 
 TOKEN = "s3cret-token"
@@ -63,67 +64,84 @@ def served():
     server.close()
 
 
-def _raw(server):
-    s = socket.create_connection(server.address, timeout=2)
-    return s, s.makefile("rb")
+def _session(server, auth=True):
+    return Session(server.address[1], auth=auth)
 
 
-def _ask(sock, f, message):
-    sock.sendall(message if isinstance(message, bytes) else protocol.encode(message))
-    return json.loads(f.readline())
-
-
-def test_requests_without_the_token_are_refused(served):
+def test_requests_without_authentication_are_refused(served):
     brick, server = served
-    sock, f = _raw(server)
-    assert _ask(sock, f, {"id": 1, "op": "drive", "args": [50, 50]}) == {
-        "id": 1, "ok": False, "error": "refused: no token"}
-    assert _ask(sock, f, {"token": "guess-guess", "id": 2, "op": "drive", "args": [50, 50]})["error"] == \
-        "refused: wrong token"
+    s = _session(server, auth=False)
+    assert set(s.hello) == {"brickrl", "nonce", "deadman_ms"} and TOKEN not in json.dumps(s.hello)
+    assert s.ask({"id": 1, "op": "drive", "args": [50, 50]}) == {
+        "id": 1, "ok": False, "error": "refused: authenticate first (op auth)"}
+    assert s.file.readline() == b""  # and the connection is closed
+    s = _session(server, auth=False)
+    reply = s.ask({"id": 1, "op": "auth", "args": ["0" * 32, protocol.auth_mac(b"guess-guess", s.hello["nonce"],
+                                                                                 "0" * 32, "auth")]})
+    assert reply == {"id": 1, "ok": False, "error": "refused: bad token MAC"}
     assert brick.events == []
-    assert _ask(sock, f, {"token": TOKEN, "id": 3, "op": "light", "args": ["left"]}) == {
-        "id": 3, "ok": True, "result": 42}
-    with pytest.raises(RemoteError, match="refused: wrong token"):
+    with pytest.raises(RemoteError, match="refused: bad token MAC"):
         RemoteBrick(*server.address, token="not-the-token").drive(10, 10)
+    assert brick.events == []
+    s = _session(server)
+    assert s.call("light", "left") == {"id": 2, "ok": True, "result": 42}
+    # A signed request whose MAC does not fit its content (a changed power) is refused.
+    s.id += 1
+    good = protocol.mac(s.key, protocol.request_text(s.id, "drive", [10, 10]))
+    assert s.ask({"id": s.id, "op": "drive", "args": [100, 100], "mac": good})["error"] == "refused: bad mac"
     assert brick.events == []
 
 
 def test_oversized_and_unknown_requests_get_errors(served):
     brick, server = served
-    sock, f = _raw(server)
-    reply = _ask(sock, f, b"x" * (protocol.MAX_LINE + 10) + b"\n")
+    s = _session(server)
+    reply = s.raw(b"x" * (protocol.MAX_LINE + 10))
     assert reply["ok"] is False and "longer than" in reply["error"]
-    assert "unknown op 'shell'" in _ask(sock, f, {"token": TOKEN, "op": "shell", "args": ["rm -rf /"]})["error"]
-    assert "drive takes 2" in _ask(sock, f, {"token": TOKEN, "op": "drive", "args": [1]})["error"]
-    assert "power" in _ask(sock, f, {"token": TOKEN, "op": "drive", "args": [500, 0]})["error"]
-    assert "wait takes ms" in _ask(sock, f, {"token": TOKEN, "op": "wait", "args": [10 ** 9]})["error"]
-    assert _ask(sock, f, {"token": TOKEN, "op": "millis"})["result"] == 7
+    assert "unknown op 'shell'" in s.call("shell", "rm -rf /")["error"]
+    assert "drive takes 2" in s.call("drive", 1)["error"]
+    assert "power" in s.call("drive", 500, 0)["error"]
+    assert "wait takes ms" in s.call("wait", 10 ** 9)["error"]
+    assert s.call("millis")["result"] == 7
 
 
 JSONISH = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=20),
                        lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner,
                                                                                   max_size=4), max_leaves=10)
-REQUESTS = st.one_of(
+LINES = st.one_of(
     st.binary(max_size=300).map(lambda b: b.replace(b"\n", b"")),
     JSONISH.map(lambda v: json.dumps(v).encode()),
-    st.fixed_dictionaries({"token": st.sampled_from([TOKEN, "x", 5, None]),
-                           "op": st.sampled_from(sorted(protocol.OPS) + ["exec", 3]),
-                           "args": JSONISH, "id": JSONISH}).map(lambda d: json.dumps(d).encode()),
+    st.fixed_dictionaries({"op": st.sampled_from(sorted(protocol.OPS) + ["exec", 3]), "args": JSONISH,
+                           "id": JSONISH, "mac": st.sampled_from(["0" * 64, None, 5])}).map(
+                               lambda d: json.dumps(d).encode()),
 )
+SIGNED = st.tuples(st.sampled_from(sorted(protocol.OPS) + ["exec"]),
+                   st.lists(JSONISH, max_size=3) | st.just([["light", "left"]]))
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(line=REQUESTS)
-def test_fuzzed_requests_never_crash_the_server(served, line):
-    brick, server = served
-    if not hasattr(server, "fuzz_link"):
-        server.fuzz_link = _raw(server)
-    sock, f = server.fuzz_link
-    reply = _ask(sock, f, line + b"\n")
+def _check_reply(reply):
     assert set(reply) <= {"id", "ok", "result", "error"} and isinstance(reply["ok"], bool)
     if not reply["ok"]:
         assert isinstance(reply["error"], str) and reply["error"]
-    assert _ask(sock, f, {"token": TOKEN, "id": 9, "op": "millis"}) == {"id": 9, "ok": True, "result": 7}
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(line=LINES, signed=SIGNED)
+def test_fuzzed_requests_never_crash_the_server(served, line, signed):
+    """Unsigned junk, and signed requests with junk arguments (they pass the MAC and
+    reach the argument checks)."""
+    brick, server = served
+    if not hasattr(server, "fuzz_link"):
+        server.fuzz_link = _session(server)
+    s = server.fuzz_link
+    _check_reply(s.raw(line))
+    op, args = signed
+    if op != "auth":
+        if op == "wait" or op == "sense":
+            args = [0] + args[1:]
+        _check_reply(s.call(op, *args))
+    brick.powers = (0, 0)
+    reply = s.call("millis")
+    assert reply == {"id": s.id, "ok": True, "result": 7}
 
 
 def test_the_deadman_stops_the_motors_when_commands_stop_coming(served):
@@ -285,5 +303,5 @@ def test_cli_errors_are_one_line(monkeypatch, tmp_path):
     assert result.exit_code == 2 and "robot must be remote:HOST:PORT" in result.output
     result = CliRunner().invoke(main, ["train", "line-follow", "--agent", "sarsa", "--out", str(tmp_path / "s"),
                                        "--robot", "remote:127.0.0.1:{}".format(_free_port())])
-    assert result.exit_code == 2 and "task.calibration=FILE" in result.output
+    assert result.exit_code == 2 and "task.calibration=FILE" in result.output and "--out cal.json" in result.output
     assert len(result.output.strip().splitlines()) == 1

@@ -102,11 +102,14 @@ class RemoteBrick(Brick):
             raise ConnectionError("cannot reach the {}: {}".format(self._where(), e)) from None
         self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self._file = self._sock.makefile("rb")
-        hello = self._read()
+        try:
+            hello = self._read()
+        except BadReply:
+            hello = None
         if not (isinstance(hello, dict) and hello.get("brickrl") == protocol.VERSION
                 and protocol.is_hex(hello.get("nonce"), protocol.NONCE_HEX) and _number(hello.get("deadman_ms"), 1)):
             raise BadReply("the {} did not greet as a brickrl serve of protocol {} (an older brickrl, or "
-                           "not brickrl at all): {}".format(self._where(), protocol.VERSION, _short(hello)))
+                           "not brickrl at all)".format(self._where(), protocol.VERSION))
         nonce = hello["nonce"]
         mine = binascii.hexlify(os.urandom(protocol.NONCE_HEX // 2)).decode("ascii")
         self._id = 1
