@@ -108,8 +108,8 @@ def test_a_killed_client_stops_the_motors_at_once(server):
 def test_a_long_wait_never_keeps_the_motors_running(server):
     session = Session(server.port)
     assert session.call("drive", 50, 50)["ok"]
+    sent = time.monotonic()  # before: the simulator's wait takes no real time
     session.send("wait", 3000)
-    sent = time.monotonic()
     seen, line = server.wait_for("deadman: motors stopped", after=sent)
     assert seen is not None and seen - sent < SLACK_S and _stopped_ms(line) >= 250, server.log()
     # Another client is served during the wait (it takes over): the brick is not locked.
@@ -122,8 +122,8 @@ def test_a_long_wait_never_keeps_the_motors_running(server):
     # Drop the link in the middle of a wait: the motors stop at once, not at its end.
     session = Session(server.port)
     assert session.call("drive", 50, 50)["ok"]
-    session.send("wait", 3000)
     sent = time.monotonic()
+    session.send("wait", 3000)
     time.sleep(0.1)
     session.close()
     closed = time.monotonic()
