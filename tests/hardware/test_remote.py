@@ -305,3 +305,45 @@ def test_cli_errors_are_one_line(monkeypatch, tmp_path):
                                        "--robot", "remote:127.0.0.1:{}".format(_free_port())])
     assert result.exit_code == 2 and "task.calibration=FILE" in result.output and "--out cal.json" in result.output
     assert len(result.output.strip().splitlines()) == 1
+
+
+def test_a_sensing_brick_costs_two_round_trips_per_step(served):
+    from brickrl.hardware.remote import SensingBrick
+
+    brick, server = served
+    remote = RemoteBrick(*server.address, token=TOKEN)
+    remote.millis()
+    sensed = SensingBrick(remote, [("light", "left"), ("light", "right"), ("buttons",)])
+    before = remote.round_trips
+    for _ in range(5):  # a line-follow step: drive, wait, both lights, the buttons
+        sensed.drive(15, 15)
+        sensed.wait(30)
+        assert (sensed.light("left"), sensed.light("right"), sensed.buttons()) == (42, 42, [])
+    assert remote.round_trips - before == 10
+    assert sensed.light("left") == 42 and remote.round_trips - before == 11  # read again: asked again
+    sensed.wait(20)
+    sensed.drive(0, 0)  # a wait without a read after it goes as a wait
+    assert remote.round_trips - before == 13 and brick.powers == (0, 0)
+    remote.close()
+
+
+class DimBrick(RecordingBrick):
+    """Light readings of 50 for the first 40 reads, then 45: hardly any contrast."""
+
+    def __init__(self):
+        RecordingBrick.__init__(self)
+        self.reads = 0
+
+    def light(self, sensor):
+        self.reads += 1
+        return 50 if self.reads <= 40 else 45
+
+
+def test_calibrate_warns_when_light_and_dark_hardly_differ(monkeypatch, tmp_path):
+    monkeypatch.setenv("BRICKRL_TOKEN", TOKEN)
+    server = BrickServer(DimBrick(), TOKEN, "127.0.0.1", 0).start()
+    robot = "remote:127.0.0.1:{}".format(server.address[1])
+    result = CliRunner().invoke(main, ["calibrate", "--robot", robot, "--out", str(tmp_path / "c.json")],
+                                input="\n\n")
+    server.close()
+    assert result.exit_code == 0 and "Warning: light and dark differ by only 5.0" in result.output

@@ -85,9 +85,9 @@ def calibrate(robot, out):
             click.prompt("Put both light sensors over the {} surface, then press Enter".format(
                 "LIGHT (paper)" if surface == "light" else "DARK (line)"), default="", show_default=False)
         except click.Abort:
-            raise BadInput("calibrate waits for Enter twice (sensors over the paper, then over the line): "
-                           "run it in a terminal, or pipe two empty lines: printf '\\n\\n' | brickrl calibrate "
-                           "...") from None
+            raise BadInput("calibrate waits for Enter twice (sensors over the paper, then over the "
+                           "line): run it in a terminal, or pipe two empty lines: "
+                           "printf '\\n\\n' | brickrl calibrate ...") from None
 
     try:
         cal = run_calibration(brick, ready)
@@ -97,5 +97,5 @@ def calibrate(robot, out):
         json.dump(cal.to_dict(), f, indent=1, sort_keys=True)
     click.echo("light {:.1f}, dark {:.1f}: written to {}".format(cal.light, cal.dark, out))
     if cal.light - cal.dark < LOW_CONTRAST:
-        click.echo("Warning: light and dark differ by only {:.1f} (of 100): were the sensors over white paper, "
-                   "then over the line?".format(cal.light - cal.dark))
+        click.echo("Warning: light and dark differ by only {:.1f} (of 100): were the sensors over "
+                   "white paper, then over the line?".format(cal.light - cal.dark))

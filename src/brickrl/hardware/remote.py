@@ -107,13 +107,15 @@ class RemoteBrick(Brick):
         except BadReply:
             hello = None
         if not (isinstance(hello, dict) and hello.get("brickrl") == protocol.VERSION
-                and protocol.is_hex(hello.get("nonce"), protocol.NONCE_HEX) and _number(hello.get("deadman_ms"), 1)):
+                and protocol.is_hex(hello.get("nonce"), protocol.NONCE_HEX)
+                and _number(hello.get("deadman_ms"), 1)):
             raise BadReply("the {} did not greet as a brickrl serve of protocol {} (an older brickrl, or "
                            "not brickrl at all)".format(self._where(), protocol.VERSION))
         nonce = hello["nonce"]
         mine = binascii.hexlify(os.urandom(protocol.NONCE_HEX // 2)).decode("ascii")
         self._id = 1
-        self._send({"id": 1, "op": "auth", "args": [mine, protocol.auth_mac(self._token, nonce, mine, "auth")]})
+        tag = protocol.auth_mac(self._token, nonce, mine, "auth")
+        self._send({"id": 1, "op": "auth", "args": [mine, tag]})
         reply = self._read()
         if isinstance(reply, dict) and reply.get("ok") is False and isinstance(reply.get("error"), str):
             raise RemoteError("{}: {}".format(self._where(), reply["error"]))
@@ -135,7 +137,8 @@ class RemoteBrick(Brick):
         try:
             return json.loads(line.decode("utf-8"))
         except (UnicodeError, ValueError, RecursionError):
-            raise BadReply("the {} sent a line that is not JSON: {}".format(self._where(), _short(line))) from None
+            raise BadReply("the {} sent a line that is not JSON: {}".format(
+                self._where(), _short(line))) from None
 
     def close(self):
         if self._sock is not None:
@@ -186,7 +189,8 @@ class RemoteBrick(Brick):
         if not reply["ok"]:
             error = reply.get("error")
             if not isinstance(error, str):
-                raise BadReply("the {} refused {} without saying why: {}".format(self._where(), op, _short(reply)))
+                raise BadReply("the {} refused {} without saying why: {}".format(
+                    self._where(), op, _short(reply)))
             raise RemoteError("{}: {}".format(self._where(), error))
         if "result" not in reply:
             raise BadReply("the {} sent no result for {}: {}".format(self._where(), op, _short(reply)))
@@ -198,7 +202,8 @@ class RemoteBrick(Brick):
         else:
             good = RESULTS[op](result)
         if not good:
-            raise BadReply("the {} sent a malformed result for {}: {}".format(self._where(), op, _short(result)))
+            raise BadReply("the {} sent a malformed result for {}: {}".format(
+                self._where(), op, _short(result)))
         return result
 
     def _abandon(self):

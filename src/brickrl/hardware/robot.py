@@ -40,4 +40,5 @@ def robot_task(name, robot, options, reward=None, calibration=None):
             raise ValueError("line following on a robot needs --param task.calibration=FILE; "
                              "write one with: brickrl calibrate --robot {} --out cal.json".format(robot))
         cal = load_calibration(calibration)
-    return RobotTask(name, SensingBrick(brick, READINGS.get(name, ())), options, cal, reward, wait_for_start=True)
+    sensed = SensingBrick(brick, READINGS.get(name, ()))
+    return RobotTask(name, sensed, options, cal, reward, wait_for_start=True)

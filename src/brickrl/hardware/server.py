@@ -191,7 +191,8 @@ class BrickServer:
             with self._lock:
                 idle_ms = (time.monotonic() - self._last) * 1000.0
                 if self._moving and idle_ms > self.deadman_ms:
-                    self._stop_motors("deadman: motors stopped {:.0f} ms after the last request".format(idle_ms))
+                    self._stop_motors("deadman: motors stopped {:.0f} ms after the last request".format(
+                        idle_ms))
 
     def _stop_motors(self, reason):
         # Called with the lock held.
@@ -351,7 +352,8 @@ class BrickServer:
             self._halt(None)  # a new brain starts with the motors stopped
         with self._lock:
             self._last = time.monotonic()
-        return {"id": id, "ok": True, "result": protocol.auth_mac(self._token, link.nonce, client_nonce, "server")}
+        proof = protocol.auth_mac(self._token, link.nonce, client_nonce, "server")
+        return {"id": id, "ok": True, "result": proof}
 
     def _do(self, link, op, args):
         with self._lock:
