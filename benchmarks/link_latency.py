@@ -12,6 +12,7 @@ and prints, over ``--repeats`` tries each, the median and the worst of:
 - a long ``wait`` (3000 ms) after a ``drive``: from the wait's request to the stop
   (for ``--sim`` about 0 ms: the simulator's wait takes no real time, and the stop
   comes 250 ms of the robot's own time into it);
+- how long an unauthenticated connection stays open;
 - a good client's first reply after 200 idle connections, with the server limited
   to 64 file handles;
 - round trips per decision of a line-following episode against ``serve --sim``.
@@ -100,6 +101,18 @@ def long_wait(server):
     return ms
 
 
+def lurker(server):
+    """Not a stop: how long an idle unauthenticated connection stays open."""
+    import socket
+
+    sock = socket.create_connection(("127.0.0.1", server.port), timeout=10)
+    opened = time.monotonic()
+    sock.recv(4096)  # the greeting
+    sock.recv(4096)  # b"" when the server closes it
+    sock.close()
+    return (time.monotonic() - opened) * 1000.0
+
+
 def _limit():
     resource.setrlimit(resource.RLIMIT_NOFILE, (64, 64))
 
@@ -145,9 +158,9 @@ def round_trips(tmp):
 def _show(name, figures):
     good = [f for f in figures if f is not None]
     if not good:
-        print("  {:<44} no stop seen".format(name))
+        print("  {:<44} nothing seen".format(name))
         return
-    print("  {:<44} median {:6.0f} ms   worst {:6.0f} ms   ({} of {} stopped)".format(
+    print("  {:<44} median {:6.0f} ms   worst {:6.0f} ms   ({} of {} seen)".format(
         name, statistics.median(good), max(good), len(good), len(figures)))
 
 
@@ -167,7 +180,8 @@ def main():
         print(entry + ":")
         server = start_entry(entry, folder, Folder(tmp))
         for name, measure in (("deadman, link open", deadman_open), ("silent link drop (proxy frozen)", silent_drop),
-                              ("client killed", killed_client), ("drive then wait(3000)", long_wait)):
+                              ("client killed", killed_client), ("drive then wait(3000)", long_wait),
+                              ("unauthenticated connection closed after", lurker)):
             figures = []
             for _ in range(args.repeats):
                 figures.append(measure(server))

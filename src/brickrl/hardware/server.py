@@ -262,8 +262,9 @@ class BrickServer:
                 try:
                     data = conn.recv(1024)
                 except socket.timeout:
-                    why = self._overdue(link)
-                    if why:
+                    overdue = self._overdue(link)
+                    if overdue:
+                        why = overdue
                         break
                     continue
                 if not data:
