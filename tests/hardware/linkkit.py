@@ -79,15 +79,16 @@ class ServerProcess:
             self.child.wait(10)
 
 
-def start_entry(entry, folder=None, tmp_path=None, preexec_fn=None):
+def start_entry(entry, folder=None, tmp_path=None, preexec_fn=None, extra=()):
     """``brickrl serve --sim line-follow``, or an exported ``serve.py`` (over the fake
     ev3dev2 and its robot) under this CPython or under CPython 3.5 (BRICKRL_PYTHON35)."""
     if entry == "brickrl serve":
-        return ServerProcess([sys.executable, "-m", "brickrl", "serve", "--sim", "line-follow"], preexec_fn=preexec_fn)
+        return ServerProcess([sys.executable, "-m", "brickrl", "serve", "--sim", "line-follow"] + list(extra),
+                             preexec_fn=preexec_fn)
     python = sys.executable if entry == "serve.py" else PYTHON35
     log = str(tmp_path / "fake-brick-{}.log".format(time.monotonic()))
     env = dict(os.environ, PYTHONPATH=":".join([FAKES, FAKE_LIBS]), FAKE_BRICK_LOG=log)
-    return ServerProcess([python, "serve.py"], cwd=str(folder), env=env, preexec_fn=preexec_fn, fake_log=log)
+    return ServerProcess([python, "serve.py"] + list(extra), cwd=str(folder), env=env, preexec_fn=preexec_fn, fake_log=log)
 
 
 class Session:

@@ -91,7 +91,10 @@ def test_a_link_that_goes_silent_stops_the_motors(server):
     proxy.close()
 
 
-def test_a_killed_client_stops_the_motors_at_once(server):
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_a_killed_client_stops_the_motors_at_once(entry, folder, tmp_path):
+    # A deadman of 5 s: a stop within the slack can only come from the closed link.
+    server = start_entry(entry, folder, tmp_path, extra=["--deadman-ms", "5000"])
     script = ("import sys, time; from brickrl.hardware.remote import RemoteBrick; "
               "r = RemoteBrick('127.0.0.1', {}, '{}'); r.drive(30, 30); print('driving', flush=True); "
               "time.sleep(60)").format(server.port, TOKEN)
@@ -101,8 +104,9 @@ def test_a_killed_client_stops_the_motors_at_once(server):
     killed = time.monotonic()
     client.wait(10)
     seen, line = server.wait_for("motors stopped", after=killed)
+    server.stop()
     assert seen is not None and seen - killed < SLACK_S, server.log()
-    assert "deadman" not in line  # the closed link, not the deadman's timer, stopped them
+    assert "deadman" not in line and "closed by the peer" in line
 
 
 def test_a_long_wait_never_keeps_the_motors_running(server):
