@@ -155,6 +155,9 @@ def test_the_token_never_travels_and_a_replay_gets_nothing(server):
     for form in (TOKEN.encode(), TOKEN.encode().hex().encode(), base64.b64encode(TOKEN.encode())):
         assert form not in wire
     assert TOKEN not in server.log()
+    # Each connection is logged with its peer: authenticated, or refused.
+    assert re.search(r"127\.0\.0\.1:\d+: authenticated", server.log())
+    assert re.search(r"127\.0\.0\.1:\d+: refused: bad token MAC", server.log())
     proxy.close()
     # The recorded client bytes, replayed on new connections: nothing is accepted.
     recorded = [line for line in bytes(proxy.sent).split(b"\n") if line]
