@@ -15,6 +15,8 @@ and prints, over ``--repeats`` tries each, the median and the worst of:
 - how long an unauthenticated connection stays open;
 - a good client's first reply after 200 idle connections, with the server limited
   to 64 file handles;
+- the time of one line-following decision (30 ms period) through a proxy adding
+  0, 10 or 50 ms per round trip, against serve.py;
 - round trips per decision of a line-following episode against ``serve --sim``.
 
 Usage: ``.venv/bin/python benchmarks/link_latency.py [--repeats 10]``. Set
@@ -155,6 +157,29 @@ def round_trips(tmp):
     return trips, result["steps"], took
 
 
+def decisions_over_delay(server, rtt_ms, steps=40):
+    """ms per line-follow decision (drive, then sense after the 30 ms period) through
+    a proxy that adds ``rtt_ms`` per round trip; the buttons are left out because
+    the fake robot's button script runs out."""
+    from brickrl.hardware.remote import SensingBrick
+
+    proxy = Proxy(server.port, delay_s=rtt_ms / 2000.0)
+    remote = RemoteBrick("127.0.0.1", proxy.port, TOKEN)
+    remote.millis()
+    sensed = SensingBrick(remote, [("light", "left"), ("light", "right")])
+    started = time.monotonic()
+    for _ in range(steps):
+        sensed.drive(15, 15)
+        sensed.wait(30)
+        sensed.light("left")
+        sensed.light("right")
+    took = (time.monotonic() - started) * 1000.0 / steps
+    remote.stop()
+    remote.close()
+    proxy.close()
+    return took
+
+
 def _show(name, figures):
     good = [f for f in figures if f is not None]
     if not good:
@@ -187,6 +212,10 @@ def main():
                 figures.append(measure(server))
                 time.sleep(0.3)
             _show(name, figures)
+        if entry != "brickrl serve":  # the simulator's wait takes no real time
+            for rtt in (0, 10, 50):
+                print("  {:<44} {:6.0f} ms".format("one decision, 30 ms period, +{} ms round trip".format(rtt),
+                                                   decisions_over_delay(server, rtt)))
         server.stop()
         _show("first reply after 200 idle connections (64 fds)", [flooded(entry, folder, Folder(tmp)) for _ in range(3)])
     trips, steps, took = round_trips(tmp)

@@ -134,8 +134,9 @@ class Proxy:
     """Forwards 127.0.0.1:port to the server, recording both directions; ``freeze()``
     stops forwarding while keeping both sockets open (a link that goes silent)."""
 
-    def __init__(self, server_port):
+    def __init__(self, server_port, delay_s=0.0):
         self.server_port = server_port
+        self.delay_s = delay_s  # added to every chunk each way: half a round trip
         self.sent = bytearray()  # client -> server
         self.received = bytearray()  # server -> client
         self.frozen = threading.Event()
@@ -172,6 +173,8 @@ class Proxy:
             if self.frozen.is_set():
                 continue  # swallowed: neither end hears of it
             record.extend(data)
+            if self.delay_s:
+                time.sleep(self.delay_s)
             dst.sendall(data)
 
     def freeze(self):

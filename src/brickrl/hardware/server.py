@@ -134,7 +134,7 @@ class BrickServer:
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self._sock.bind((host, port))
-        self._sock.listen(64)
+        self._sock.listen(128)  # a burst of connections waits here rather than being dropped
         self.address = self._sock.getsockname()
 
     # -- running ----------------------------------------------------------------------
