@@ -8,7 +8,7 @@ import json
 
 from brickrl.core.features import Calibration
 
-from .remote import RemoteBrick, parse_robot
+from .remote import RemoteBrick, SensingBrick, parse_robot
 from .server import read_token
 
 
@@ -22,7 +22,10 @@ def load_calibration(path):
         raise ValueError("{} is not a brickrl calibration: {}".format(path, e)) from None
 
 
-def connect(robot):
-    """The RemoteBrick of a ``remote:HOST:PORT`` spec."""
+def connect(robot, readings=()):
+    """The Brick of a ``remote:HOST:PORT`` spec. With ``readings`` (what a task reads
+    each step, as ``RemoteBrick.sense`` takes them) a decision costs two round trips:
+    see ``SensingBrick``."""
     host, port = parse_robot(robot)
-    return RemoteBrick(host, port, read_token())
+    remote = RemoteBrick(host, port, read_token())
+    return SensingBrick(remote, readings) if readings else remote

@@ -15,8 +15,6 @@ from .ui import wait_press
 # 45 of 100 (80 cm full scale) is about 36 cm.
 ARRIVE_DISTANCE = 45
 ARRIVE_HEADING = 2
-
-
 class RobotTask:
     """A line-follow or beacon task over ``brick``; episodes end on a centre press.
 

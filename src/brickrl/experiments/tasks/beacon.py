@@ -22,11 +22,15 @@ def make_sim(options, seed, reward):
                      distance_bins=options["distance_bins"])
 
 
+READINGS = (("beacon",), ("buttons",))
+"""All the task reads in one step: one ``sense`` round trip over a remote link."""
+
+
 def make_robot(robot, options, reward):
     from brickrl.hardware.robot import connect
     from brickrl.hardware.robot_task import RobotTask
 
-    return RobotTask(SPEC.name, connect(robot), options, None, reward, wait_for_start=True)
+    return RobotTask(SPEC.name, connect(robot, READINGS), options, None, reward, wait_for_start=True)
 
 
 def metrics(info):

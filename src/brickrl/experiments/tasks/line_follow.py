@@ -29,15 +29,20 @@ def make_sim(options, seed, reward):
                          period_ms=options["period_ms"], seed=seed)
 
 
+READINGS = (("light", "left"), ("light", "right"), ("buttons",))
+"""All the task reads in one step (its observation, then the centre button that ends an
+episode): over a remote link they come in one ``sense`` round trip."""
+
+
 def make_robot(robot, options, reward):
     from brickrl.hardware.robot import connect, load_calibration
     from brickrl.hardware.robot_task import RobotTask
 
-    brick = connect(robot)
+    brick = connect(robot, READINGS)
     if options["calibration"] is None:
         brick.close()
         raise ValueError("line following on a robot needs --param task.calibration=FILE; write one with: "
-                         "brickrl calibrate --robot {} --out FILE".format(robot))
+                         "brickrl calibrate --robot {} --out cal.json".format(robot))
     try:
         calibration = load_calibration(options["calibration"])
     except ValueError:
