@@ -5,15 +5,16 @@ named ``test_*`` in every ``tests/core/test_*.py`` is called; the last line is
 ``passed=N failed=M`` and the exit code is 1 if anything failed or nothing ran.
 """
 
-import os
 import sys
 
 sys.path.insert(0, "tests/core")
 sys.path.insert(0, "src")
 
+from storekit import listdir  # noqa: E402 (the path first; no os.listdir on the v1.11 core)
+
 passed = 0
 failed = 0
-for filename in sorted(os.listdir("tests/core")):
+for filename in sorted(listdir("tests/core")):
     if not (filename.startswith("test_") and filename.endswith(".py")):
         continue
     module = __import__(filename[:-3])

@@ -2,6 +2,7 @@
 kinds behind small agents, and state fingerprints. Plain Python, for both interpreters."""
 
 from brickrl.core import SOQ, Decaying, EpsilonGreedy, LinearSarsa, QLearning, Random, run_episode
+from brickrl.core.compat import os
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 from brickrl.core.toy_tasks import Chain
@@ -98,16 +99,29 @@ def reopen(kind, files, strategy="journal", compact_ratio=0.45):
 
 
 def temp_dir(name):
-    """A new empty directory for real files, on both interpreters (no tempfile there)."""
-    import os
-    suffix = "".join("{:02x}".format(b) for b in os.urandom(6))
-    path = "{}/brickrl-{}-{}".format((os.getenv("TMPDIR") or "/tmp").rstrip("/"), name, suffix)
-    os.mkdir(path)
-    return path
+    """A new empty directory for real files, on every interpreter (no tempfile, and no
+    ``os.urandom`` on the v1.11 core): ``mkdir`` fails on a name taken, so try the next."""
+    base = "{}/brickrl-{}-".format((os.getenv("TMPDIR") or "/tmp").rstrip("/"), name)
+    n = 0
+    while True:
+        try:
+            os.mkdir(base + str(n))
+            return base + str(n)
+        except OSError as e:
+            if getattr(e, "errno", e.args[0] if e.args else None) != 17:  # EEXIST
+                raise
+            n += 1
+
+
+def listdir(path):
+    """The names in ``path`` (the v1.11 core's ``uos`` has only ``ilistdir``, which also
+    gives "." and "..")."""
+    if hasattr(os, "listdir"):
+        return os.listdir(path)
+    return [entry[0] for entry in os.ilistdir(path) if entry[0] not in (".", "..")]
 
 
 def remove_dir(path):
-    import os
-    for name in os.listdir(path):
+    for name in listdir(path):
         os.remove(path + "/" + name)
     os.rmdir(path)

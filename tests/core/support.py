@@ -2,6 +2,7 @@
 (``mp_run.py``), so they use plain asserts and no pytest features."""
 
 from brickrl.core import run_episode
+from brickrl.core.compat import dumps, json
 
 
 def raises(exc_type, fn, *args, **kwargs):
@@ -11,6 +12,33 @@ def raises(exc_type, fn, *args, **kwargs):
     except exc_type as e:
         return str(e)
     raise AssertionError("{} did not raise {}".format(fn, exc_type.__name__))
+
+
+def through_json(value):
+    """``value`` after JSON text and back, the way a PC keeps an agent's dict.
+
+    MicroPython prints floats to about 16 digits and its parser is not correctly
+    rounded (the v1.11 core misreads about 1 in 10 of CPython's shortest reprs), so
+    there a float comes back within a few ulps, not exactly: the structure is checked
+    after the trip and each float is then carried over exactly, as the brick itself
+    keeps exact values only in the binary store, never in JSON.
+    """
+    return _carry(json.loads(dumps(value)), value)
+
+
+def _carry(back, value):
+    if isinstance(value, float):
+        assert isinstance(back, (int, float)) and abs(back - value) <= 1e-12 * max(1.0, abs(value)), (back, value)
+        return value
+    if isinstance(value, (list, tuple)):
+        assert isinstance(back, list) and len(back) == len(value), (back, value)
+        return [_carry(b, v) for b, v in zip(back, value)]
+    if isinstance(value, dict):
+        by_text = dict((str(k), v) for k, v in value.items())  # JSON keys are text
+        assert isinstance(back, dict) and sorted(back) == sorted(by_text), (back, value)
+        return dict((k, _carry(b, by_text[k])) for k, b in back.items())
+    assert back == value, (back, value)
+    return back
 
 
 def close(a, b, tol=1e-9):

@@ -1,11 +1,10 @@
 """What every agent promises: the interface, test mode, bad input, save and resume."""
 
-import json
-
 from agents import every, linear, tabular
+from brickrl.core.compat import json
 from brickrl.core import SOQ, LinearSarsa, QLearning, Random, Sarsa, SarsaLambda, from_dict, run_episode
 from brickrl.core.toy_tasks import Chain, Grid
-from support import OneHot, raises
+from support import OneHot, raises, through_json
 
 
 def _task(obs_fn, task):
@@ -51,7 +50,7 @@ def test_round_trip_through_json_for_every_agent():
         rng = Random(3)
         agent = make(rng)
         run_episode(_task(obs, Chain(4)), agent, rng, 30)
-        data = json.loads(json.dumps(agent.to_dict()))
+        data = through_json(agent.to_dict())
         copy = from_dict(data, Random(3))
         assert type(copy) is type(agent)
         assert copy.to_dict() == agent.to_dict()
@@ -69,8 +68,7 @@ def test_resume_continues_exactly_where_training_stopped():
         first = make(rng)
         for _ in range(3):
             run_episode(task, first, rng, 60)
-        saved = json.dumps({"agent": first.to_dict(), "rng": rng.getstate()})
-        loaded = json.loads(saved)
+        loaded = through_json({"agent": first.to_dict(), "rng": rng.getstate()})
         rng2 = Random(0)
         rng2.setstate(loaded["rng"])
         resumed = from_dict(loaded["agent"], rng2)

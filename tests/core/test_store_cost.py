@@ -1,7 +1,6 @@
 """Exact accounting of bytes and write calls, and the cost model's presets."""
 
-import struct
-
+from brickrl.core.compat import struct
 from brickrl.core import QLearning
 from brickrl.core.cost import PRESETS, CostModel, preset
 from brickrl.core.fs import MemoryFS

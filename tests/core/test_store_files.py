@@ -1,7 +1,6 @@
 """Files the store must refuse and leave untouched, and the format's checks."""
 
-import struct
-
+from brickrl.core.compat import struct
 from brickrl.core import LinearSarsa, QLearning, Random, Sarsa
 from brickrl.core.compat import crc32, crc32_pure
 from brickrl.core.fs import MemoryFS

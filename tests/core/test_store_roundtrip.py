@@ -95,7 +95,10 @@ def test_real_files_round_trip():
 
 
 def test_a_cpython_generator_state_round_trips_when_there_is_one():
-    import random
+    try:
+        import random
+    except ImportError:  # the v1.11 core has only urandom, without Random
+        return
     if not hasattr(random, "Random") or not hasattr(random.Random(1), "getstate"):
         return  # MicroPython's random has no getstate: nothing to keep
     agent, _, task = make("q-table")

@@ -1,5 +1,13 @@
-"""Interpreter differences the store needs, resolved once, at import time.
+"""Interpreter differences, resolved once, at import time: every brick-path module
+imports ``json``, ``os`` and ``struct`` from here, never by itself.
 
+- ``json``, ``os``, ``struct``: LEGO's EV3 MicroPython (Pybricks v2.0, a MicroPython
+  v1.11 core) has only the ``u`` names (``ujson``, ``uos``, ``ustruct``); today's
+  MicroPython has both, CPython only the plain ones. The ``u`` name is tried first,
+  except on CPython, where a PyPI package of that name (ultrajson) could shadow the
+  standard module (../shared/tools/README.md).
+- ``dumps``: compact JSON. ``ujson.dumps`` of the v1.11 core takes one argument (no
+  ``separators``), and writes ", " and ": " between items, which is still JSON.
 - ``crc32``: CPython and recent MicroPython ``binascii`` have it; older MicroPython
   builds may be compiled without it (``MICROPY_PY_BINASCII_CRC32``), so a table-driven
   fallback gives the same IEEE 802.3 checksum (zlib's).
@@ -9,14 +17,39 @@
   directory itself is fsynced (fsync(2), "Notes"); MicroPython cannot, so it is a no-op.
 """
 
-import os
+import sys
+
+
+def _module(name):
+    if sys.implementation.name != "cpython":
+        try:
+            return __import__("u" + name)
+        except ImportError:
+            pass
+    return __import__(name)
+
+
+json = _module("json")
+os = _module("os")
+struct = _module("struct")
+
+_crc32 = getattr(_module("binascii"), "crc32", None)
+
+__all__ = ["json", "os", "struct", "dumps", "crc32", "sync", "sync_dir", "missing"]
 
 try:
-    from binascii import crc32 as _crc32
-except ImportError:  # pragma: no cover - CPython always has it
-    _crc32 = None
+    json.dumps([], separators=(",", ":"))
+    _COMPACT = True
+except TypeError:  # the v1.11 core: "function doesn't take keyword arguments"
+    _COMPACT = False
 
-__all__ = ["crc32", "sync", "sync_dir", "missing"]
+
+def dumps(value):
+    """``value`` as JSON text, compact where the interpreter can."""
+    if _COMPACT:
+        return json.dumps(value, separators=(",", ":"))
+    return json.dumps(value)
+
 
 _POLY = 0xEDB88320
 _TABLE = None

@@ -12,9 +12,8 @@ experiment and most tests use it). A write is three steps, ``_open`` (truncating
 asked), ``_put`` and ``_sync``, so a test double can crash between or inside them.
 """
 
-import os
-
 from . import compat
+from .compat import os
 
 __all__ = ["Files", "MemoryFS"]
 

@@ -27,9 +27,8 @@ a save rounds the values it writes in memory too, so the running agent and a res
 one hold the same numbers.
 """
 
-import struct
-
 from . import store_tables
+from .compat import struct
 from .fs import Files
 from .store_format import (
     JOURNAL_HEADER_SIZE,

@@ -23,10 +23,7 @@ CRC-32 detects every error burst of up to 32 bits (so any single damaged byte); 
 a record's checksum with its snapshot's binds it to that snapshot.
 """
 
-import json
-import struct
-
-from .compat import crc32
+from .compat import crc32, dumps, json, struct
 
 __all__ = ["MAGIC", "VERSION", "Corrupt", "State", "Delta", "looks_like_store",
            "encode_snapshot", "decode_snapshot", "decode_state", "journal_header", "decode_journal_header",
@@ -142,7 +139,7 @@ def _put_rng(out, rng):
         out.append(_RNG_WORDS)
         out.extend(struct.pack("<4I", *rng))
     else:
-        text = json.dumps(rng, separators=(",", ":")).encode()
+        text = dumps(rng).encode()
         out.append(_RNG_JSON)
         _varint(out, len(text))
         out.extend(text)
@@ -200,7 +197,7 @@ def _sorted_visits(visits):
 
 def encode_snapshot(generation, seq, meta, state, codes):
     """The bytes of a snapshot file."""
-    text = json.dumps(meta, separators=(",", ":")).encode()
+    text = dumps(meta).encode()
     out = bytearray(MAGIC)
     out.append(VERSION)
     out.append(_SNAPSHOT)
