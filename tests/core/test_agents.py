@@ -1,8 +1,8 @@
 """What every agent promises: the interface, test mode, bad input, save and resume."""
 
 from agents import every, linear, tabular
-from brickrl.core.compat import json
 from brickrl.core import SOQ, LinearSarsa, QLearning, Random, Sarsa, SarsaLambda, from_dict, run_episode
+from brickrl.core.compat import json
 from brickrl.core.toy_tasks import Chain, Grid
 from support import OneHot, raises, through_json
 

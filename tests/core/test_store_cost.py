@@ -1,7 +1,7 @@
 """Exact accounting of bytes and write calls, and the cost model's presets."""
 
-from brickrl.core.compat import struct
 from brickrl.core import QLearning
+from brickrl.core.compat import struct
 from brickrl.core.cost import PRESETS, CostModel, preset
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store

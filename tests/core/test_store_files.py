@@ -1,8 +1,7 @@
 """Files the store must refuse and leave untouched, and the format's checks."""
 
-from brickrl.core.compat import struct
 from brickrl.core import LinearSarsa, QLearning, Random, Sarsa
-from brickrl.core.compat import crc32, crc32_pure
+from brickrl.core.compat import crc32, crc32_pure, struct
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 from brickrl.core.store_format import MAGIC, looks_like_store
