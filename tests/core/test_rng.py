@@ -46,3 +46,31 @@ def test_choice_and_state_round_trip():
 def test_bad_seed_and_state_are_refused():
     assert "seed" in raises(ValueError, Random, -1)
     assert "state" in raises(ValueError, Random(0).setstate, [0, 0, 0, 0])
+
+
+def _reference_randrange(words, n):
+    # The 32-bit-word formula the halves must reproduce: reject the last partial block.
+    ref = Random(0)
+    ref.setstate(words)
+    limit = (4294967296 // n) * n
+    r = ref.next32()
+    while r >= limit:
+        r = ref.next32()
+    return r % n
+
+
+def test_randrange_on_halves_gives_the_32_bit_word_stream():
+    rng = Random(9)
+    for n in (1, 2, 3, 5, 7, 100, 3000, 16383, 16384, 16385, 1 << 20, 4294967295):
+        for _ in range(20):
+            words = rng.getstate()
+            assert rng.randrange(n) == _reference_randrange(words, n), n
+
+
+def test_the_state_stays_in_16_bit_halves():
+    rng = Random(2 ** 40 + 7)
+    rng.setstate([0xFFFFFFFF, 1, 0x80000000, 12345])
+    for _ in range(100):
+        rng.random()
+        assert all(0 <= h <= 0xFFFF for h in rng._s)
+    assert all(0 <= w <= 0xFFFFFFFF for w in rng.getstate())
