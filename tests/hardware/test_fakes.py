@@ -53,7 +53,7 @@ def test_pybricks_fake_functions_constants_and_brick_attributes(fakes_on_path):
         assert isinstance(getattr(fakebrick.EV3Brick, attribute), getattr(fakebrick, cls))
     used = [("Port", p) for p in pybricks_adapter._PORTS.values()]
     used += [("Button", b) for b in pybricks_adapter._BUTTONS]
-    used += [("Color", c) for c in pybricks_adapter._LIGHTS.values()]
+    used += [("Color", c) for c in pybricks_adapter._COLOURS.values()]
     for cls, member in used:
         assert hasattr(getattr(parameters, cls), member), (cls, member)
         assert hasattr(getattr(fakebrick, cls), member), (cls, member)

@@ -44,7 +44,7 @@ def test_brick_operations_map_onto_pybricks(fakes_on_path):
     brick.stop()
     assert world.speeds == {"left": 0.0, "right": 0.0}
     brick.show("test", "greedy")
-    assert fakebrick.EV3Brick.light.color == "YELLOW" and fakebrick.EV3Brick.screen.lines == ["greedy"]
+    assert fakebrick.EV3Brick.light.color == "GREEN" and fakebrick.EV3Brick.screen.lines == ["greedy"]
     with pytest.raises(ValueError, match="no touch sensor 'front'"):
         brick.touch("front")
     with pytest.raises(ValueError, match="right motor power"):

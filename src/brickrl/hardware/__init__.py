@@ -19,19 +19,23 @@ DEFAULT_PORTS = {
 }
 
 
+# sys.implementation.name of LEGO's EV3 MicroPython image (Pybricks v2.0) and of others.
+MICROPYTHONS = ("pybricks-micropython", "micropython")
+
+
 def detect():
     """The backend of the interpreter and device we run on: "pybricks" under
     MicroPython with the pybricks modules, "ev3dev" where ev3dev's sysfs exists."""
     import sys
 
-    if getattr(sys.implementation, "name", "") == "micropython":
+    from ..core.compat import os
+
+    if sys.implementation.name in MICROPYTHONS:
         try:
             __import__("pybricks.ev3devices")
             return "pybricks"
         except ImportError:
             pass
-    import os
-
     try:
         os.stat("/sys/class/tacho-motor")
         return "ev3dev"

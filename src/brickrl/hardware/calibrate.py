@@ -11,6 +11,10 @@ from .ui import wait_press
 
 SAMPLES = 20
 GAP_MS = 10
+# The light surface must read this much (of 0-100) above the dark one: a still surface
+# is noisy by up to 10% of the range (Vamplew, EV3_FACTS.md), so two samples of the
+# same surface (centre pressed twice) can differ by a few points either way.
+MIN_CONTRAST = 10
 
 
 def calibrate(brick, ready, sensors=("left", "right"), samples=SAMPLES, gap_ms=GAP_MS):
@@ -23,7 +27,8 @@ def calibrate(brick, ready, sensors=("left", "right"), samples=SAMPLES, gap_ms=G
             was noisy, up to 10% on a still surface, so one reading is not enough).
 
     Raises:
-        ValueError: the light surface did not read lighter than the dark one.
+        ValueError: the light surface did not read at least ``MIN_CONTRAST`` above the
+            dark one.
     """
     means = {}
     for surface in ("light", "dark"):
@@ -34,19 +39,30 @@ def calibrate(brick, ready, sensors=("left", "right"), samples=SAMPLES, gap_ms=G
                 total += brick.light(sensor)
             brick.wait(gap_ms)
         means[surface] = total / float(samples * len(sensors))
-    if not means["light"] > means["dark"]:
-        raise ValueError("the light surface read {:.1f} and the dark one {:.1f}: the light one must read "
-                         "higher; put the sensors over white paper first, then over the line".format(
-                             means["light"], means["dark"]))
+    if not means["light"] - means["dark"] >= MIN_CONTRAST:
+        raise ValueError("light read {:.0f} and dark {:.0f}: the light one must read higher, by at least {}; "
+                         "put the sensors on white paper first, then on the line".format(
+                             means["light"], means["dark"], MIN_CONTRAST))
     return Calibration(light=means["light"], dark=means["dark"])
+
+
+def calibrate_until_good(brick, show, **kwargs):
+    """``calibrate`` over the buttons, asked again after each bad sample (the problem
+    on the screen, then a centre press) instead of ending the program; its result."""
+    while True:
+        try:
+            return calibrate(brick, button_prompt(brick, show), **kwargs)
+        except ValueError as e:
+            show("error", "Calibration failed: {}.\ncentre: try again".format(e))
+            wait_press(brick, ("center",))
 
 
 def button_prompt(brick, show):
     """A ``ready`` for ``calibrate`` on the brick: a message, then a centre-button press."""
 
     def ready(surface):
-        show("calibrate", "Calibrate: both sensors on the {} surface, then press centre".format(
-            "LIGHT (paper)" if surface == "light" else "DARK (line)"))
+        show("calibrate", "Calibrate: both sensors on the {}, then press centre".format(
+            "LIGHT surface (paper)" if surface == "light" else "DARK surface (line)"))
         wait_press(brick, ("center",))
 
     return ready

@@ -15,13 +15,16 @@ import time
 
 from ..core.brick import Brick
 from . import ports as _ports
+from .ui import StatusLight
 
 COLOR_SETTLE_S = 0.03
 IR_SETTLE_S = 1.1
 NO_BEACON = -128
 # ev3dev2 names the centre button "enter".
 _BUTTON_NAMES = {"left": "left", "right": "right", "up": "up", "down": "down", "enter": "center"}
-_LEDS = {"idle": "AMBER", "train": "GREEN", "test": "YELLOW", "calibrate": "ORANGE", "error": "RED"}
+# ui.LIGHTS' names; ev3dev2's ORANGE (1, 0.5) is hard to tell from AMBER (1, 1), YELLOW
+# (0.1, 1) from GREEN, so only these three and off (BLACK) are used.
+_LEDS = {"orange": "AMBER", "green": "GREEN", "red": "RED"}
 
 INSTALL = ("python-ev3dev2 is not installed: pip install 'brickrl[ev3dev]' "
            "(the ev3dev image ships it as python3-ev3dev2)")
@@ -90,6 +93,11 @@ class Ev3dev2Brick(Brick):
         self._buttons = buttons
         self._leds = leds
         self._start = self._clock()
+        self._light = StatusLight(_LEDS, self._set_leds, self.millis)
+
+    def _set_leds(self, color):
+        for group in ("LEFT", "RIGHT"):
+            self._leds.set_color(group, "BLACK" if color is None else color)
 
     def drive(self, left, right):
         powers = (_ports.power("left", left), _ports.power("right", right))
@@ -128,6 +136,7 @@ class Ev3dev2Brick(Brick):
         if not ms >= 0:
             raise ValueError("ms must be >= 0, got {!r}".format(ms))
         self._sleep(ms / 1000.0)
+        self._light.tick()
 
     def millis(self):
         return int((self._clock() - self._start) * 1000)
@@ -136,10 +145,7 @@ class Ev3dev2Brick(Brick):
         return [_BUTTON_NAMES[b] for b in self._buttons.buttons_pressed if b in _BUTTON_NAMES]
 
     def show(self, state, text):
-        """Show the program's state: both LEDs by ``state`` (idle amber, train green,
-        test yellow, calibrate orange, error red) and ``text`` on the console, which
-        brickman puts on the screen."""
-        color = _LEDS.get(state, "AMBER")
-        for group in ("LEFT", "RIGHT"):
-            self._leds.set_color(group, color)
+        """Show the program's state: both LEDs by ``state`` (``ui.LIGHTS``) and ``text``
+        on the console, which brickrun puts on the screen."""
+        self._light.show(state)
         print(text)

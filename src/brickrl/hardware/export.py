@@ -21,22 +21,40 @@ SERVER_ROOTS = {"ev3dev": ("brickrl.hardware.server",), "pybricks": ()}
 STORE_FILES = ("agent.store", "agent.store.1", "agent.store.log")
 PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/brickrl
 
+# Generated code: every value goes in through ``_literal``; the message comes first,
+# before the imports, because ev3dev's python3 takes 10-20 s to import ev3dev2.
 MAIN = '''{shebang}
-"""brickrl on the brick: {task} with {agent}. Buttons: centre start/stop an episode,
-up train/test, right calibrate, down quit. Exported from {run}."""
+{doc}
 
-from brickrl.hardware.program import main
+print("brickrl: starting, please wait")
 
-main("{target}", __file__)
+from brickrl.hardware.program import main  # noqa: E402
+
+main({target}, __file__)
 '''
+MAIN_DOC = ("brickrl on the brick: {task} with {agent}. Buttons: centre start/stop an episode, "
+            "up train/test, right calibrate, down quit. Exported from {run}.")
 
 SERVE = '''{shebang}
 """brickrl remote mode: serve this EV3 to a PC. Usage: BRICKRL_TOKEN=... ./serve.py [--port P]"""
 
 from brickrl.hardware.server import main
 
-main(backend="{target}")
+main(backend={target})
 '''
+
+
+def _literal(text):
+    """A Python string literal of ``text`` that every brick interpreter reads back the same:
+    printable ASCII only (anything else, from a run folder's name, becomes "?"), then
+    ``repr``, which escapes quotes and backslashes."""
+    return repr("".join(c if " " <= c <= "~" else "?" for c in text))
+
+
+def _write_text(path, text):
+    # LF whatever the PC: a CR after the shebang's interpreter name breaks it on the brick.
+    with open(path, "w", newline="\n", encoding="utf-8") as f:
+        f.write(text)
 
 
 def _module_file(name):
@@ -147,14 +165,12 @@ def export(run_dir, target, out, calibration=None):
     if cal is not None:
         _write_json(os.path.join(out, "calibration.json"), cal)
     main = os.path.join(out, "main.py")
-    with open(main, "w") as f:
-        f.write(MAIN.format(shebang=SHEBANGS[target], task=config.task, agent=config.agent,
-                            run=os.path.basename(os.path.abspath(run_dir)), target=target))
+    doc = MAIN_DOC.format(task=config.task, agent=config.agent, run=os.path.basename(os.path.abspath(run_dir)))
+    _write_text(main, MAIN.format(shebang=SHEBANGS[target], doc=_literal(doc), target=_literal(target)))
     scripts = [main]
     if SERVER_ROOTS[target]:
         scripts.append(os.path.join(out, "serve.py"))
-        with open(scripts[-1], "w") as f:
-            f.write(SERVE.format(shebang=SHEBANGS[target], target=target))
+        _write_text(scripts[-1], SERVE.format(shebang=SHEBANGS[target], target=_literal(target)))
     for script in scripts:
         os.chmod(script, os.stat(script).st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
     return {"out": out, "target": target, "modules": len(modules), "store_files": stores,
@@ -163,5 +179,4 @@ def export(run_dir, target, out, calibration=None):
 
 
 def _write_json(path, data):
-    with open(path, "w") as f:
-        json.dump(data, f, indent=1, sort_keys=True)
+    _write_text(path, json.dumps(data, indent=1, sort_keys=True))

@@ -12,31 +12,37 @@ Buttons, as Vamplew used the RCX's:
 A training episode is saved through the journal store when it ends, so a power cut
 loses at most the episode under way; the next start resumes from the store. The
 motors stop when an episode ends, on quitting, and on any exception. State is shown
-on the screen (or console) and the LEDs. Every episode is appended to
-``episodes.jsonl``.
+on the screen (or console) and the LEDs (``ui.LIGHTS``). Every episode is appended to
+``episodes.jsonl``, with the steps that overran the decision period (``pace``).
+
+It runs unchanged on LEGO's EV3 MicroPython (a MicroPython v1.11 core), ev3dev's
+CPython 3.5 and today's interpreters: modules come through ``core.compat``. A stop from
+brickrun or VS Code is a SIGTERM: where the ``signal`` module exists (CPython) it ends
+the program through the same ``finally`` that stops the motors; the v1.11 core has no
+``signal`` module, and there brickrun stops the motors when the program has ended
+(ev3dev issue #686).
 """
 
-import json
-import os
-
-from ..core.compat import sync
+from ..core.compat import dumps, json, os, sync
 from ..core.features import Calibration
 from ..core.loop import run_episode
 from ..core.rng import Random
 from ..core.serialize import from_dict
 from ..core.store import Store
-from .calibrate import button_prompt, calibrate
+from .calibrate import calibrate_until_good
 from .encoding import EncodedTask, encoder
+from .pace import PacedBrick
 from .robot_task import RobotTask
 from .ui import wait_press, wait_release
 
 FORMAT = 1
-HELP = "centre: start/stop  up: train/test  right: calibrate  down: quit"
+HELP = "centre: start/stop\nup: train/test\nright: calibrate\ndown: quit"
+SIGTERM_EXIT = 143  # 128 + SIGTERM, as a shell reports a process the signal ended
 
 
 def read_json(path):
     with open(path) as f:
-        return json.load(f)
+        return json.loads(f.read())
 
 
 def write_json(path, data):
@@ -44,7 +50,7 @@ def write_json(path, data):
     old file or the new one, never half of one (MicroPython's ``os`` has ``rename``)."""
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        f.write(json.dumps(data))
+        f.write(dumps(data))
         sync(f)
     try:
         os.rename(tmp, path)
@@ -58,6 +64,7 @@ class Program:
 
     def __init__(self, brick, folder):
         self.brick = brick
+        self.paced = PacedBrick(brick)  # what the task drives: it keeps the period
         self.folder = folder
         self.config = read_json(folder + "/program.json")
         if self.config.get("format") != FORMAT:
@@ -74,27 +81,33 @@ class Program:
         self.brick.show(state, text)
 
     def calibration(self, fresh=False):
-        """The saved calibration, or a new one (then saved) when there is none or ``fresh``."""
+        """The saved calibration, or a new one (then saved) when there is none or ``fresh``.
+
+        A new one is used as read back from its file: MicroPython writes and parses
+        floats to about 16 digits, and a run resumed from the file must see the same
+        numbers as the one that calibrated.
+        """
         path = self.folder + "/calibration.json"
         if not fresh:
             try:
                 return Calibration.from_dict(read_json(path))
             except (OSError, ValueError):  # none yet, or unreadable: calibrate again
                 pass
-        cal = calibrate(self.brick, button_prompt(self.brick, self.show))
+        cal = calibrate_until_good(self.brick, self.show)
         write_json(path, cal.to_dict())
-        return cal
+        return Calibration.from_dict(read_json(path))
 
     def build_task(self, fresh_calibration=False):
         c = self.config
         cal = self.calibration(fresh_calibration) if c["task"] == "line-follow" else None
-        task = RobotTask(c["task"], self.brick, c["options"], cal, c.get("reward"))
+        task = RobotTask(c["task"], self.paced, c["options"], cal, c.get("reward"))
         self.task = EncodedTask(task, encoder(c["encoding"]))
 
     def episode(self):
         greedy = self.mode == "test"
         number = self.agent.episodes + (0 if greedy else 1)
         self.show(self.mode, "{} episode {}: running\ncentre: stop".format(self.mode, number))
+        self.paced.start()
         try:
             result = run_episode(self.task, self.agent, self.rng, self.config["max_steps"], greedy=greedy)
         finally:
@@ -103,9 +116,9 @@ class Program:
         saved = None if greedy else self.store.save()
         row = {"episode": number, "mode": self.mode, "return": result["return"], "steps": result["steps"],
                "stopped": self.task.task.stopped, "seq": self.store.seq,
-               "saved_bytes": saved["bytes"] if saved else 0}
+               "saved_bytes": saved["bytes"] if saved else 0, "overruns": self.paced.overruns}
         with open(self.folder + "/episodes.jsonl", "a") as f:
-            f.write(json.dumps(row) + "\n")
+            f.write(dumps(row) + "\n")
         return row
 
     def run(self):
@@ -116,8 +129,7 @@ class Program:
         try:
             self.build_task()
             while True:
-                self.show("idle", "brickrl {} {}\nmode: {}\n{}\n{}".format(
-                    self.config["task"], self.config["agent"], self.mode, last, HELP))
+                self.show("idle", "brickrl {}: {}\n{}\n{}".format(self.config["task"], self.mode, last, HELP))
                 name = wait_press(brick)
                 if name == "center":
                     row = self.episode()
@@ -131,6 +143,10 @@ class Program:
                 elif name == "down":
                     self.show("idle", "brickrl: stopped; {} episodes saved".format(self.agent.episodes))
                     return
+        except SystemExit:
+            brick.stop()
+            self.show("idle", "brickrl: stopped; {} episodes saved".format(self.agent.episodes))
+            raise
         except BaseException as e:
             brick.stop()
             self.show("error", "brickrl error: {}: {}".format(type(e).__name__, e))
@@ -145,11 +161,26 @@ def folder_of(script):
     return script[:cut] if cut > 0 else "."
 
 
+def _stop_on_sigterm():
+    """Make SIGTERM end the program as an exception does (through ``finally``)."""
+    try:
+        import signal
+    except ImportError:  # the v1.11 core: no signal module (see the module docstring)
+        return
+
+    def stop(signum, frame):
+        raise SystemExit(SIGTERM_EXIT)
+
+    signal.signal(signal.SIGTERM, stop)
+
+
 def main(target, script):
     """Run the exported program: ``target`` is "ev3dev" or "pybricks", ``script`` its path."""
     from . import open_brick
 
+    _stop_on_sigterm()
     folder = folder_of(script)
     config = read_json(folder + "/program.json")
+    print("brickrl: opening the brick ({})".format(target))
     brick = open_brick(target, **config["ports"])
     Program(brick, folder).run()

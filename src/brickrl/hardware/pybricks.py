@@ -9,13 +9,14 @@ happen once, before the first episode, not inside the first step. Beacon angles
 
 from ..core.brick import Brick
 from . import ports as _ports
+from .ui import StatusLight, wrap
 
 MAX_SPEED_DPS = 1050  # EV3 large motor, EV3_FACTS.md ("Motors")
 DEGREES_PER_HEADING = 3
 _PORTS = {"outA": "A", "outB": "B", "outC": "C", "outD": "D",
           "in1": "S1", "in2": "S2", "in3": "S3", "in4": "S4"}
 _BUTTONS = ("LEFT", "RIGHT", "UP", "DOWN", "CENTER")
-_LIGHTS = {"idle": "ORANGE", "train": "GREEN", "test": "YELLOW", "calibrate": "ORANGE", "error": "RED"}
+_COLOURS = {"orange": "ORANGE", "green": "GREEN", "red": "RED"}  # ui.LIGHTS' names
 
 INSTALL = ("the pybricks modules are missing: run this on LEGO Education's EV3 MicroPython "
            "image (pybricks-micropython), for example from the LEGO MINDSTORMS EV3 MicroPython "
@@ -72,6 +73,9 @@ class PybricksBrick(Brick):
         self._brick = api.EV3Brick()
         self._buttons = [(getattr(api.Button, b), b.lower()) for b in _BUTTONS]
         self._watch = api.StopWatch()
+        light = self._brick.light
+        self._light = StatusLight(dict((k, getattr(api.Color, v)) for k, v in _COLOURS.items()),
+                                  lambda c: light.off() if c is None else light.on(c), self.millis)
 
     def drive(self, left, right):
         powers = (_ports.power("left", left), _ports.power("right", right))
@@ -109,6 +113,7 @@ class PybricksBrick(Brick):
         if not ms >= 0:
             raise ValueError("ms must be >= 0, got {!r}".format(ms))
         self._api.wait(int(ms))
+        self._light.tick()
 
     def millis(self):
         return self._watch.time()
@@ -118,7 +123,10 @@ class PybricksBrick(Brick):
         return [name for button, name in self._buttons if button in pressed]
 
     def show(self, state, text):
-        """The brick light's colour by ``state`` and ``text`` on the screen."""
-        self._brick.light.on(getattr(self._api.Color, _LIGHTS.get(state, "ORANGE")))
-        self._brick.screen.clear()
-        self._brick.screen.print(text)
+        """The brick light by ``state`` (``ui.LIGHTS``) and ``text`` on the screen,
+        wrapped to its width."""
+        self._light.show(state)
+        screen = self._brick.screen
+        screen.clear()
+        for line in wrap(text):
+            screen.print(line)

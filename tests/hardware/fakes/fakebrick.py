@@ -14,11 +14,24 @@ Driven by two environment variables:
         "center" also puts the robot back at the start, as a user carries it back,
         or, with a third item ``[n, ["center"], y_mm]``, ``y_mm`` off the line.
     FAKE_BRICK_LOG: a file that gets one JSON line per event (motor powers, show).
+
+No kinder than the brick: the screen keeps only the first ``SCREEN_COLUMNS`` characters
+of a printed line, as Pybricks v2.0's does, and the log says what colour a person sees
+(YELLOW, (30, 255, 0) on red and green LEDs, looks GREEN). Runs under the v1.11 core too,
+so it imports the ``u`` modules where the plain ones are missing.
 """
 
-import json
 import math
-import os
+
+try:
+    import ujson as json
+    import uos as os
+except ImportError:
+    import json
+    import os
+
+SCREEN_COLUMNS = 26
+SEEN = {"GREEN": "green", "YELLOW": "green", "ORANGE": "orange", "RED": "red", None: "off"}
 
 WHEEL_MM = 56.0
 AXLE_MM = 120.0
@@ -177,9 +190,11 @@ class ColorLight:
 
     def on(self, color):
         self.color = color
+        WORLD.log({"event": "light", "seen": SEEN[color]})
 
     def off(self):
         self.color = None
+        WORLD.log({"event": "light", "seen": "off"})
 
 
 class KeyPad:
@@ -190,6 +205,7 @@ class KeyPad:
 class _Screen(Image):
     def print(self, *args, sep=" ", end="\n"):
         Image.print(self, *args, sep=sep, end=end)
+        self.lines[-1] = self.lines[-1][:SCREEN_COLUMNS]
         WORLD.log({"event": "show", "text": self.lines[-1], "light": EV3Brick.light.color})
 
 

@@ -1,0 +1,58 @@
+"""A Brick whose ``wait`` keeps the decision period (Python 3.5 syntax; runs on the brick).
+
+A task steps as drive, ``wait(period_ms)``, read; on a real brick the reads, the
+agent's update and the motor writes take time too (about 1 ms per sysfs access on
+ev3dev, EV3_FACTS.md), so sleeping the whole period after them stretched a 30 ms step
+to 37-70 ms (issue 12), and a table learned in the simulator met another robot. Here
+``wait`` sleeps only what is left of the period since the previous step's wait ended,
+and counts the steps that found nothing left (overruns) instead of sleeping.
+"""
+
+
+class PacedBrick:
+    """``brick`` (a ``core.brick.Brick``) with a ``wait`` that sleeps what is left of each
+    period; every other call goes to ``brick``. ``start()`` begins an episode: its first wait
+    sleeps the whole period (nothing to subtract yet) and ``overruns`` goes back to 0.
+    """
+
+    def __init__(self, brick):
+        self.brick = brick
+        self.overruns = 0
+        self._woke = None
+
+    def drive(self, left, right):
+        self.brick.drive(left, right)
+
+    def stop(self):
+        self.brick.stop()
+
+    def light(self, sensor):
+        return self.brick.light(sensor)
+
+    def beacon(self):
+        return self.brick.beacon()
+
+    def touch(self, sensor):
+        return self.brick.touch(sensor)
+
+    def angle(self, motor):
+        return self.brick.angle(motor)
+
+    def millis(self):
+        return self.brick.millis()
+
+    def buttons(self):
+        return self.brick.buttons()
+
+    def start(self):
+        self.overruns = 0
+        self._woke = None
+
+    def wait(self, ms):
+        if self._woke is not None:
+            left = ms - (self.brick.millis() - self._woke)
+            if left < 0:
+                self.overruns += 1
+            ms = max(left, 0)
+        self.brick.wait(ms)  # also when 0: the light may blink, and ev3dev yields
+        self._woke = self.brick.millis()
