@@ -21,6 +21,15 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed
 	$(BIN)/brickrl demo
 
+# The brick interpreters (../shared/tools/README.md), unless already set, where they are and run here;
+# their tests skip otherwise.
+TOOLS ?= ../shared/tools
+V111 := $(TOOLS)/micropython-pybricks-2.0/micropython-i386
+PY35 := $(TOOLS)/python-3.5.3/python-3.5.3-x86_64-linux.tgz
+BRICKRL_MICROPYTHON_V111 ?= $(if $(shell $(V111) -c pass 2>/dev/null && echo ok),$(abspath $(V111)))
+BRICKRL_PYTHON35 ?= $(if $(wildcard $(PY35)),$(abspath $(PY35)))
+export BRICKRL_MICROPYTHON_V111 BRICKRL_PYTHON35
+
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest
 
