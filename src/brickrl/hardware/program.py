@@ -116,7 +116,8 @@ class Program:
         saved = None if greedy else self.store.save()
         row = {"episode": number, "mode": self.mode, "return": result["return"], "steps": result["steps"],
                "stopped": self.task.task.stopped, "seq": self.store.seq,
-               "saved_bytes": saved["bytes"] if saved else 0, "overruns": self.paced.overruns}
+               "saved_bytes": saved["bytes"] if saved else 0, "snapshot": bool(saved and saved["snapshot"]),
+               "overruns": self.paced.overruns}
         with open(self.folder + "/episodes.jsonl", "a") as f:
             f.write(dumps(row) + "\n")
         return row
