@@ -21,12 +21,15 @@ SERVER_ROOTS = {"ev3dev": ("brickrl.hardware.server",), "pybricks": ()}
 STORE_FILES = ("agent.store", "agent.store.1", "agent.store.log")
 PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/brickrl
 
-# Generated code: every value goes in through ``_literal``; the message comes first,
-# before the imports, because ev3dev's python3 takes 10-20 s to import ev3dev2.
+# Generated code: every value goes in through ``_literal``. A message comes first, before
+# the imports: ev3dev's python3 takes 10-20 s to import ev3dev2 (EV3_FACTS.md), and its
+# stdout may be a pipe (VS Code), so it is flushed; the v1.11 core's print has no flush.
+HELLO = {"ev3dev": 'print("brickrl: starting; loading python-ev3dev2 takes 10-20 s", flush=True)',
+         "pybricks": 'print("brickrl: starting")'}
 MAIN = '''{shebang}
 {doc}
 
-print("brickrl: starting, please wait")
+{hello}
 
 from brickrl.hardware.program import main  # noqa: E402
 
@@ -166,7 +169,8 @@ def export(run_dir, target, out, calibration=None):
         _write_json(os.path.join(out, "calibration.json"), cal)
     main = os.path.join(out, "main.py")
     doc = MAIN_DOC.format(task=config.task, agent=config.agent, run=os.path.basename(os.path.abspath(run_dir)))
-    _write_text(main, MAIN.format(shebang=SHEBANGS[target], doc=_literal(doc), target=_literal(target)))
+    _write_text(main, MAIN.format(shebang=SHEBANGS[target], doc=_literal(doc), hello=HELLO[target],
+                                  target=_literal(target)))
     scripts = [main]
     if SERVER_ROOTS[target]:
         scripts.append(os.path.join(out, "serve.py"))

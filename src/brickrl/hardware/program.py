@@ -182,6 +182,5 @@ def main(target, script):
     _stop_on_sigterm()
     folder = folder_of(script)
     config = read_json(folder + "/program.json")
-    print("brickrl: opening the brick ({})".format(target))
     brick = open_brick(target, **config["ports"])
     Program(brick, folder).run()
