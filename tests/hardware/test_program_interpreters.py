@@ -1,18 +1,25 @@
-"""The exported Pybricks program under the brick's own MicroPython (the v1.11 32-bit core
-of LEGO's EV3 MicroPython) and today's, against the fake Pybricks modules: a whole
-training run with saves and a journal compaction, a SIGKILL part-way, and a resume that
-continues exactly as the run that was never killed (issue 12's goal)."""
+"""The exported programs under the interpreters bricks run: a whole training run with
+saves and a journal compaction, a SIGKILL part-way, and a resume that continues exactly
+as the run that was never killed (issue 12's goal).
+
+- pybricks: ``main.py`` under the v1.11 32-bit core of LEGO's EV3 MicroPython and under
+  today's MicroPython, against the fake Pybricks modules;
+- ev3dev: the folder's program under CPython 3.5.3 (ev3dev-stretch's python3) and
+  today's CPython, over the real python-ev3dev2 on a fake sysfs
+  (``fakes/ev3dev_harness.py``).
+"""
 
 import json
 import os
 import shutil
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
-from hwkit import FAKE_LIBS, FAKES
-from interpreters import micropython, micropython_v111
+from hwkit import FAKE_LIBS, FAKES, HERE
+from interpreters import micropython, micropython_v111, python35
 
 from brickrl.core import Random
 from brickrl.core.serialize import from_dict
@@ -25,7 +32,9 @@ EPISODES = 50
 STEPS = 30
 PRETRAINED = 2
 CALIBRATE = [[1, ["center"], 300], [1, ["center"], 0]]  # on the paper, then on the line
-MICROPYTHONS = {"v1.11-32bit": micropython_v111, "micropython": micropython}
+CASES = {"pybricks-v1.11-32bit": ("pybricks", micropython_v111), "pybricks-micropython": ("pybricks", micropython),
+         "ev3dev-cpython-3.5.3": ("ev3dev", python35), "ev3dev-cpython": ("ev3dev", lambda: sys.executable)}
+HARNESS = os.path.join(FAKES, "ev3dev_harness.py")
 
 
 def _episodes(n, first):
@@ -47,13 +56,29 @@ def run_dir(tmp_path_factory):
     return out
 
 
-def _start(exe, folder, script, name):
+@pytest.fixture(scope="module")
+def ev3dev2_source(tmp_path_factory):
+    """python-ev3dev2's pure-Python source alone (not the rest of the venv's packages)."""
+    import ev3dev2
+
+    out = tmp_path_factory.mktemp("ev3dev2src")
+    shutil.copytree(os.path.dirname(ev3dev2.__file__), str(out / "ev3dev2"),
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return str(out)
+
+
+def _start(case, folder, script, name):
+    target, exe, lib = case
     path = folder.parent / (name + ".json")
     path.write_text(json.dumps({"buttons": script}))
     env = dict(os.environ, FAKE_BRICK_SCRIPT=str(path), FAKE_BRICK_LOG=str(folder.parent / (name + ".log")),
-               MICROPYPATH=":".join([".", FAKES, FAKE_LIBS]))
-    return subprocess.Popen([exe, "main.py"], cwd=str(folder), env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+               MICROPYPATH=":".join([".", FAKES, FAKE_LIBS]), PYTHONPATH=":".join([lib or "", FAKES, HERE]))
+    if target == "pybricks":
+        args = [exe, "main.py"]
+    else:
+        args = [exe, HARNESS, str(folder), str(folder.parent / (name + "-sys") / "class")]
+    return subprocess.Popen(args, cwd=str(folder), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
 
 
 def _finish(proc):
@@ -76,15 +101,16 @@ def _stored(folder):
     return agent, rng, recovery
 
 
-@pytest.mark.parametrize("name", sorted(MICROPYTHONS))
-def test_pybricks_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_dir, tmp_path, name):
-    exe = MICROPYTHONS[name]()
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_dir, ev3dev2_source, tmp_path, name):
+    target, find = CASES[name]
+    case = (target, find(), ev3dev2_source if target == "ev3dev" else None)
     straight, killed = tmp_path / "a" / "brick", tmp_path / "b" / "brick"
     for folder in (straight, killed):
-        export(str(run_dir), "pybricks", str(folder))
+        export(str(run_dir), target, str(folder))
 
     # The run that is never interrupted.
-    _finish(_start(exe, straight, CALIBRATE + _episodes(EPISODES, PRETRAINED + 1), "straight"))
+    _finish(_start(case, straight, CALIBRATE + _episodes(EPISODES, PRETRAINED + 1), "straight"))
     rows = _rows(straight)
     assert [r["episode"] for r in rows] == list(range(PRETRAINED + 1, PRETRAINED + EPISODES + 1))
     assert all(r["saved_bytes"] > 0 and r["steps"] == STEPS and r["overruns"] == 0 for r in rows)
@@ -94,7 +120,7 @@ def test_pybricks_program_trains_compacts_survives_sigkill_and_resumes_exactly(r
     assert recovery.clean() and agent.episodes == PRETRAINED + EPISODES
 
     # The same run, killed part-way (wherever the kill lands: mid-episode or mid-save).
-    proc = _start(exe, killed, CALIBRATE + _episodes(EPISODES, PRETRAINED + 1), "killed")
+    proc = _start(case, killed, CALIBRATE + _episodes(EPISODES, PRETRAINED + 1), "killed")
     deadline = time.monotonic() + 300
     while len(_rows(killed)) < EPISODES // 2 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
@@ -105,13 +131,13 @@ def test_pybricks_program_trains_compacts_survives_sigkill_and_resumes_exactly(r
     resumed_at = done.episodes
     assert PRETRAINED + EPISODES // 2 <= resumed_at < PRETRAINED + EPISODES
 
-    _finish(_start(exe, killed, _episodes(PRETRAINED + EPISODES - resumed_at, resumed_at + 1), "resumed"))
+    out = _finish(_start(case, killed, _episodes(PRETRAINED + EPISODES - resumed_at, resumed_at + 1), "resumed"))
     again = [r for r in _rows(killed) if r["episode"] > resumed_at]
     assert [(r["episode"], r["return"], r["steps"]) for r in again] == \
         [(r["episode"], r["return"], r["steps"]) for r in rows if r["episode"] > resumed_at]
     agent2, rng2, recovery2 = _stored(killed)
     assert recovery2.clean()
     assert agent2.to_dict() == agent.to_dict() and rng2.getstate() == rng.getstate()
-    log = (killed.parent / "resumed.log").read_text()
-    assert "resumed at episode {}".format(resumed_at) in log
+    shown = (killed.parent / "resumed.log").read_text() + out  # the Pybricks screen, or ev3dev's console
+    assert "resumed at episode {}".format(resumed_at) in shown
     shutil.rmtree(str(tmp_path / "a"))
