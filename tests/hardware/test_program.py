@@ -1,6 +1,7 @@
 """The exported brick program, run by the brick's interpreters against fake brick
-modules: Pybricks under the ``micropython`` executable, ev3dev2 under CPython. Buttons
-are scripted (tests/hardware/fakes/fakebrick.py); a tiny simulated robot is behind them."""
+modules: Pybricks under the ``micropython`` executable and the v1.11 32-bit core, ev3dev2
+under CPython and CPython 3.5.3. Buttons are scripted (tests/hardware/fakes/fakebrick.py);
+a tiny simulated robot is behind them."""
 
 import json
 import os
@@ -10,6 +11,7 @@ import sys
 
 import pytest
 from hwkit import FAKE_LIBS, FAKES
+from interpreters import micropython, micropython_v111, python35
 
 from brickrl.core import Random
 from brickrl.experiments.runconfig import RunConfig
@@ -19,7 +21,8 @@ from brickrl.hardware import encoding
 from brickrl.hardware.export import export, needed_modules
 
 BIN = os.path.dirname(sys.executable)
-INTERPRETERS = {"pybricks": [shutil.which("micropython", path=BIN) or "micropython"], "ev3dev": [sys.executable]}
+INTERPRETERS = {"micropython": micropython, "v1.11-32bit": micropython_v111, "cpython": lambda: sys.executable,
+                "cpython-3.5.3": python35}
 
 
 @pytest.fixture(scope="module")
@@ -31,14 +34,14 @@ def run_dir(tmp_path_factory):
     return out
 
 
-def _start(folder, target, script, tmp_path, name):
+def _start(folder, exe, script, tmp_path, name):
     script_path = tmp_path / (name + ".json")
     script_path.write_text(json.dumps({"buttons": script}))
     log = tmp_path / (name + ".log")
     env = dict(os.environ, FAKE_BRICK_SCRIPT=str(script_path), FAKE_BRICK_LOG=str(log),
                MICROPYPATH=":".join([str(folder), FAKES, FAKE_LIBS]),
                PYTHONPATH=":".join([FAKES, FAKE_LIBS]))
-    result = subprocess.run(INTERPRETERS[target] + ["main.py"], cwd=folder, env=env, capture_output=True,
+    result = subprocess.run([exe, "main.py"], cwd=folder, env=env, capture_output=True,
                             text=True, timeout=60)
     events = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
     return result, events
@@ -60,8 +63,10 @@ SECOND = [[2, ["center"]], [15, ["center"]], [2, ["down"]]]
 FAULT = [[2, ["center"]], [10, "raise"]]
 
 
-@pytest.mark.parametrize("target", ["pybricks", "ev3dev"])
-def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_dir, tmp_path, target):
+@pytest.mark.parametrize("target, interpreter", [("pybricks", "micropython"), ("pybricks", "v1.11-32bit"),
+                                                 ("ev3dev", "cpython"), ("ev3dev", "cpython-3.5.3")])
+def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_dir, tmp_path, target, interpreter):
+    exe = INTERPRETERS[interpreter]()
     folder = tmp_path / "brick"
     summary = export(str(run_dir), target, str(folder))
     main = (folder / "main.py").read_text()
@@ -70,7 +75,7 @@ def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_di
     assert os.access(folder / "main.py", os.X_OK) and summary["episodes_so_far"] == 2
     assert (folder / "agent.store").exists() and not (folder / "brickrl" / "sim").exists()
 
-    result, events = _start(folder, target, FIRST, tmp_path, "first")
+    result, events = _start(folder, exe, FIRST, tmp_path, "first")
     assert result.returncode == 0, result.stdout + result.stderr
     rows = _rows(folder)
     assert [(r["episode"], r["mode"]) for r in rows] == [(3, "train"), (3, "test"), (4, "train")]
@@ -83,7 +88,7 @@ def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_di
     assert any("Calibrate" in (t or "") for t in shown)
 
     # A second start resumes from the store, with no new calibration.
-    result, events = _start(folder, target, SECOND, tmp_path, "second")
+    result, events = _start(folder, exe, SECOND, tmp_path, "second")
     assert result.returncode == 0, result.stdout + result.stderr
     assert _rows(folder)[-1]["episode"] == 5
     text = " ".join(e.get("text", "") for e in events if e["event"] == "show") + result.stdout
@@ -91,10 +96,10 @@ def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_di
 
     # A fault mid-episode: the motors stop, nothing is saved for it, the next start resumes.
     seq = _rows(folder)[-1]["seq"]
-    result, events = _start(folder, target, FAULT, tmp_path, "fault")
+    result, events = _start(folder, exe, FAULT, tmp_path, "fault")
     assert result.returncode != 0 and "scripted fault" in result.stdout + result.stderr
     assert _motors(events)[-1] == [0.0, 0.0] and len(_motors(events)) > 1
-    result, events = _start(folder, target, SECOND, tmp_path, "after")
+    result, events = _start(folder, exe, SECOND, tmp_path, "after")
     assert result.returncode == 0, result.stdout + result.stderr
     assert _rows(folder)[-1]["episode"] == 6 and _rows(folder)[-1]["seq"] == seq + 1
 
