@@ -106,12 +106,15 @@ def main():
     found = [(name, os.environ.get(name)) for name in ENV]
     found.append(("micropython (test extra)", shutil.which("micropython", path=os.path.dirname(sys.executable))))
     for name, exe in found:
-        if exe:
+        if exe and not os.access(exe, os.X_OK):
+            print("{}={} is not an executable (unpack a .tgz first); skipped".format(name, exe))
+        elif exe:
             # Pybricks' unix build prints to stderr.
             done = subprocess.run([exe, __file__, "--json"], capture_output=True, text=True, check=True)
             lines = (done.stdout + done.stderr).strip().splitlines()
             columns.append((name, json.loads(lines[-1])))
-    print("per second, best of one run each; {} draws, {} decisions".format(DRAWS, DECISIONS))
+    print("per second, one run each ({} draws, {} decisions); a busy machine varies by a third".format(
+        DRAWS, DECISIONS))
     for label, figures in columns:
         print("{:<32} ".format(label) + "  ".join("{} {:,.0f}".format(k, v) for k, v in sorted(figures.items())))
 
