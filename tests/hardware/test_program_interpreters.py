@@ -141,3 +141,25 @@ def test_the_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_di
     shown = (killed.parent / "resumed.log").read_text() + out  # the Pybricks screen, or ev3dev's console
     assert "resumed at episode {}".format(resumed_at) in shown
     shutil.rmtree(str(tmp_path / "a"))
+
+
+def test_the_beacon_seeker_with_soq_saves_and_resumes_under_v111(tmp_path):
+    # Issue 12: on the v1.11 core the SOQ program crashed at its first save, and then at
+    # every restart's. The fake beacon is never seen, so every step is the same state.
+    exe = micropython_v111()
+    run = tmp_path / "soq"
+    train(RunConfig("beacon", "soq", episodes=1, seed=4, task_params={"max_steps": 50}), str(run),
+          show_progress=False)
+    folder = tmp_path / "o" / "brick"
+    export(str(run), "pybricks", str(folder))
+    case = ("pybricks", exe, None)
+    for name, n in (("first", 6), ("again", 3)):
+        script = []
+        for _ in range(n):
+            script += [[2, ["center"]], [STEPS, ["center"]]]
+        _finish(_start(case, folder, script + [[2, ["down"]]], name))
+    rows = _rows(folder)
+    assert [r["episode"] for r in rows] == list(range(2, 11))
+    assert all(r["saved_bytes"] > 0 and r["steps"] == STEPS for r in rows)
+    agent, _, recovery = _stored(folder)
+    assert recovery.clean() and agent.episodes == 10 and type(agent).__name__ == "SOQ"
