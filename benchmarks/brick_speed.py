@@ -89,7 +89,8 @@ def measure():
     raw = encoding_spec(options, False, n_features=2)
     index = encoding_spec(options, True, n_features=2)
     out["decisions linear-sarsa"] = _decisions(LinearSarsa(2, 3, 0.1, 0.9, 0.05, rng=Random(3)), raw)
-    out["decisions q-learning"] = _decisions(QLearning(index["size"], 3, 0.1, 0.9, 0.05, rng=Random(3)), index)
+    tabular = QLearning(index["size"], 3, 0.1, 0.9, 0.05, rng=Random(3))
+    out["decisions q-learning"] = _decisions(tabular, index)
     return out
 
 
@@ -104,7 +105,8 @@ def main():
 
     columns = [("CPython " + sys.version.split()[0], measure())]
     found = [(name, os.environ.get(name)) for name in ENV]
-    found.append(("micropython (test extra)", shutil.which("micropython", path=os.path.dirname(sys.executable))))
+    extra = shutil.which("micropython", path=os.path.dirname(sys.executable))
+    found.append(("micropython (test extra)", extra))
     for name, exe in found:
         if exe and not os.access(exe, os.X_OK):
             print("{}={} is not an executable (unpack a .tgz first); skipped".format(name, exe))
@@ -116,7 +118,8 @@ def main():
     print("per second, one run each ({} draws, {} decisions); a busy machine varies by a third".format(
         DRAWS, DECISIONS))
     for label, figures in columns:
-        print("{:<32} ".format(label) + "  ".join("{} {:,.0f}".format(k, v) for k, v in sorted(figures.items())))
+        cells = ("{} {:,.0f}".format(k, v) for k, v in sorted(figures.items()))
+        print("{:<32} ".format(label) + "  ".join(cells))
 
 
 if __name__ == "__main__":

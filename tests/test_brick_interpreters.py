@@ -56,7 +56,8 @@ def _vermin(targets):
 
 def test_every_brick_path_file_uses_only_python_3_4():
     files = _brick_files()
-    assert any(f.endswith("hardware/program.py") for f in files) and any(f.endswith("core/rng.py") for f in files)
+    assert any(f.endswith("hardware/program.py") for f in files)
+    assert any(f.endswith("core/rng.py") for f in files)
     result = _vermin(files + [str(ROOT / "src" / "brickrl" / "core"), str(ROOT / "tests" / "core"),
                               str(ROOT / "tests" / "hardware" / "fakes")])
     assert result.returncode == 0 and not result.stdout.strip(), result.stdout + result.stderr
@@ -94,7 +95,8 @@ def test_detect_knows_lego_s_image(tmp_path):
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "ev3devices.py").write_text("")
-    code, out = run(exe, ["-c", "import sys; sys.path.insert(0, {!r}); sys.path.insert(0, {!r}); "
-                                "from brickrl.hardware import detect; print(sys.implementation.name, detect())".format(
-                                    str(ROOT / "src"), str(tmp_path))], timeout=60)
+    source = ("import sys; sys.path.insert(0, {!r}); sys.path.insert(0, {!r}); "
+              "from brickrl.hardware import detect; print(sys.implementation.name, detect())").format(
+                  str(ROOT / "src"), str(tmp_path))
+    code, out = run(exe, ["-c", source], timeout=60)
     assert code == 0 and out.split() == ["pybricks-micropython", "pybricks"], out

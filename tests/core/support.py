@@ -28,7 +28,8 @@ def through_json(value):
 
 def _carry(back, value):
     if isinstance(value, float):
-        assert isinstance(back, (int, float)) and abs(back - value) <= 1e-12 * max(1.0, abs(value)), (back, value)
+        near = abs(back - value) <= 1e-12 * max(1.0, abs(value))
+        assert isinstance(back, (int, float)) and near, (back, value)
         return value
     if isinstance(value, (list, tuple)):
         assert isinstance(back, list) and len(back) == len(value), (back, value)

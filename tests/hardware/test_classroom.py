@@ -194,7 +194,8 @@ def test_pybricks_program_asks_again_after_a_bad_calibration_under_v111(run_dir,
     log = str(tmp_path / "log.jsonl")
     env = dict(os.environ, FAKE_BRICK_SCRIPT=_script(tmp_path, "s", buttons), FAKE_BRICK_LOG=log,
                MICROPYPATH=":".join([".", FAKES, FAKE_LIBS]))
-    done = subprocess.run([exe, "main.py"], cwd=str(folder), env=env, capture_output=True, text=True, timeout=120)
+    done = subprocess.run([exe, "main.py"], cwd=str(folder), env=env, capture_output=True, text=True,
+                          timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     cal = json.loads((folder / "calibration.json").read_text())
     assert (cal["light"], cal["dark"]) == (75, 8)
@@ -277,6 +278,7 @@ def test_export_writes_lf_and_keeps_a_hostile_folder_name_as_text(run_dir, tmp_p
     folder = tmp_path / "out-pybricks"
     env = dict(os.environ, FAKE_BRICK_SCRIPT=_script(tmp_path, "q", CALIBRATE + [[2, ["down"]]]),
                MICROPYPATH=":".join([".", FAKES, FAKE_LIBS]))
-    done = subprocess.run([exe, "main.py"], cwd=str(folder), env=env, capture_output=True, text=True, timeout=120)
+    done = subprocess.run([exe, "main.py"], cwd=str(folder), env=env, capture_output=True, text=True,
+                          timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert not (folder / "PWNED").exists() and not (tmp_path / "PWNED").exists()

@@ -21,8 +21,8 @@ from brickrl.hardware import encoding
 from brickrl.hardware.export import export, needed_modules
 
 BIN = os.path.dirname(sys.executable)
-INTERPRETERS = {"micropython": micropython, "v1.11-32bit": micropython_v111, "cpython": lambda: sys.executable,
-                "cpython-3.5.3": python35}
+INTERPRETERS = {"micropython": micropython, "v1.11-32bit": micropython_v111,
+                "cpython": lambda: sys.executable, "cpython-3.5.3": python35}
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,8 @@ FAULT = [[2, ["center"]], [10, "raise"]]
 
 @pytest.mark.parametrize("target, interpreter", [("pybricks", "micropython"), ("pybricks", "v1.11-32bit"),
                                                  ("ev3dev", "cpython"), ("ev3dev", "cpython-3.5.3")])
-def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_dir, tmp_path, target, interpreter):
+def test_the_exported_program_trains_tests_saves_resumes_and_always_stops(run_dir, tmp_path, target,
+                                                                          interpreter):
     exe = INTERPRETERS[interpreter]()
     folder = tmp_path / "brick"
     summary = export(str(run_dir), target, str(folder))

@@ -32,8 +32,10 @@ EPISODES = 50
 STEPS = 30
 PRETRAINED = 2
 CALIBRATE = [[1, ["center"], 300], [1, ["center"], 0]]  # on the paper, then on the line
-CASES = {"pybricks-v1.11-32bit": ("pybricks", micropython_v111), "pybricks-micropython": ("pybricks", micropython),
-         "ev3dev-cpython-3.5.3": ("ev3dev", python35), "ev3dev-cpython": ("ev3dev", lambda: sys.executable)}
+CASES = {"pybricks-v1.11-32bit": ("pybricks", micropython_v111),
+         "pybricks-micropython": ("pybricks", micropython),
+         "ev3dev-cpython-3.5.3": ("ev3dev", python35),
+         "ev3dev-cpython": ("ev3dev", lambda: sys.executable)}
 HARNESS = os.path.join(FAKES, "ev3dev_harness.py")
 
 
@@ -51,8 +53,9 @@ def _episodes(n, first):
 def run_dir(tmp_path_factory):
     """A line-follow linear Sarsa run pretrained in the simulator (2 episodes)."""
     out = tmp_path_factory.mktemp("runs") / "pre"
-    train(RunConfig("line-follow", "linear-sarsa", episodes=PRETRAINED, seed=3, task_params={"max_steps": 300}),
-          str(out), show_progress=False)
+    config = RunConfig("line-follow", "linear-sarsa", episodes=PRETRAINED, seed=3,
+                       task_params={"max_steps": 300})
+    train(config, str(out), show_progress=False)
     return out
 
 
@@ -102,7 +105,8 @@ def _stored(folder):
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_the_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_dir, ev3dev2_source, tmp_path, name):
+def test_the_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_dir, ev3dev2_source, tmp_path,
+                                                                          name):
     target, find = CASES[name]
     case = (target, find(), ev3dev2_source if target == "ev3dev" else None)
     straight, killed = tmp_path / "a" / "brick", tmp_path / "b" / "brick"
@@ -131,7 +135,8 @@ def test_the_program_trains_compacts_survives_sigkill_and_resumes_exactly(run_di
     resumed_at = done.episodes
     assert PRETRAINED + EPISODES // 2 <= resumed_at < PRETRAINED + EPISODES
 
-    out = _finish(_start(case, killed, _episodes(PRETRAINED + EPISODES - resumed_at, resumed_at + 1), "resumed"))
+    rest = _episodes(PRETRAINED + EPISODES - resumed_at, resumed_at + 1)
+    out = _finish(_start(case, killed, rest, "resumed"))
     again = [r for r in _rows(killed) if r["episode"] > resumed_at]
     assert [(r["episode"], r["return"], r["steps"]) for r in again] == \
         [(r["episode"], r["return"], r["steps"]) for r in rows if r["episode"] > resumed_at]

@@ -168,7 +168,8 @@ def export(run_dir, target, out, calibration=None):
     if cal is not None:
         _write_json(os.path.join(out, "calibration.json"), cal)
     main = os.path.join(out, "main.py")
-    doc = MAIN_DOC.format(task=config.task, agent=config.agent, run=os.path.basename(os.path.abspath(run_dir)))
+    run_name = os.path.basename(os.path.abspath(run_dir))
+    doc = MAIN_DOC.format(task=config.task, agent=config.agent, run=run_name)
     _write_text(main, MAIN.format(shebang=SHEBANGS[target], doc=_literal(doc), hello=HELLO[target],
                                   target=_literal(target)))
     scripts = [main]
