@@ -204,6 +204,10 @@ def test_pybricks_program_asks_again_after_a_bad_calibration_under_v111(run_dir,
     assert all(len(e["text"]) <= 26 for e in shown)
     rows = [json.loads(line) for line in (folder / "episodes.jsonl").read_text().splitlines()]
     assert [r["episode"] for r in rows] == [2] and rows[0]["overruns"] == 0
+    # The episode kept its 30 ms period though every read and command takes the fake's
+    # time: 20 steps from the start press to the stop press, in the world's own clock.
+    presses = [e["t"] for e in _events(log) if e["event"] == "buttons"]
+    assert rows[0]["steps"] == 20 and presses[-2] - presses[-3] <= 20 * 30 + 15, presses
 
 
 def _ev3dev_interpreters():

@@ -38,7 +38,8 @@ def test_brick_operations_map_onto_pybricks(fakes_on_path):
     assert world.speeds == {"left": 525.0, "right": -210.0}
     t0 = brick.millis()
     brick.wait(100)
-    assert brick.millis() - t0 == 100 and brick.angle("left") == 52
+    # 100 ms waited, plus the 2 ms the two motor commands took (fakebrick.IO_MS each).
+    assert brick.millis() - t0 == 100 and brick.angle("left") == 53
     assert brick.light("right") == 75  # the spin to the right took it off the line
     assert brick.beacon() == (40, -10)  # -30 degrees is -10 heading units of 3 degrees
     brick.stop()

@@ -15,7 +15,10 @@ Driven by two environment variables:
         or, with a third item ``[n, ["center"], y_mm]``, ``y_mm`` off the line.
     FAKE_BRICK_LOG: a file that gets one JSON line per event (motor powers, show).
 
-No kinder than the brick: the screen keeps only the first ``SCREEN_COLUMNS`` characters
+No kinder than the brick: each reading or motor command through the Pybricks names
+takes ``IO_MS`` of the world's time (about 1 ms per sysfs access on the brick,
+EV3_FACTS.md), so a program that sleeps a whole period after its I/O falls behind; the
+screen keeps only the first ``SCREEN_COLUMNS`` characters
 of a printed line, as Pybricks v2.0's does, and the log says what colour a person sees
 (YELLOW, (30, 255, 0) on red and green LEDs, looks GREEN). Runs under the v1.11 core too,
 so it imports the ``u`` modules where the plain ones are missing.
@@ -31,6 +34,7 @@ except ImportError:
     import os
 
 SCREEN_COLUMNS = 26
+IO_MS = 1
 SEEN = {"GREEN": "green", "YELLOW": "green", "ORANGE": "orange", "RED": "red", None: "off"}
 
 WHEEL_MM = 56.0
@@ -141,12 +145,16 @@ class Motor:
 
     def run(self, speed):
         WORLD.set_speed(self.side, float(speed))
+        WORLD.advance(IO_MS)
 
     def stop(self):
         WORLD.set_speed(self.side, 0.0)
+        WORLD.advance(IO_MS)
 
     def angle(self):
-        return int(WORLD.angles[self.side])
+        value = int(WORLD.angles[self.side])
+        WORLD.advance(IO_MS)
+        return value
 
 
 class ColorSensor:
@@ -154,7 +162,9 @@ class ColorSensor:
         self.port = port
 
     def reflection(self):
-        return WORLD.light(self.port)
+        value = WORLD.light(self.port)
+        WORLD.advance(IO_MS)
+        return value
 
 
 class InfraredSensor:
@@ -199,7 +209,9 @@ class ColorLight:
 
 class KeyPad:
     def pressed(self):
-        return WORLD.buttons()
+        value = WORLD.buttons()
+        WORLD.advance(IO_MS)
+        return value
 
 
 class _Screen(Image):
