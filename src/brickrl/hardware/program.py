@@ -18,9 +18,9 @@ on the screen (or console) and the LEDs (``ui.LIGHTS``). Every episode is append
 It runs unchanged on LEGO's EV3 MicroPython (a MicroPython v1.11 core), ev3dev's
 CPython 3.5 and today's interpreters: modules come through ``core.compat``. A stop from
 brickrun or VS Code is a SIGTERM: where the ``signal`` module exists (CPython) it ends
-the program through the same ``finally`` that stops the motors; the v1.11 core has no
-``signal`` module, and there brickrun stops the motors when the program has ended
-(ev3dev issue #686).
+the program through the same ``finally`` that stops the motors. The v1.11 core has no
+``signal`` module: there the program ends at once, and ev3dev's launcher resets the
+motors after it (ev3dev issue #686; #1316 reports a rare case where one kept running).
 """
 
 from ..core.compat import dumps, json, os, sync
