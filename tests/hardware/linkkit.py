@@ -12,6 +12,7 @@ import sys
 import threading
 import time
 
+import interpreters
 from hwkit import FAKE_LIBS, FAKES
 
 from brickrl.hardware import protocol
@@ -85,7 +86,7 @@ def start_entry(entry, folder=None, tmp_path=None, preexec_fn=None, extra=()):
     if entry == "brickrl serve":
         return ServerProcess([sys.executable, "-m", "brickrl", "serve", "--sim", "line-follow"] + list(extra),
                              preexec_fn=preexec_fn)
-    python = sys.executable if entry == "serve.py" else PYTHON35
+    python = sys.executable if entry == "serve.py" else interpreters.python35()
     log = str(tmp_path / "fake-brick-{}.log".format(time.monotonic()))
     env = dict(os.environ, PYTHONPATH=":".join([FAKES, FAKE_LIBS]), FAKE_BRICK_LOG=log)
     return ServerProcess([python, "serve.py"] + list(extra), cwd=str(folder), env=env, preexec_fn=preexec_fn, fake_log=log)

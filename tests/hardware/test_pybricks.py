@@ -38,13 +38,14 @@ def test_brick_operations_map_onto_pybricks(fakes_on_path):
     assert world.speeds == {"left": 525.0, "right": -210.0}
     t0 = brick.millis()
     brick.wait(100)
-    assert brick.millis() - t0 == 100 and brick.angle("left") == 52
+    # 100 ms waited, plus the 2 ms the two motor commands took (fakebrick.IO_MS each).
+    assert brick.millis() - t0 == 100 and brick.angle("left") == 53
     assert brick.light("right") == 75  # the spin to the right took it off the line
     assert brick.beacon() == (40, -10)  # -30 degrees is -10 heading units of 3 degrees
     brick.stop()
     assert world.speeds == {"left": 0.0, "right": 0.0}
     brick.show("test", "greedy")
-    assert fakebrick.EV3Brick.light.color == "YELLOW" and fakebrick.EV3Brick.screen.lines == ["greedy"]
+    assert fakebrick.EV3Brick.light.color == "GREEN" and fakebrick.EV3Brick.screen.lines == ["greedy"]
     with pytest.raises(ValueError, match="no touch sensor 'front'"):
         brick.touch("front")
     with pytest.raises(ValueError, match="right motor power"):

@@ -328,22 +328,35 @@ def test_a_sensing_brick_costs_two_round_trips_per_step(served):
 
 
 class DimBrick(RecordingBrick):
-    """Light readings of 50 for the first 40 reads, then 45: hardly any contrast."""
+    """Light readings of 50 for the first 40 reads, then ``50 - drop``: little contrast."""
 
-    def __init__(self):
+    def __init__(self, drop):
         RecordingBrick.__init__(self)
         self.reads = 0
+        self.drop = drop
 
     def light(self, sensor):
         self.reads += 1
-        return 50 if self.reads <= 40 else 45
+        return 50 if self.reads <= 40 else 50 - self.drop
 
 
-def test_calibrate_warns_when_light_and_dark_hardly_differ(monkeypatch, tmp_path):
-    monkeypatch.setenv("BRICKRL_TOKEN", TOKEN)
-    server = BrickServer(DimBrick(), TOKEN, "127.0.0.1", 0).start()
+def _calibrate_against(brick, tmp_path):
+    server = BrickServer(brick, TOKEN, "127.0.0.1", 0).start()
     robot = "remote:127.0.0.1:{}".format(server.address[1])
     result = CliRunner().invoke(main, ["calibrate", "--robot", robot, "--out", str(tmp_path / "c.json")],
                                 input="\n\n")
     server.close()
-    assert result.exit_code == 0 and "Warning: light and dark differ by only 5.0" in result.output
+    return result
+
+
+def test_calibrate_warns_when_light_and_dark_hardly_differ(monkeypatch, tmp_path):
+    monkeypatch.setenv("BRICKRL_TOKEN", TOKEN)
+    result = _calibrate_against(DimBrick(15), tmp_path)
+    assert result.exit_code == 0 and "Warning: light and dark differ by only 15.0" in result.output
+
+
+def test_calibrate_refuses_a_light_surface_not_brighter_than_the_dark(monkeypatch, tmp_path):
+    monkeypatch.setenv("BRICKRL_TOKEN", TOKEN)
+    result = _calibrate_against(DimBrick(5), tmp_path)
+    assert result.exit_code == 2 and "Error: " in result.output and "must read higher" in result.output
+    assert not (tmp_path / "c.json").exists()

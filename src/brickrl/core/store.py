@@ -24,8 +24,7 @@ a save rounds the values it writes in memory too, so the running agent and a res
 one hold the same numbers.
 """
 
-import struct
-
+from .compat import struct
 from .fs import Files
 from .store_format import (
     JOURNAL_HEADER_SIZE,

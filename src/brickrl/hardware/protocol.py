@@ -88,7 +88,7 @@ def load_line(line):
         message = json.loads(line.decode("utf-8"))
     except (UnicodeError, ValueError):
         raise ProtocolError("not a JSON line")
-    except RecursionError:
+    except RuntimeError:  # RecursionError (3.5+) is a RuntimeError; 3.4-compatible for the brick
         raise ProtocolError("JSON nested too deeply")
     if not isinstance(message, dict):
         raise ProtocolError("a request must be a JSON object")
@@ -171,7 +171,7 @@ def parse(message, key, expected_id):
         raise Refused("refused: id {!r} out of sequence (expected {})".format(id, expected_id), id)
     try:
         text = request_text(id, op, args)
-    except (TypeError, ValueError, RecursionError):
+    except (TypeError, ValueError, RuntimeError):  # RuntimeError: RecursionError
         raise ProtocolError("cannot check that request", id)
     if not hmac.compare_digest(mac(key, text), tag):
         raise Refused("refused: bad mac", id)
