@@ -56,7 +56,6 @@ class LineFollowSim:
         self.n_actions = self.task.n_actions
         self.n_features = self.task.n_features
         self.heuristic = self.task.heuristic
-        self._top_speed = self.world.robot.max_speed_dps * self.world._mm_per_deg / 1000.0  # mm/ms
         self.reset_truth()
 
     def calibrate(self):
@@ -102,32 +101,45 @@ class LineFollowSim:
         self.best_progress = 0.0
         self.on_track = True
         self.lap = False
-        self._seen_ms = self.world.time_ms
+        self._looked_ms = self.world.time_ms
         self._s = self._start_s = self._locate()[0] if self.track else 0.0
+        self._at = self._truth_point()
 
-    def _locate(self):
+    def _truth_point(self):
+        """The point between the light sensors, on the mat: where the truth is measured."""
         w = self.world
         fl, ll = w.robot.light_sensors["left"]
         fr, lr = w.robot.light_sensors["right"]
-        x, y = w.point((fl + fr) / 2.0, (ll + lr) / 2.0)
-        return self.track.locate(x, y)
+        return w.point((fl + fr) / 2.0, (ll + lr) / 2.0)
+
+    def _locate(self):
+        return self.track.locate(*self._truth_point())
 
     def _update_truth(self):
-        if self.track is None or self.world.time_ms == self._seen_ms:
+        """Progress from the last located look: the last look on the line.
+
+        Only on the line (within half its width) is the position along it measured:
+        the band is far narrower than the tightest bend's radius and the gap between
+        distinct parts of the circuit, so there it is continuous. Looks off the line
+        are not measured, whatever happens there (circling, reversing). On the line
+        again, a move backward always counts; a move forward counts only when the
+        line between the two looks is no longer than pi/2 times the straight
+        distance plus a line width (the ratio of a semicircle to its chord, so a cut
+        corner counts); longer, it is a shortcut and earns nothing.
+        """
+        if self.track is None or self.world.time_ms == self._looked_ms:
             return
-        # Farther than the robot could travel since the last look: a shortcut across
-        # the mat (or a lost line found again elsewhere), not progress.
-        jump = 2 * self._top_speed * (self.world.time_ms - self._seen_ms) + 2 * self.track.width
-        self._seen_ms = self.world.time_ms
-        s, d = self._locate()
+        self._looked_ms = self.world.time_ms
+        x, y = self._truth_point()
+        s, d = self.track.locate(x, y)
         self.on_track = d <= self.track.width / 2
-        if s is None:  # far from the line: no position along it
+        if not self.on_track:
             return
         L = self.track.length
         delta = (s - self._s + L / 2) % L - L / 2
-        if abs(delta) <= jump:
+        if delta <= 0 or delta <= math.pi / 2 * math.hypot(x - self._at[0], y - self._at[1]) + self.track.width:
             self.progress += delta
-        self._s = s
+        self._s, self._at = s, (x, y)
         self.best_progress = max(self.best_progress, self.progress)
         self.lap = self.progress >= L
 
