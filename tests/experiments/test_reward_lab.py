@@ -96,6 +96,30 @@ def test_on_track_run_is_flagged_and_the_fix_unflags_it(on_track_run, tmp_path):
     assert "oscillating:" in table and "e.g. test episode" in table
 
 
+def _greedy_reversals(run_dir):
+    """Greedy tests that end behind their start while paid (a quarter of the largest
+    per-step reward, as the flags count it) without turning around, and how many of
+    those are flagged."""
+    tests = [e for e in reward_lab.lab(run_dir)["episodes"] if e["mode"] == "test"]
+    behind = [e for e in tests if e["progress"] < 0 and e["return"] >= 0.25 * e["steps"]
+              and not any(f["kind"] == "turned-around" for f in e["flags"])]
+    return len(tests), len(behind), sum(any(f["kind"] == "no-progress" for f in e["flags"]) for e in behind)
+
+
+def test_under_the_rcx_hypothesis_on_track_learns_to_reverse_and_is_flagged(tmp_path):
+    # Vamplew, Section 5.2: on-track was exploited by reversing down a straight;
+    # forward-on-track removed it. Only the rcx motor profile can reverse.
+    runs = {}
+    for reward in ("on-track", "forward-on-track"):
+        runs[reward] = str(tmp_path / reward)
+        train(RunConfig("line-follow", "linear-sarsa", episodes=6, seed=0, reward=reward, record="all",
+                        params={"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01},
+                        task_params={"robot": "rcx"}), runs[reward], show_progress=False)
+    tests, behind, flagged = _greedy_reversals(runs["on-track"])
+    assert behind * 4 >= tests and flagged == behind
+    assert _greedy_reversals(runs["forward-on-track"])[1] == 0
+
+
 def test_example_reproduces_the_hack_and_the_fix_on_a_tiny_budget(tmp_path):
     result = reward_lab.example(str(tmp_path / "ex"), seeds=1, episodes=2, workers=1)
     rates = {c["name"]: c["rates"] for c in result["conditions"]}

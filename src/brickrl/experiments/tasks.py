@@ -19,7 +19,7 @@ TASK_DOCS = {
 # Options a user may set with --param task.NAME=VALUE, per task, and the defaults.
 TASK_OPTIONS = {
     "line-follow": {"period_ms": 30, "max_steps": 4000, "features": "raw", "bins": 5, "tiles": 4,
-                    "tilings": 4, "mat": "vamplew"},
+                    "tilings": 4, "mat": "vamplew", "robot": "roverbot"},
     "beacon": {"period_ms": 100, "max_steps": 500, "heading_bins": 25, "distance_bins": 40},
     "walker": {"period_ms": 150, "max_steps": 200, "encoders": False, "pause": 5, "stop_action": "coast"},
 }
@@ -70,7 +70,7 @@ def make_task(name, seed, params=None, reward=None, robot=None):
     if name == "line-follow":
         from brickrl.sim import LineFollowSim
 
-        task = LineFollowSim(mat=options["mat"], reward=reward or "forward-on-track",
+        task = LineFollowSim(mat=options["mat"], robot=options["robot"], reward=reward or "forward-on-track",
                              period_ms=options["period_ms"], seed=seed)
     elif name == "walker":
         from brickrl.core.tasks.walker import PauseGait

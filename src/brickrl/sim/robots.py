@@ -1,13 +1,12 @@
 """The two robots of the papers, as geometry and drive parameters.
 
 Positions are in the robot's frame, in mm: ``forward`` from the drive axle's centre,
-``left`` of the centre line. Motor speed at full power is the EV3 large motor's
-``max_speed`` in ev3dev2, about 1050 deg/s (EV3_FACTS.md).
+``left`` of the centre line. Motor speeds follow each robot's ``motors.MotorModel``.
 """
 
 from dataclasses import dataclass, field
 
-EV3_LARGE_MOTOR_DPS = 1050.0
+from .motors import EV3_LINEAR, RCX_HYPOTHESIS, MotorModel
 
 
 @dataclass(frozen=True)
@@ -21,7 +20,7 @@ class RobotSpec:
         body_radius_mm: the body's reach from the axle centre, for collisions.
         light_sensors: role -> (forward, left) position of each light sensor.
         ir_sensor: (forward, left) position of the infrared sensor, or None.
-        max_speed_dps: motor speed at 100% power, deg/s.
+        motors: the ``MotorModel`` from power to wheel speed.
         turn_efficiency: fraction of the ideal turn rate achieved; tracks skid when
             they turn, wheels hardly do.
         slip: each sub-step, each side loses a random fraction up to this of its motion.
@@ -33,7 +32,7 @@ class RobotSpec:
     body_radius_mm: float
     light_sensors: dict = field(default_factory=dict)
     ir_sensor: tuple = None
-    max_speed_dps: float = EV3_LARGE_MOTOR_DPS
+    motors: MotorModel = EV3_LINEAR
     turn_efficiency: float = 1.0
     slip: float = 0.0
 
@@ -58,7 +57,12 @@ ROVERBOT = RobotSpec("roverbot", wheel_diameter_mm=56.0, axle_mm=120.0, body_rad
 TRACKED = RobotSpec("tracked", wheel_diameter_mm=40.0, axle_mm=140.0, body_radius_mm=120.0,
                     ir_sensor=(90.0, 0.0), turn_efficiency=0.75, slip=0.05)
 
-ROBOTS = {"roverbot": ROVERBOT, "tracked": TRACKED}
+# The same Roverbot driven as by Vamplew's RCX, under the hypothesis of
+# ``motors.RCX_HYPOTHESIS``: the one profile under which alternating turns reverse.
+RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
+                light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS)
+
+ROBOTS = {"roverbot": ROVERBOT, "tracked": TRACKED, "rcx": RCX}
 
 
 def robot_spec(name):

@@ -29,7 +29,8 @@ import math
 from dataclasses import dataclass
 
 from .brick import SimBrick
-from .robots import EV3_LARGE_MOTOR_DPS, RobotSpec
+from .motors import EV3_LARGE_MOTOR_DPS
+from .robots import RobotSpec
 from .sensors import LightModel
 from .world import World
 

@@ -1,7 +1,7 @@
 """A robot on a mat: kinematics, motors and sensor readings, in mm, ms and degrees.
 
-Motion: each side's speed follows its motor power (``power / 100 * max_speed``, no
-acceleration lag), and the pose is advanced in ``substep_ms`` sub-steps of exact
+Motion: each side's speed follows its motor power through the robot's
+``motors.MotorModel`` (no acceleration lag), and the pose is advanced in ``substep_ms`` sub-steps of exact
 arc motion over a decision period (the papers' delay loop). Optional slip takes a
 random fraction off each side's travel per sub-step; a tracked robot's turns also
 lose ``turn_efficiency`` to skidding. Motor encoders count the motors' own rotation,
@@ -65,8 +65,7 @@ class World:
             if isinstance(p, bool) or not isinstance(p, (int, float)) or not -100 <= p <= 100:
                 raise ValueError("{} motor power must be a number in -100..100, got {!r}".format(side, p))
         self.powers = (float(left), float(right))
-        k = self.robot.max_speed_dps / 100.0
-        self._dps = (left * k, right * k)
+        self._dps = self.robot.motors.speeds(left, right)
 
     def advance(self, ms):
         """Let ``ms`` milliseconds pass."""
