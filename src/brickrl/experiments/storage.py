@@ -1,12 +1,14 @@
 """The SOQ storage experiment: what keeping the learned table on flash costs.
 
-Xu, Wu and Zhao (SOQ paper) wrote 20 KB per minute on a leJOS EV3, so rewriting a
-dense Q table after each episode took about 8 minutes and their best-action table
-about 1. This trains agents on a task, saves after every training episode, and
-reports per episode the bytes written, write calls and simulated write time (every
-``core.cost`` preset) for the paper's two baselines, the whole rewrite of Q-learning's
-dense table (``full``) and of SOQ's best-action table (``best-action``), and for our
-``journal`` under both agents; plus the packed table sizes of Q vs SOQ.
+Xu, Wu and Zhao (SOQ paper) wrote 20 KB per minute on a leJOS EV3 and needed about
+8 minutes to refresh a dense Q table and about 1 for their best-action table. This
+trains agents on a task, saves after every training episode, and reports per episode
+the bytes written, write calls and simulated write time (every ``core.cost`` preset)
+for the paper's two baselines, the whole rewrite of Q-learning's dense table
+(``full``) and of SOQ's best-action table (``best-action``), and for our ``journal``
+under both agents; plus the packed table sizes of Q vs SOQ. brickrl's packed tables
+are float32, so the ``lejos-paper`` preset gives far less than 8 minutes; for the two
+baselines it also reports the table as leJOS text (``lejos_text``), the paper's case.
 
 The files live in memory (``core.fs.MemoryFS``): the counts are exact, and the time
 is the cost model's, not this machine's. It is task-agnostic: anything with
@@ -20,6 +22,7 @@ from brickrl.core.cost import PRESETS
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 
+from .lejos_text import refresh_minutes, text_bytes
 from .registry import make_agent as _registry_agent
 
 __all__ = ["RUNS", "storage_experiment", "registry_agents", "Embedded", "format_report"]
@@ -74,6 +77,7 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
     store.open()
     rows = []
     visited = set()
+    as_text = strategy in ("full", "best-action")  # the paper's rewrite of the whole table
     for episode in range(1, episodes + 1):
         states = set()
         result = run_episode(_Watch(task, states), agent, starts, max_steps)
@@ -81,7 +85,9 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
         saved = store.save()
         rows.append({"episode": episode, "steps": result["steps"], "states": len(states),
                      "bytes": saved["bytes"], "calls": saved["calls"], "snapshot": saved["snapshot"],
-                     "seconds": dict((p, m.seconds(saved["bytes"], saved["calls"])) for p, m in PRESETS.items())})
+                     "seconds": dict((p, m.seconds(saved["bytes"], saved["calls"]))
+                                     for p, m in PRESETS.items()),
+                     "text_bytes": text_bytes(agent.table) if as_text else None})
     n = float(len(rows))
     summary = {
         "agent": name, "strategy": strategy, "table_bytes": agent.table.nbytes(),
@@ -93,6 +99,8 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
         "seconds_per_episode": dict((p, store.seconds(m) / n) for p, m in PRESETS.items()),
         "states_per_episode": sum(r["states"] for r in rows) / n,
         "states_visited": len(visited),
+        "text_bytes_last": rows[-1]["text_bytes"],
+        "text_minutes_last": refresh_minutes(rows[-1]["text_bytes"]) if as_text else None,
     }
     return {"summary": summary, "episodes": rows}
 
@@ -172,6 +180,14 @@ def format_report(result):
             s["snapshots"], s["calls_total"])
         line += "".join(" {:>14.4f}".format(s["seconds_per_episode"][p]) for p in presets)
         lines.append(line)
+    paper = {"full": 8, "best-action": 1}
+    for run in result["runs"]:
+        s = run["summary"]
+        if s["text_minutes_last"] is not None:
+            lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh "
+                         "at 20 KB/min after the last episode (paper: about {})".format(
+                             s["agent"], s["strategy"], s["text_bytes_last"] / 1024.0, s["text_minutes_last"],
+                             paper[s["strategy"]]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(
             name, 1 / ratio["all_episodes"])

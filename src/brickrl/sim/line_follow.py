@@ -137,7 +137,8 @@ class LineFollowSim:
             return
         L = self.track.length
         delta = (s - self._s + L / 2) % L - L / 2
-        if delta <= 0 or delta <= math.pi / 2 * math.hypot(x - self._at[0], y - self._at[1]) + self.track.width:
+        straight = math.hypot(x - self._at[0], y - self._at[1])
+        if delta <= 0 or delta <= math.pi / 2 * straight + self.track.width:
             self.progress += delta
         self._s, self._at = s, (x, y)
         self.best_progress = max(self.best_progress, self.progress)
