@@ -58,3 +58,40 @@ def test_bad_beacon_or_robot():
         BeaconSim(beacon=(5000, 0))
     with pytest.raises(ValueError, match="infrared"):
         BeaconSim(robot="roverbot")
+
+
+def test_arrival_is_what_the_ir_sensor_reads_as_on_the_robot():
+    from brickrl.core.tasks.beacon import arrived_by_reading
+    from brickrl.hardware.robot_task import RobotTask
+
+    assert arrived_by_reading((45, -2)) and arrived_by_reading((0, 2))
+    assert not arrived_by_reading((46, 0)) and not arrived_by_reading((30, 3))
+    assert not arrived_by_reading((None, None))
+    sim = BeaconSim(seed=1)
+    sim.reset(Random(1))
+    bx, by = sim.world.beacon_at
+    ir_forward = sim.world.robot.ir_sensor[0]
+    # 30 cm in front of the beacon, facing it: arrived; the same spot facing away: not.
+    sim.world.set_pose(bx - 300 - ir_forward, by, 0.0)
+    sim.task.observe()
+    assert sim.arrived() and sim.info()["arrived"]
+    sim.world.set_pose(bx - 300 - ir_forward, by, 3.14159)
+    sim.task.observe()
+    assert not sim.arrived() and sim.info()["beacon_mm"] < 500
+    # The robot's task decides on the same reading the same way.
+    robot = RobotTask("beacon", sim.brick, {"heading_bins": 25, "distance_bins": 40, "period_ms": 100})
+    for pose in ((bx - 300 - ir_forward, by, 0.0), (bx - 300 - ir_forward, by, 3.14159), (bx - 900, by, 0.0)):
+        sim.world.set_pose(*pose)
+        robot.task.observe()
+        sim.task.reading = robot.task.reading
+        assert robot.arrived() == sim.arrived()
+
+
+def test_starts_are_outside_the_ir_near_range():
+    from brickrl.sim.beacon import START_CLEAR_MM
+
+    sim = BeaconSim()
+    rng = Random(5)
+    for _ in range(50):
+        sim.reset(rng)
+        assert sim.info()["beacon_mm"] >= START_CLEAR_MM > 350

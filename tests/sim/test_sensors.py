@@ -25,10 +25,10 @@ def test_heading_units_are_3_degrees_negative_to_the_left():
     assert _read(EXACT, 50, 80) == (None, None)
 
 
-def test_quirks_are_options():
-    near = InfraredModel(near_quirk_cm=35)
+def test_quirks_are_options_and_the_near_range_is_on_by_default():
     spread = lambda m: len(set(m.read(200, 0, 0.0, 0, r) for r in (random.Random(i) for i in range(200))))
-    assert spread(near) > spread(InfraredModel())
+    assert InfraredModel().near_quirk_cm == 35
+    assert spread(InfraredModel()) > spread(InfraredModel(near_quirk_cm=0))
     stuck = InfraredModel(stick_after_ms=25000)
     assert _read(stuck, 20, 30, t=26000) == (100, 0)
     assert _read(stuck, 20, 30, t=1000) != (100, 0)

@@ -7,14 +7,9 @@ reports the figures the simulator would, as None where unknown. Python 3.5 synta
 the on-brick program and the PC's remote training both use it.
 """
 
-from ..core.tasks.beacon import BeaconTask
+from ..core.tasks.beacon import ARRIVE_DISTANCE, ARRIVE_HEADING, BeaconTask, arrived_by_reading
 from ..core.tasks.line_follow import LineFollowTask
 from .ui import wait_press
-
-# Nearer than about 35 cm the IR readings are unreliable (ev3dev-lang-python #520):
-# 45 of 100 (80 cm full scale) is about 36 cm.
-ARRIVE_DISTANCE = 45
-ARRIVE_HEADING = 2
 
 
 class RobotTask:
@@ -57,9 +52,7 @@ class RobotTask:
 
     def arrived(self):
         """The beacon close and nearly straight ahead, in the step's own IR reading."""
-        distance, heading = self.task.reading
-        self._arrived = (distance is not None and distance <= self.arrive_distance
-                         and abs(heading) <= self.arrive_heading)
+        self._arrived = arrived_by_reading(self.task.reading, self.arrive_distance, self.arrive_heading)
         return self._arrived
 
     def crashed(self):

@@ -2,20 +2,24 @@
 
 ``BeaconSim`` runs ``core.tasks.beacon.BeaconTask`` for the tracked robot on the
 walled ``arena`` mat. Each episode starts from a random pose (position and heading)
-clear of the walls. The robot has arrived when its IR sensor is within
-``arrive_mm`` of the beacon with the beacon within ``arrive_deg`` of straight ahead;
-it has crashed when its body touches a wall.
+clear of the walls and outside the IR sensor's near range. The robot has arrived
+when the step's own IR reading says so (``core.tasks.beacon.arrived_by_reading``,
+the test the real robot uses); it has crashed when its body touches a wall.
 """
 
 import math
 import random
 
-from brickrl.core.tasks.beacon import BeaconTask
+from brickrl.core.tasks.beacon import ARRIVE_DISTANCE, ARRIVE_HEADING, BeaconTask, arrived_by_reading
 
 from .brick import SimBrick
 from .mats import make_mat
 from .sensors import InfraredModel
 from .world import World
+
+START_CLEAR_MM = 500.0
+"""Starts are at least this far from the beacon: beyond the IR sensor's unreliable
+near range (35 cm, ev3dev-lang-python #520) and its arrival distance (about 36 cm)."""
 
 
 class BeaconSim:
@@ -28,12 +32,14 @@ class BeaconSim:
             wall, half way up.
         seed: seeds the world's sensor noise and track slip.
         infrared: the ``InfraredModel`` (quirks are options there).
-        period_ms, arrive_mm, arrive_deg: see the module docstring.
+        period_ms: the decision period.
+        arrive_distance, arrive_heading: IR units for ``arrived_by_reading``.
         task_options: passed to ``BeaconTask`` (bins, rewards).
     """
 
     def __init__(self, mat="arena", robot="tracked", beacon=None, seed=0, infrared=InfraredModel(),
-                 period_ms=100, arrive_mm=150.0, arrive_deg=20.0, substep_ms=25, **task_options):
+                 period_ms=100, arrive_distance=ARRIVE_DISTANCE,
+                 arrive_heading=ARRIVE_HEADING, substep_ms=25, **task_options):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         if beacon is None:
             beacon = (self.mat.width - 300.0, self.mat.height / 2.0)
@@ -44,9 +50,8 @@ class BeaconSim:
         if self.world.robot.ir_sensor is None:
             raise ValueError("the beacon task needs a robot with an infrared sensor")
         self.brick = SimBrick(self.world)
-        self._bearing_at = (None, None, None)
-        self.arrive_mm = arrive_mm
-        self.arrive_deg = arrive_deg
+        self.arrive_distance = arrive_distance
+        self.arrive_heading = arrive_heading
         self.task = BeaconTask(self.brick, self.episode_over, self.arrived, self.world.crashed,
                                period_ms=period_ms, **task_options)
         self.n_states = self.task.n_states
@@ -54,34 +59,28 @@ class BeaconSim:
         self.heuristic = self.task.heuristic
 
     def _bearing(self):
-        """(distance in mm, bearing in degrees) from the IR sensor to the beacon, once
-        per moment of simulated time (the task and the episode end both ask)."""
+        """The truth: (distance in mm, bearing in degrees) from the IR sensor to the beacon."""
         w = self.world
-        if self._bearing_at[0] == w.time_ms and self._bearing_at[1] == (w.x, w.y, w.theta):
-            return self._bearing_at[2]
         sx, sy = w.point(*w.robot.ir_sensor)
         bx, by = w.beacon_at
         angle = math.degrees(math.atan2(by - sy, bx - sx) - w.theta)
-        result = math.hypot(bx - sx, by - sy), (angle + 180.0) % 360.0 - 180.0
-        self._bearing_at = (w.time_ms, (w.x, w.y, w.theta), result)
-        return result
+        return math.hypot(bx - sx, by - sy), (angle + 180.0) % 360.0 - 180.0
 
     def arrived(self):
-        """Close to the beacon and facing it."""
-        distance, bearing = self._bearing()
-        return distance <= self.arrive_mm and abs(bearing) <= self.arrive_deg
+        """The beacon close and straight ahead in the step's IR reading."""
+        return arrived_by_reading(self.task.reading, self.arrive_distance, self.arrive_heading)
 
     def episode_over(self):
         return self.arrived() or self.world.crashed()
 
     def reset(self, rng):
-        """A random pose clear of the walls and not already arrived, then the first state."""
+        """A random pose clear of the walls and START_CLEAR_MM from the beacon, then the first state."""
         w, margin = self.world, self.world.robot.body_radius_mm + 50.0
         while True:
             x = margin + rng.random() * (self.mat.width - 2 * margin)
             y = margin + rng.random() * (self.mat.height - 2 * margin)
             w.set_pose(x, y, (rng.random() - 0.5) * 2 * math.pi)
-            if self._bearing()[0] > 2 * self.arrive_mm:
+            if self._bearing()[0] >= START_CLEAR_MM:
                 break
         return self.task.reset(rng)
 

@@ -7,10 +7,10 @@ surface), plus an optional height term (readings fall as the sensor rises).
 Infrared beacon: distance rises linearly to 100 at ``full_scale_cm`` (about 80 cm, SOQ
 paper) and stays at 100 up to ``max_range_cm`` (200 cm, the EV3 guide), beyond which,
 or outside the field of view, the beacon is not seen (None). Heading is the bearing in
-units of about 3 degrees, -25..25 (negative: to the left). Quirks, off by default
-where the facts are uncertain: unreliable readings nearer than 35 cm
-(ev3dev-lang-python #520); sticking at heading 0 / distance 100 after 20-30 s
-(ev3dev #1299).
+units of about 3 degrees, -25..25 (negative: to the left). Quirks: readings
+scatter nearer than 35 cm (ev3dev-lang-python #520), on by default; sticking at
+heading 0 / distance 100 after 20-30 s (ev3dev #1299), off by default, since when the
+20-30 s start (power-on, mode switch or each read) is not known.
 """
 
 import math
@@ -32,7 +32,7 @@ class InfraredModel:
     degrees_per_unit: float = 3.0
     distance_noise: float = 2.0
     heading_noise: float = 1.0
-    near_quirk_cm: float = 0.0  # e.g. 35: nearer than this, readings scatter
+    near_quirk_cm: float = 35.0  # nearer than this, readings scatter (0: off)
     stick_after_ms: float = 0.0  # e.g. 25000: then reads heading 0, distance 100
 
     def read(self, dx_mm, dy_mm, theta, time_ms, rng):

@@ -16,7 +16,8 @@ Observation Space:
 
 Reward:
     ``arrival_reward`` on arrival, else ``-step_cost`` per step, and ``-crash_cost``
-    when the robot hits a wall. Arrival is the world's call (close and facing).
+    when the robot hits a wall. Arrival is ``arrived_by_reading``: the step's own IR
+    reading, close and straight ahead, in the simulator as on the robot.
 
 Episode End:
     On arrival or on hitting a wall, as ``episode_over()`` reports; step limits belong
@@ -38,6 +39,20 @@ FORWARD, BACKWARD, SPIN_LEFT, SPIN_RIGHT, SPIN_LEFT_SMALL, SPIN_RIGHT_SMALL, ARC
 ACTION_NAMES = ("forward", "backward", "spin-left", "spin-right", "spin-left-small",
                 "spin-right-small", "arc-left", "arc-right")
 COMMANDS = ((60, 60), (-60, -60), (-50, 50), (50, -50), (-20, 20), (20, -20), (20, 60), (60, 20))
+
+# Nearer than about 35 cm the IR readings are unreliable (ev3dev-lang-python #520):
+# 45 of 100 (80 cm full scale, SOQ paper) is about 36 cm, just outside.
+ARRIVE_DISTANCE = 45
+ARRIVE_HEADING = 2
+"""Heading units of about 3 degrees: within about 6 degrees of straight ahead."""
+
+
+def arrived_by_reading(reading, distance=ARRIVE_DISTANCE, heading=ARRIVE_HEADING):
+    """Whether an IR reading (distance 0..100, heading -25..25, or Nones when the beacon
+    is not seen) shows the beacon close and nearly straight ahead: arrival as the
+    robot itself senses it."""
+    seen, off = reading
+    return seen is not None and off is not None and seen <= distance and abs(off) <= heading
 
 
 class BeaconTask:
