@@ -4,7 +4,7 @@ import pytest
 
 from brickrl.core.tables import BestActionTable, QTable
 from brickrl.core.toy_tasks import Grid
-from brickrl.experiments.lejos_text import java_double, refresh_minutes, text_bytes
+from brickrl.experiments.lejos_text import java_double, learned_fraction, refresh_minutes, text_bytes
 from brickrl.experiments.storage import format_report, registry_agents, storage_experiment
 
 # Printed by OpenJDK 17's Double.toString for these inputs.
@@ -44,6 +44,7 @@ def test_text_bytes_count_one_line_per_state():
     best.set_best(1, 2, 0.5)
     assert text_bytes(best) == len("255 0.0\n2 0.5\n")
     assert refresh_minutes(20 * 1024) == 1.0
+    assert learned_fraction(q) == 1 / 6.0 and learned_fraction(best) == 0.5
 
 
 def test_the_storage_report_gives_the_baselines_as_text_beside_the_paper():
@@ -53,5 +54,6 @@ def test_the_storage_report_gives_the_baselines_as_text_beside_the_paper():
     assert by[("q-learning", "journal")]["text_minutes_last"] is None
     full = by[("q-learning", "full")]
     assert full["text_minutes_last"] == full["text_bytes_last"] / 20480.0 > 0
+    assert 0 < full["text_learned_last"] < 1
     report = format_report(result)
     assert "(paper: about 8)" in report and "(paper: about 1)" in report

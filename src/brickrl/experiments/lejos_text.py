@@ -42,6 +42,12 @@ def text_bytes(table):
     return sum(len(java_double(v)) + 1 for v in table.values)
 
 
+def learned_fraction(table):
+    """The fraction of the table's values that learning has changed (the rest print as
+    short initial values, so a young table's text is smaller than a trained one's)."""
+    return sum(1 for v in table.values if v != table.initial) / float(len(table.values))
+
+
 def refresh_minutes(nbytes):
     """Minutes leJOS takes to write ``nbytes`` at the paper's 20 KB a minute."""
     return nbytes / float(LEJOS_BYTES_PER_MINUTE)

@@ -22,7 +22,7 @@ from brickrl.core.cost import PRESETS
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 
-from .lejos_text import refresh_minutes, text_bytes
+from .lejos_text import learned_fraction, refresh_minutes, text_bytes
 from .registry import make_agent as _registry_agent
 
 __all__ = ["RUNS", "storage_experiment", "registry_agents", "Embedded", "format_report"]
@@ -101,6 +101,7 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
         "states_visited": len(visited),
         "text_bytes_last": rows[-1]["text_bytes"],
         "text_minutes_last": refresh_minutes(rows[-1]["text_bytes"]) if as_text else None,
+        "text_learned_last": learned_fraction(agent.table) if as_text else None,
     }
     return {"summary": summary, "episodes": rows}
 
@@ -184,10 +185,10 @@ def format_report(result):
     for run in result["runs"]:
         s = run["summary"]
         if s["text_minutes_last"] is not None:
-            lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh "
-                         "at 20 KB/min after the last episode (paper: about {})".format(
+            lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at "
+                         "20 KB/min after the last episode, {:.0%} of its values learned (paper: about {})".format(
                              s["agent"], s["strategy"], s["text_bytes_last"] / 1024.0, s["text_minutes_last"],
-                             paper[s["strategy"]]))
+                             s["text_learned_last"], paper[s["strategy"]]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(
             name, 1 / ratio["all_episodes"])
