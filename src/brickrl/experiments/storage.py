@@ -185,10 +185,10 @@ def format_report(result):
     for run in result["runs"]:
         s = run["summary"]
         if s["text_minutes_last"] is not None:
-            lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at "
-                         "20 KB/min after the last episode, {:.0%} of its values learned (paper: about {})".format(
-                             s["agent"], s["strategy"], s["text_bytes_last"] / 1024.0, s["text_minutes_last"],
-                             s["text_learned_last"], paper[s["strategy"]]))
+            text = ("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at 20 KB/min "
+                    "after the last episode, {:.0%} of its values learned (paper: about {})")
+            lines.append(text.format(s["agent"], s["strategy"], s["text_bytes_last"] / 1024.0,
+                                     s["text_minutes_last"], s["text_learned_last"], paper[s["strategy"]]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(
             name, 1 / ratio["all_episodes"])
