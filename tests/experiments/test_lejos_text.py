@@ -50,10 +50,10 @@ def test_text_bytes_count_one_line_per_state():
 def test_the_storage_report_gives_the_baselines_as_text_beside_the_paper():
     task = Grid()
     result = storage_experiment(registry_agents(task.n_states, task.n_actions, alpha=0.3), task, episodes=3)
-    by = {(r["summary"]["agent"], r["summary"]["strategy"]): r["summary"] for r in result["runs"]}
-    assert by[("q-learning", "journal")]["text_minutes_last"] is None
-    full = by[("q-learning", "full")]
-    assert full["text_minutes_last"] == full["text_bytes_last"] / 20480.0 > 0
-    assert 0 < full["text_learned_last"] < 1
+    full, best = result["lejos_text"]
+    assert (full["agent"], full["strategy"], best["agent"], best["strategy"]) == (
+        "q-learning", "full", "soq", "best-action")
+    assert full["minutes"] == full["bytes"] / 20480.0 > 0 and 0 < full["learned"] < 1
     report = format_report(result)
     assert "(paper: about 8)" in report and "(paper: about 1)" in report
+

@@ -7,8 +7,8 @@ the bytes written, write calls and simulated write time (every ``core.cost`` pre
 for the paper's two baselines, the whole rewrite of Q-learning's dense table
 (``full``) and of SOQ's best-action table (``best-action``), and for our ``journal``
 under both agents; plus the packed table sizes of Q vs SOQ. brickrl's packed tables
-are float32, so the ``lejos-paper`` preset gives far less than 8 minutes; for the two
-baselines it also reports the table as leJOS text (``lejos_text``), the paper's case.
+are float32, so the ``lejos-paper`` preset gives far less than 8 minutes; the paper's
+case, the two tables written as leJOS text, is ``lejos_text.text_refresh``.
 
 The files live in memory (``core.fs.MemoryFS``): the counts are exact, and the time
 is the cost model's, not this machine's. It is task-agnostic: anything with
@@ -22,7 +22,7 @@ from brickrl.core.cost import PRESETS
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 
-from .lejos_text import learned_fraction, refresh_minutes, text_bytes
+from .lejos_text import text_refresh
 from .registry import make_agent as _registry_agent
 
 __all__ = ["RUNS", "storage_experiment", "registry_agents", "Embedded", "format_report"]
@@ -77,7 +77,6 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
     store.open()
     rows = []
     visited = set()
-    as_text = strategy in ("full", "best-action")  # the paper's rewrite of the whole table
     for episode in range(1, episodes + 1):
         states = set()
         result = run_episode(_Watch(task, states), agent, starts, max_steps)
@@ -85,9 +84,7 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
         saved = store.save()
         rows.append({"episode": episode, "steps": result["steps"], "states": len(states),
                      "bytes": saved["bytes"], "calls": saved["calls"], "snapshot": saved["snapshot"],
-                     "seconds": dict((p, m.seconds(saved["bytes"], saved["calls"]))
-                                     for p, m in PRESETS.items()),
-                     "text_bytes": text_bytes(agent.table) if as_text else None})
+                     "seconds": dict((p, m.seconds(saved["bytes"], saved["calls"])) for p, m in PRESETS.items())})
     n = float(len(rows))
     summary = {
         "agent": name, "strategy": strategy, "table_bytes": agent.table.nbytes(),
@@ -99,9 +96,6 @@ def _run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ra
         "seconds_per_episode": dict((p, store.seconds(m) / n) for p, m in PRESETS.items()),
         "states_per_episode": sum(r["states"] for r in rows) / n,
         "states_visited": len(visited),
-        "text_bytes_last": rows[-1]["text_bytes"],
-        "text_minutes_last": refresh_minutes(rows[-1]["text_bytes"]) if as_text else None,
-        "text_learned_last": learned_fraction(agent.table) if as_text else None,
     }
     return {"summary": summary, "episodes": rows}
 
@@ -143,7 +137,8 @@ def storage_experiment(make_agent, task, episodes=100, seed=0, max_steps=200, ru
         ``bytes``, ``calls``, ``seconds`` per preset), ``table_bytes`` per agent name,
         and ``ratios``: per agent, the journal's bytes per episode over the whole
         rewrite's, over all episodes (the journal's first save is a snapshot) and
-        ``after_first`` (the steady state).
+        ``after_first`` (the steady state); ``lejos_text``: ``text_refresh`` of the
+        two baselines.
     """
     results = [_run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ratio)
                for name, strategy in runs]
@@ -160,7 +155,8 @@ def storage_experiment(make_agent, task, episodes=100, seed=0, max_steps=200, ru
     table_bytes = dict((r["summary"]["agent"], r["summary"]["table_bytes"]) for r in results)
     return {"task": {"n_states": task.n_states, "n_actions": task.n_actions},
             "episodes": episodes, "seed": seed, "runs": results,
-            "table_bytes": table_bytes, "ratios": ratios}
+            "table_bytes": table_bytes, "ratios": ratios,
+            "lejos_text": text_refresh(make_agent, task, episodes, seed, max_steps)}
 
 
 def format_report(result):
@@ -181,14 +177,11 @@ def format_report(result):
             s["snapshots"], s["calls_total"])
         line += "".join(" {:>14.4f}".format(s["seconds_per_episode"][p]) for p in presets)
         lines.append(line)
-    paper = {"full": 8, "best-action": 1}
-    for run in result["runs"]:
-        s = run["summary"]
-        if s["text_minutes_last"] is not None:
-            text = ("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at 20 KB/min "
-                    "after the last episode, {:.0%} of its values learned (paper: about {})")
-            lines.append(text.format(s["agent"], s["strategy"], s["text_bytes_last"] / 1024.0,
-                                     s["text_minutes_last"], s["text_learned_last"], paper[s["strategy"]]))
+    for t in result["lejos_text"]:
+        lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at 20 KB/min "
+                     "after the last episode, {:.0%} of its values learned (paper: about {})".format(
+                         t["agent"], t["strategy"], t["bytes"] / 1024.0, t["minutes"], t["learned"],
+                         t["paper_minutes"]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(
             name, 1 / ratio["all_episodes"])
