@@ -34,19 +34,21 @@ class BeaconSim:
         infrared: the ``InfraredModel`` (quirks are options there).
         period_ms: the decision period.
         arrive_distance, arrive_heading: IR units for ``arrived_by_reading``.
+        timing, radius_skid: see ``world.World``.
         task_options: passed to ``BeaconTask`` (bins, rewards).
     """
 
     def __init__(self, mat="arena", robot="tracked", beacon=None, seed=0, infrared=InfraredModel(),
                  period_ms=100, arrive_distance=ARRIVE_DISTANCE,
-                 arrive_heading=ARRIVE_HEADING, substep_ms=25, **task_options):
+                 arrive_heading=ARRIVE_HEADING, substep_ms=25, timing="ideal", radius_skid=False,
+                 **task_options):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         if beacon is None:
             beacon = (self.mat.width - 300.0, self.mat.height / 2.0)
         if not self.mat.contains(beacon[0], beacon[1]):
             raise ValueError("beacon {} is not on the {} mat".format(beacon, self.mat.name))
         self.world = World(self.mat, robot, random.Random(seed), infrared=infrared,
-                           substep_ms=substep_ms, beacon=beacon)
+                           substep_ms=substep_ms, beacon=beacon, timing=timing, radius_skid=radius_skid)
         if self.world.robot.ir_sensor is None:
             raise ValueError("the beacon task needs a robot with an infrared sensor")
         self.brick = SimBrick(self.world)

@@ -37,13 +37,16 @@ class LineFollowSim:
         seed: seeds the world's noise and slip.
         light: the light sensors' ``LightModel``.
         start_jitter: random start offset, (mm, degrees), per episode.
+        timing, radius_skid: see ``world.World``.
     """
 
     def __init__(self, mat="vamplew", robot="roverbot", reward="forward-on-track", period_ms=30,
-                 seed=0, light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, powers=(15, 15, 6)):
+                 seed=0, light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, powers=(15, 15, 6),
+                 timing="ideal", radius_skid=False):
         self.mat = make_mat(mat) if isinstance(mat, str) else mat
         self.track = self.mat.track
-        self.world = World(self.mat, robot, random.Random(seed), light=light, substep_ms=substep_ms)
+        self.world = World(self.mat, robot, random.Random(seed), light=light, substep_ms=substep_ms,
+                           timing=timing, radius_skid=radius_skid)
         for role in ("left", "right"):
             if role not in self.world.robot.light_sensors:
                 raise ValueError("line following needs a {!r} light sensor on robot {}".format(

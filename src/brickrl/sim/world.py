@@ -4,8 +4,10 @@ Motion: each side's speed follows its motor power through the robot's
 ``motors.MotorModel`` (no acceleration lag), and the pose is advanced in ``substep_ms`` sub-steps of exact
 arc motion over a decision period (the papers' delay loop). Optional slip takes a
 random fraction off each side's travel per sub-step; a tracked robot's turns also
-lose ``turn_efficiency`` to skidding. Motor encoders count the motors' own rotation,
-slip or not, as real encoders do.
+lose ``turn_efficiency`` to skidding, or with ``radius_skid`` a loss that grows as the
+turn tightens. Motor encoders count the motors' own rotation, slip or not, as real
+encoders do. A ``timing.Timing`` can ramp the motors' speed (and the brick over the
+world charges its I/O time, ``brick.SimBrick``).
 
 All randomness (noise, slip) comes from one injected ``random.Random``.
 """
@@ -14,6 +16,7 @@ import math
 
 from .robots import robot_spec
 from .sensors import InfraredModel, LightModel
+from .timing import timing as timing_profile
 
 
 class World:
@@ -27,10 +30,16 @@ class World:
         infrared: the ``InfraredModel``.
         substep_ms: integration step.
         beacon: (x, y) of the IR beacon in mm, or None.
+        timing: a ``timing.Timing`` or profile name ("ideal", "ev3dev", "pybricks").
+        radius_skid: skid that depends on the turn radius: the ideal turn rate times
+            1 - (1 - turn_efficiency) / (1 + |R| / half the axle), for a turn radius R
+            of the axle's centre; so ``turn_efficiency`` on the spot, 1 - (1 -
+            turn_efficiency) / 2 about one stopped side, and nearly 1 on wide arcs
+            (a model: skid-steered tracks scrub sideways more the tighter they turn).
     """
 
     def __init__(self, mat, robot, rng, light=LightModel(), infrared=InfraredModel(),
-                 substep_ms=10, beacon=None):
+                 substep_ms=10, beacon=None, timing="ideal", radius_skid=False):
         self.mat = mat
         self.robot = (robot_spec(robot) if isinstance(robot, str) else robot).check_sensors()
         if not substep_ms > 0:
@@ -39,6 +48,8 @@ class World:
         self.infrared = infrared
         self.substep_ms = substep_ms
         self.beacon_at = beacon
+        self.timing = timing_profile(timing)
+        self.radius_skid = bool(radius_skid)
         self._rows = mat.blurred_rows(light.footprint_mm)
         self._px = 1.0 / mat.mm_per_px
         self._n_rows, self._n_cols = mat.rows, mat.cols
@@ -57,7 +68,7 @@ class World:
         self.angles = [0.0, 0.0]
         self.time_ms = 0.0
         self.height_mm = 0.0
-        self._dps = (0.0, 0.0)
+        self._dps = self._target = (0.0, 0.0)
 
     def drive(self, left, right):
         """Set motor powers, -100..100 %."""
@@ -65,7 +76,9 @@ class World:
             if isinstance(p, bool) or not isinstance(p, (int, float)) or not -100 <= p <= 100:
                 raise ValueError("{} motor power must be a number in -100..100, got {!r}".format(side, p))
         self.powers = (float(left), float(right))
-        self._dps = self.robot.motors.speeds(left, right)
+        self._target = self.robot.motors.speeds(left, right)
+        if not self.timing.ramp_dps2:
+            self._dps = self._target
 
     def advance(self, ms):
         """Let ``ms`` milliseconds pass."""
@@ -73,16 +86,27 @@ class World:
             raise ValueError("ms must be >= 0, got {!r}".format(ms))
         r = self.robot
         left_dps, right_dps = self._dps
-        # Without slip the wheel speeds are constant over the period and one exact arc
-        # is the same motion as any number of sub-steps.
-        steps = max(1, int(math.ceil(ms / self.substep_ms))) if r.slip else 1
+        ramping = self._dps != self._target
+        # Without slip or a ramp the wheel speeds are constant over the period and one
+        # exact arc is the same motion as any number of sub-steps.
+        steps = max(1, int(math.ceil(ms / self.substep_ms))) if r.slip or ramping else 1
         dt = ms / 1000.0 / steps
         slip, rand = r.slip, self.rng.random
         mm = self._mm_per_deg
         x, y, th = self.x, self.y, self.theta
         for _ in range(steps):
-            dl = left_dps * dt
-            dr = right_dps * dt
+            if ramping:
+                # Speeds move toward their targets at the ramp rate; a sub-step moves
+                # at its mean speed.
+                change = self.timing.ramp_dps2 * dt
+                new_left = _toward(left_dps, self._target[0], change)
+                new_right = _toward(right_dps, self._target[1], change)
+                dl = (left_dps + new_left) / 2.0 * dt
+                dr = (right_dps + new_right) / 2.0 * dt
+                left_dps, right_dps = new_left, new_right
+            else:
+                dl = left_dps * dt
+                dr = right_dps * dt
             self.angles[0] += dl
             self.angles[1] += dr
             sl, sr = dl * mm, dr * mm
@@ -90,7 +114,12 @@ class World:
                 sl *= 1.0 - slip * rand()
                 sr *= 1.0 - slip * rand()
             ds = (sl + sr) / 2.0
-            dth = (sr - sl) / r.axle_mm * r.turn_efficiency
+            if self.radius_skid and sr != sl:
+                # |R| / (axle / 2) = |sl + sr| / |sr - sl|
+                loss = (1.0 - r.turn_efficiency) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+                dth = (sr - sl) / r.axle_mm * (1.0 - loss)
+            else:
+                dth = (sr - sl) / r.axle_mm * r.turn_efficiency
             if abs(dth) < 1e-9:
                 x += ds * math.cos(th)
                 y += ds * math.sin(th)
@@ -102,6 +131,7 @@ class World:
             th += dth
         self.x, self.y, self.theta = x, y, (th + math.pi) % (2 * math.pi) - math.pi
         self._cos, self._sin = math.cos(self.theta), math.sin(self.theta)
+        self._dps = (left_dps, right_dps)
         self.time_ms += ms
 
     def point(self, forward, left):
@@ -151,3 +181,10 @@ class World:
     def crashed(self):
         """Whether the body touches a wall (on a mat whose edges are walls)."""
         return self.mat.walls and not self.mat.contains(self.x, self.y, self.robot.body_radius_mm)
+
+
+def _toward(value, target, step):
+    """``value`` moved by at most ``step`` toward ``target``."""
+    if value < target:
+        return min(target, value + step)
+    return max(target, value - step)
