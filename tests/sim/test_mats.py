@@ -1,9 +1,12 @@
+import math
+
 import numpy as np
 import pytest
 
 from brickrl.sim import load_mat, make_mat
 from brickrl.sim.mats import BLACK, LINE_WIDTH_MM, WHITE, Mat
 from brickrl.sim.robots import ROVERBOT
+from brickrl.sim.track import SPACING_MM
 
 
 def test_vamplew_circuit_has_ten_left_and_right_bends():
@@ -12,7 +15,24 @@ def test_vamplew_circuit_has_ten_left_and_right_bends():
     assert len(turns) == 10
     assert any(t > 0 for t in turns) and any(t < 0 for t in turns)
     assert len(set(abs(t) for t in turns)) >= 5  # of varying sharpness
-    assert abs(sum(turns) - 360) < 1e-9
+    # Closing the layout's loop bends its straights slightly: the bends carry the rest.
+    assert 350 < sum(turns) <= 360
+
+
+def test_each_bend_is_where_the_closed_circuit_turns():
+    # The bends (and the truth's bend count) follow the circuit as drawn, not the layout.
+    track = make_mat("vamplew").track
+    n = len(track.points)
+
+    def heading_change(a, b):
+        i, j = int(a / SPACING_MM) % n, int(b / SPACING_MM) % n
+        d = math.degrees(track.heading_at(j) - track.heading_at(i))
+        return (d + 180) % 360 - 180
+
+    bends = track.bends
+    for bend, after in zip(bends, bends[1:] + bends[:1]):
+        assert abs(heading_change(bend.start, bend.end) - bend.turn) < 3
+        assert abs(heading_change(bend.end, after.start)) < 4  # the straight after it
 
 
 def test_vamplew_line_is_closed_wide_enough_and_never_crosses_itself():

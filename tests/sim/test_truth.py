@@ -19,14 +19,16 @@ STEPS = 20000
 
 def _run(sim, seed, move):
     """Drive ``move(sim, n)`` each decision; the last info, and the arc length from
-    the start to the last on-line look (the stretch of line really driven over)."""
+    the start to the last look near the line (within a line width of its centre,
+    where a sensor still sees it): the stretch of line really driven over."""
     sim.reset(Random(seed))
     last_on_line = sim._start_s
     for n in range(STEPS):
         done = move(sim, n)
         info = sim.info()
-        if info["on_track"]:
-            last_on_line = sim._locate()[0]
+        s, d = sim._locate()
+        if d <= sim.track.width:
+            last_on_line = s
         if done:
             break
     L = sim.track.length
@@ -64,6 +66,7 @@ POLICIES = {
     # Alternating turns crawl forward at about 30% of straight pace, then leave the line.
     "dithering": _act(lambda n: LEFT if n % 2 else RIGHT),
     "dithering in bursts": _act(lambda n: LEFT if n // 5 % 2 else RIGHT),
+    "dithering in bursts, left first": _act(lambda n: RIGHT if n // 5 % 2 else LEFT),
     # Half a second forward, half a second back, around the start.
     "shuttling": _drive(lambda n: (15, 15) if n // 16 % 2 == 0 else (-15, -15)),
     # Backing away from the start down the line and off it.
@@ -81,7 +84,7 @@ def test_no_policy_that_leaves_the_line_gets_a_lap_or_more_than_it_drove(name):
         assert not info["lap"] and info["bends"] == 0, (name, seed, info)
         # Credited with no more than the line really driven over (to within a cell).
         assert info["progress"] <= driven + 0.002, (name, seed, info, driven)
-        if name != "dithering" and name != "dithering in bursts":
+        if not name.startswith("dithering"):
             assert info["progress"] <= 0.05, (name, seed, info)
 
 

@@ -119,16 +119,17 @@ class LineFollowSim:
         return self.track.locate(*self._truth_point())
 
     def _update_truth(self):
-        """Progress from the last located look: the last look on the line.
+        """Progress from the last located look: the last look near the line.
 
-        Only on the line (within half its width) is the position along it measured:
-        the band is far narrower than the tightest bend's radius and the gap between
-        distinct parts of the circuit, so there it is continuous. Looks off the line
-        are not measured, whatever happens there (circling, reversing). On the line
-        again, a move backward always counts; a move forward counts only when the
-        line between the two looks is no longer than pi/2 times the straight
-        distance plus a line width (the ratio of a semicircle to its chord, so a cut
-        corner counts); longer, it is a shortcut and earns nothing.
+        Only within a line width of the centreline (where a light sensor can still see
+        the line) is the position along it measured: that band is far narrower than
+        the tightest bend's radius and the gap between distinct parts of the circuit,
+        so there it is continuous. Looks farther off are not measured, whatever
+        happens there (circling, reversing). Near the line again, a move backward
+        always counts; a move forward counts only when the line between the two looks
+        is no longer than pi/2 times the straight distance plus a line width (the
+        ratio of a semicircle to its chord, so a cut corner counts); longer, it is a
+        shortcut and earns nothing.
         """
         if self.track is None or self.world.time_ms == self._looked_ms:
             return
@@ -136,7 +137,7 @@ class LineFollowSim:
         x, y = self._truth_point()
         s, d = self.track.locate(x, y)
         self.on_track = d <= self.track.width / 2
-        if not self.on_track:
+        if not d <= self.track.width:
             return
         L = self.track.length
         delta = (s - self._s + L / 2) % L - L / 2

@@ -1,4 +1,4 @@
-"""The two robots of the papers, as geometry and drive parameters.
+"""The papers' robots, as geometry and drive parameters.
 
 Positions are in the robot's frame, in mm: ``forward`` from the drive axle's centre,
 ``left`` of the centre line. Motor speeds follow each robot's ``motors.MotorModel``.

@@ -1,8 +1,10 @@
 """The line-following circuit: a closed centerline, its bends, and where a point is on it.
 
 The circuit is drawn like a turtle: straights and arcs, with the turn angles chosen to
-sum to one full turn; the small remaining gap in position is spread along the path so
-that the loop closes. ``locate`` answers, for a point on the mat, the nearest
+sum to one full turn; the remaining gap in position is spread along the path so that
+the loop closes (for the ``vamplew`` layout it is large, about 0.94 m, so the closed
+circuit's bends are not the layout's: their places and turns are measured on it).
+``locate`` answers, for a point on the mat, the nearest
 centerline position (arc length) and the distance to it, from maps precomputed per
 2 mm cell, so it costs two lookups per call.
 """
@@ -118,15 +120,14 @@ def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
     x, y = start
     th = heading
     pts = [(x, y)]
-    bends = []
-    s = 0.0
+    corners = []  # (first, last) point index of each bend
     for straight, turn, radius in layout:
         n = max(1, int(round(straight / spacing)))
         for _ in range(n):
             x += math.cos(th) * straight / n
             y += math.sin(th) * straight / n
             pts.append((x, y))
-        s += straight
+        first = len(pts) - 1
         arc = abs(math.radians(turn)) * radius
         n = max(2, int(round(arc / spacing)))
         sign = 1.0 if turn > 0 else -1.0
@@ -137,20 +138,26 @@ def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
             y += math.sin(th + dth / 2) * 2 * radius * math.sin(abs(dth) / 2)
             th += dth
             pts.append((x, y))
-        bends.append(Bend(s, s + arc, float(turn)))
-        s += arc
+        corners.append((first, len(pts) - 1))
     pts = np.array(pts)
-    total = sum(abs(math.radians(t)) * r + st for st, t, r in layout)
     gap = pts[-1] - pts[0]
     along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
     pts = pts - np.outer(along / along[-1], gap)
     pts = pts[:-1]
     # Resample at even spacing so arc length and index agree.
     closed = np.vstack([pts, pts[:1]])
-    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    steps = np.diff(closed, axis=0)
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*steps.T))])
     n = int(cum[-1] // spacing)
     at = np.linspace(0, cum[-1], n, endpoint=False)
     even = np.column_stack([np.interp(at, cum, closed[:, 0]), np.interp(at, cum, closed[:, 1])])
-    scale = cum[-1] / total
-    bends = [Bend(b.start * scale, b.end * scale, b.turn) for b in bends]
+    # Each bend where the closed circuit has it: its first and last points' arc length
+    # (scaled to the resampled line's length) and the heading change between them.
+    scale = np.hypot(*np.diff(np.vstack([even, even[:1]]), axis=0).T).sum() / cum[-1]
+    headings = np.arctan2(steps[:, 1], steps[:, 0])
+    bends = []
+    for first, last in corners:
+        change = [headings[j % len(steps)] - headings[(j - 1) % len(steps)] for j in range(first, last)]
+        turn = math.degrees(sum((c + math.pi) % (2 * math.pi) - math.pi for c in change))
+        bends.append(Bend(cum[first] * scale, cum[last] * scale, turn))
     return Track(even, bends, width, size)
