@@ -51,17 +51,19 @@ class MotorModel:
 
 EV3_LINEAR = MotorModel()
 
-# The RCX hypothesis. Vamplew's Roverbot turned by running one motor slowly backward
-# and the other faster forward (Section 3.2), yet alternating left and right turns
-# made it reverse slowly in a straight line (Section 5.2). Any no-slip drive with
+# The RCX hypothesis. Vamplew's Roverbot turned with one motor slow in reverse and the
+# other faster ahead (Section 3.2), yet the learner found that alternating the two
+# turns backed the robot down a straight (Section 5.2). Any no-slip drive with
 # those speeds creeps forward when alternating; it reverses only if the slow wheel
 # is effectively at least as fast as the fast one. Hypothesis (not measured): the
 # RCX's power levels change torque far more than speed, so a loaded wheel reaches
 # nearly the same speed at any level above a few per cent (the curve below saturates
-# as 1 - exp(-power / 2%), scaled so that 15% gives the EV3 Roverbot's 15% speed
-# and a lap takes a similar number of decisions), and the motors run about 13%
-# faster backward than forward. Then a turn at (-6, +15)% drives the wheels at about
-# (-170, +158) deg/s, and alternating turns back away at about 4% of straight pace.
+# as 1 - exp(-power / 2%), scaled so that 15% gives the EV3 Roverbot's 15% speed:
+# straight driving keeps its pace), and the motors run 13% faster backward than
+# forward (chosen, not measured: enough to reverse at a few per cent of straight
+# pace). Then a turn at (-6, +15)% drives the wheels at about (-170, +158) deg/s,
+# alternating turns back away at about 4% of straight pace, and the ratio heuristic,
+# whose turns now spin nearly on the spot, laps in about 2,900 decisions.
 RCX_HYPOTHESIS = MotorModel(
     curve=((1.0, 62.0), (2.0, 100.0), (4.0, 136.0), (6.0, 150.0), (10.0, 156.5), (15.0, 157.5),
            (100.0, 160.0)),
