@@ -12,8 +12,9 @@ import subprocess
 import sys
 
 import pytest
-from brickrl.experiments.export import _module_file, needed_modules
 from interpreters import micropython, micropython_v111, python35, run
+
+from brickrl.experiments.export import _module_file, needed_modules
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BIN = pathlib.Path(sys.executable).parent

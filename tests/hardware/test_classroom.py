@@ -13,10 +13,10 @@ import sys
 import time
 
 import pytest
-from brickrl.experiments.export import export
 from hwkit import FAKE_LIBS, FAKES
 from interpreters import micropython_v111, python35
 
+from brickrl.experiments.export import export
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.trainer import train
 from brickrl.hardware import ev3dev2 as ev3dev2_adapter

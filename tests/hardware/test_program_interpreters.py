@@ -18,13 +18,13 @@ import sys
 import time
 
 import pytest
-from brickrl.experiments.export import export
 from hwkit import FAKE_LIBS, FAKES, HERE
 from interpreters import micropython, micropython_v111, python35
 
 from brickrl.core import Random
 from brickrl.core.serialize import from_dict
 from brickrl.core.store import Store
+from brickrl.experiments.export import export
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.trainer import train
 

@@ -1,12 +1,14 @@
 """The SOQ storage experiment: what keeping the learned table on flash costs.
 
-Xu, Wu and Zhao (SOQ paper) wrote 20 KB per minute on a leJOS EV3, so rewriting a
-dense Q table after each episode took about 8 minutes and their best-action table
-about 1. This trains agents on a task, saves after every training episode, and
-reports per episode the bytes written, write calls and simulated write time (every
-``core.cost`` preset) for the paper's two baselines, the whole rewrite of Q-learning's
-dense table (``full``) and of SOQ's best-action table (``best-action``), and for our
-``journal`` under both agents; plus the packed table sizes of Q vs SOQ.
+Xu, Wu and Zhao (SOQ paper) wrote 20 KB per minute on a leJOS EV3 and needed about
+8 minutes to refresh a dense Q table and about 1 for their best-action table. This
+trains agents on a task, saves after every training episode, and reports per episode
+the bytes written, write calls and simulated write time (every ``core.cost`` preset)
+for the paper's two baselines, the whole rewrite of Q-learning's dense table
+(``full``) and of SOQ's best-action table (``best-action``), and for our ``journal``
+under both agents; plus the packed table sizes of Q vs SOQ. brickrl's packed tables
+are float32, so the ``lejos-paper`` preset gives far less than 8 minutes; the paper's
+case, the two tables written as leJOS text, is ``lejos_text.text_refresh``.
 
 The files live in memory (``core.fs.MemoryFS``): the counts are exact, and the time
 is the cost model's, not this machine's. It is task-agnostic: anything with
@@ -18,6 +20,7 @@ from brickrl.core.cost import PRESETS
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
 
+from .lejos_text import text_refresh
 from .registry import make_agent as _registry_agent
 
 __all__ = ["RUNS", "storage_experiment", "registry_agents", "Embedded", "format_report"]
@@ -139,7 +142,8 @@ def storage_experiment(make_agent, task, episodes=100, seed=0, max_steps=200, ru
         ``bytes``, ``calls``, ``seconds`` per preset), ``table_bytes`` per agent name,
         and ``ratios``: per agent, the journal's bytes per episode over the whole
         rewrite's, over all episodes (the journal's first save is a snapshot) and
-        ``after_first`` (the steady state).
+        ``after_first`` (the steady state); ``lejos_text``: ``text_refresh`` of the
+        two baselines.
     """
     results = [_run(make_agent, task, name, strategy, episodes, seed, max_steps, compact_ratio)
                for name, strategy in runs]
@@ -156,7 +160,8 @@ def storage_experiment(make_agent, task, episodes=100, seed=0, max_steps=200, ru
     table_bytes = dict((r["summary"]["agent"], r["summary"]["table_bytes"]) for r in results)
     return {"task": {"n_states": task.n_states, "n_actions": task.n_actions},
             "episodes": episodes, "seed": seed, "runs": results,
-            "table_bytes": table_bytes, "ratios": ratios}
+            "table_bytes": table_bytes, "ratios": ratios,
+            "lejos_text": text_refresh(make_agent, task, episodes, seed, max_steps)}
 
 
 def format_report(result):
@@ -177,6 +182,11 @@ def format_report(result):
             s["snapshots"], s["calls_total"])
         line += "".join(" {:>14.4f}".format(s["seconds_per_episode"][p]) for p in presets)
         lines.append(line)
+    for t in result["lejos_text"]:
+        lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at 20 KB/min "
+                     "after the last episode, {:.0%} of its values learned (paper: about {})".format(
+                         t["agent"], t["strategy"], t["bytes"] / 1024.0, t["minutes"], t["learned"],
+                         t["paper_minutes"]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(
             name, 1 / ratio["all_episodes"])

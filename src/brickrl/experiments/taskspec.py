@@ -24,7 +24,8 @@ class Option:
     The value's type is the default's, or ``kind`` (an int is accepted for a float);
     ``choices`` or ``low``/``high`` bound it; ``nullable`` options may be None (a file
     not given); ``only`` names the runs it applies to ("tabular" or "linear" agents,
-    a "robot"), so that a setting that would be ignored is refused instead.
+    a real "robot" or the "sim"ulator), so that a setting that would be ignored is
+    refused instead.
     """
 
     name: str
@@ -132,7 +133,7 @@ class TaskSpec:
 
         Args:
             params: option name -> value.
-            kinds: what the run is ("tabular" or "linear", and "robot"); an option
+            kinds: what the run is ("tabular" or "linear", and "robot" or "sim"); an option
                 for another kind of run is refused. None: accept every option.
         """
         options = self.defaults()

@@ -38,7 +38,7 @@ class Run:
         self.spec = task_spec(config.task)
         reward = load_reward(config.reward) if config.reward else None
         tabular = config.agent in registry.TABULAR
-        kinds = ("tabular" if tabular else "linear",) + (("robot",) if config.robot else ())
+        kinds = ("tabular" if tabular else "linear", "robot" if config.robot else "sim")
         self.task, self.options = make_task(config.task, config.seed, config.task_params, reward, config.robot,
                                             kinds if config.agent != registry.HEURISTIC else None)
         self.view = view(self.task, self.options, tabular)

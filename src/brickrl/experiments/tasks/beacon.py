@@ -12,6 +12,8 @@ OPTIONS = (
     Option("max_steps", 500, "decisions before an episode is cut short", low=1),
     Option("heading_bins", 25, "bins of the IR heading (-25..25) in the state", low=1, high=51),
     Option("distance_bins", 40, "bins of the IR distance (0..100) in the state", low=1, high=101),
+    Option("timing", "ideal", "the simulated brick's I/O time and motor ramp (sim.timing)",
+           choices=("ideal", "ev3dev", "pybricks"), only="sim"),
 )
 
 
@@ -19,7 +21,7 @@ def make_sim(options, seed, reward):
     from brickrl.sim import BeaconSim
 
     return BeaconSim(seed=seed, period_ms=options["period_ms"], heading_bins=options["heading_bins"],
-                     distance_bins=options["distance_bins"])
+                     distance_bins=options["distance_bins"], timing=options["timing"])
 
 
 READINGS = (("beacon",), ("buttons",))

@@ -16,7 +16,11 @@ OPTIONS = (
     Option("bins", 5, "bins per reading for a tabular agent's state", low=2, high=64, only="tabular"),
     Option("tiles", 4, "tiles per reading per tiling (features=tiles)", low=2, high=64, only="linear"),
     Option("tilings", 4, "offset tilings (features=tiles)", low=1, high=32, only="linear"),
-    Option("mat", "vamplew", "the mat with the circuit", choices=("vamplew",)),
+    Option("mat", "vamplew", "the mat with the circuit", choices=("vamplew",), only="sim"),
+    Option("robot", "roverbot", "the simulated robot: the EV3 Roverbot, or rcx (the paper's RCX motors, a "
+           "hypothesis: sim.motors)", choices=("roverbot", "rcx"), only="sim"),
+    Option("timing", "ideal", "the simulated brick's I/O time and motor ramp (sim.timing)",
+           choices=("ideal", "ev3dev", "pybricks"), only="sim"),
     Option("calibration", None, "a real robot's light calibration (brickrl calibrate --out FILE)", nullable=True,
            kind=str, only="robot"),
 )
@@ -25,8 +29,8 @@ OPTIONS = (
 def make_sim(options, seed, reward):
     from brickrl.sim import LineFollowSim
 
-    return LineFollowSim(mat=options["mat"], reward=reward or SPEC.default_reward,
-                         period_ms=options["period_ms"], seed=seed)
+    return LineFollowSim(mat=options["mat"], robot=options["robot"], reward=reward or SPEC.default_reward,
+                         period_ms=options["period_ms"], seed=seed, timing=options["timing"])
 
 
 READINGS = (("light", "left"), ("light", "right"), ("buttons",))
