@@ -1,6 +1,7 @@
-"""A task over a real robot for the PC's trainer: ``--robot remote:HOST:PORT``.
+"""A task over a real robot for the PC's trainer: ``--robot remote:HOST:PORT``, or a
+stock-firmware EV3 by direct commands: ``ev3:usb``, ``ev3:bt:MAC``, ``ev3:wifi:HOST``.
 
-The token comes from BRICKRL_TOKEN; the line follower's light scaling from a file
+A remote robot's token comes from BRICKRL_TOKEN; the line follower's light scaling from a file
 ``brickrl calibrate`` wrote, given as ``--param task.calibration=FILE``.
 """
 
@@ -25,15 +26,21 @@ def load_calibration(path):
         raise ValueError("{} is not a brickrl calibration: {}".format(path, e)) from None
 
 
-def connect(robot):
-    """The RemoteBrick of a ``remote:HOST:PORT`` spec."""
+def connect(robot, task="line-follow"):
+    """The Brick of a robot spec; a stock EV3's sensors are those of ``task`` at their
+    default ports (``hardware.DEFAULT_PORTS``)."""
+    if isinstance(robot, str) and robot.startswith("ev3:"):
+        from . import DEFAULT_PORTS
+        from .ev3dc import open_ev3
+
+        return open_ev3(robot, **DEFAULT_PORTS[task])
     host, port = parse_robot(robot)
     return RemoteBrick(host, port, read_token())
 
 
 def robot_task(name, robot, options, reward=None, calibration=None):
     """The ``RobotTask`` ``name`` over ``robot``."""
-    brick = connect(robot)
+    brick = connect(robot, name)
     cal = None
     if name == "line-follow":
         if calibration is None:
