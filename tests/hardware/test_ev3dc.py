@@ -10,6 +10,7 @@ bound on the test.
 import json
 import math
 import os
+import random
 import signal
 import socket
 import struct
@@ -31,7 +32,7 @@ from brickrl.sim import LineFollowSim
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKES = os.path.join(HERE, "fakes")
 sys.path.insert(0, FAKES)
-from fakestock import COLOR, LINE_FOLLOWER, NONE, FakeStockBrick  # noqa: E402
+from fakestock import BEACON_SEEKER, COLOR, LINE_FOLLOWER, NONE, FakeStockBrick  # noqa: E402
 
 LIGHTS = {"left": "in1", "right": "in4"}
 DEADMAN_S = 0.3  # the bound; the adapter's default is 200 ms
@@ -117,6 +118,32 @@ def test_readings_are_the_simulated_robot_s(fake):
         brick.drive(101, 0)
     brick.close()
     assert not fake.moving()
+
+
+def test_the_beacon_and_touch_readings_and_a_beacon_decision():
+    fake = FakeStockBrick(BEACON_SEEKER, task="beacon")
+    try:
+        brick = open_ev3(spec(fake), ir="in4", touch={"front": "in1"})
+        distance, heading = brick.beacon()
+        assert 0 <= distance <= 100 and -25 <= heading <= 25
+        assert brick.touch("front") is False
+        fake.touched.add("front")
+        assert brick.touch("front") is False  # the same instant's reading, until time passes
+        brick.wait(10)
+        assert brick.touch("front") is True
+        task = RobotTask("beacon", brick, {"period_ms": 100, "heading_bins": 25, "distance_bins": 40})
+        task.task.reset(random.Random(0))
+        before = fake.commands
+        for action in range(8):
+            task.step(action)
+        assert fake.commands - before == 8 and fake.waits[-8:] == [100] * 8
+        brick.close()
+        on_two = open_ev3(spec(fake), ir="in4", channel=2)
+        assert on_two.beacon() == (None, None)  # the simulated beacon sends on channel 1
+        on_two.close()
+    finally:
+        fake.close()
+    assert fake.errors == []
 
 
 def test_a_wait_on_the_pc_side_passes_on_the_brick(fake):

@@ -1,4 +1,4 @@
-"""A fake stock-firmware EV3 on the Wi-Fi link, over the line-follow simulator.
+"""A fake stock-firmware EV3 on the Wi-Fi link, over the line-follow or beacon simulator.
 
 It speaks what a brick with LEGO's firmware speaks on TCP: the unlock handshake
 (``GET /target?sn=SERIAL VMTP1.0`` + ``Protocol: EV3``, answered ``Accept:EV340``),
@@ -32,7 +32,11 @@ BUTTONS = {1: "up", 2: "center", 3: "down", 4: "right", 5: "left", 6: "back"}
 # sensors on 1 (left) and 4 (right). Input ports 0-3, outputs as sensors 16-19.
 LINE_FOLLOWER = {0: (COLOR, "left"), 1: (NONE, None), 2: (NONE, None), 3: (COLOR, "right"),
                  16: (NONE, None), 17: (LARGE_MOTOR, "left"), 18: (LARGE_MOTOR, "right"), 19: (NONE, None)}
+# The beacon seeker: the IR sensor on 4, a touch sensor on 1 for the tests of touch.
+BEACON_SEEKER = {0: (TOUCH, "front"), 1: (NONE, None), 2: (NONE, None), 3: (IR, "ir"),
+                 16: (NONE, None), 17: (LARGE_MOTOR, "left"), 18: (LARGE_MOTOR, "right"), 19: (NONE, None)}
 MOTOR_SIDES = {2: "left", 4: "right"}
+NO_BEACON = -2147483648  # the seeker's -128 ("none") widened to DATA32 by READY_RAW
 
 
 class Refused(Exception):
@@ -116,9 +120,10 @@ class FakeStockBrick:
         errors: every command refused, with the reason.
     """
 
-    def __init__(self, devices=LINE_FOLLOWER, seed=0, accept_serial=True):
+    def __init__(self, devices=LINE_FOLLOWER, task="line-follow", seed=0):
         self.devices = dict(devices)
-        self.operated = OperatedSimBrick("line-follow", seed=seed)
+        self.touched = set()  # roles of the touch sensors held down
+        self.operated = OperatedSimBrick(task, seed=seed)
         self.world = self.operated.sim.world
         self.lock = threading.Lock()
         self.commands = self.replies = self.connections = 0
@@ -130,6 +135,7 @@ class FakeStockBrick:
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self._sock.bind(("127.0.0.1", 0))
         self._sock.listen(1)
+        self._sock.settimeout(0.05)  # so that close() ends the accepting thread at once
         self.port = self._sock.getsockname()[1]
         self._conn = None
         self._closed = False
@@ -188,8 +194,11 @@ class FakeStockBrick:
         while not self._closed:
             try:
                 conn, _ = self._sock.accept()
+            except socket.timeout:
+                continue
             except OSError:
                 return
+            conn.settimeout(None)
             self._conn = conn
             self.connections += 1
             try:
@@ -347,6 +356,18 @@ class FakeStockBrick:
         size = 1 if sub == 27 else 4
         places = [p.out("VALUE{}".format(i + 1), size) for i in range(values)]
         if device == COLOR and mode == 0 and sub == 27 and values == 1:
-            memory[places[0]] = max(0, min(100, int(round(self.world.light(role)))))
+            with self.lock:
+                memory[places[0]] = max(0, min(100, int(round(self.world.light(role)))))
             return "READY_PCT"
+        if device == IR and mode == 1 and sub == 28 and values % 2 == 0:
+            with self.lock:
+                distance, heading = self.world.beacon()
+            for i, at in enumerate(places):  # (heading, distance) per channel; the beacon is on 1
+                seen = i < 2 and distance is not None
+                value = (heading if i % 2 == 0 else distance) if seen else (0 if i % 2 == 0 else NO_BEACON)
+                struct.pack_into("<i", memory, at, int(round(value)))
+            return "READY_RAW"
+        if device == TOUCH and mode == 0 and sub == 29 and values == 1:
+            struct.pack_into("<f", memory, places[0], 1.0 if role in self.touched else 0.0)
+            return "READY_SI"
         raise Refused("port {}: subcode {} mode {} with {} values is not modelled".format(port, sub, mode, values))
