@@ -7,6 +7,7 @@ set when the command is executed, the reply leaves after it), never as a wall-cl
 bound on the test.
 """
 
+import importlib.util
 import json
 import math
 import os
@@ -31,8 +32,11 @@ from brickrl.sim import LineFollowSim
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKES = os.path.join(HERE, "fakes")
-sys.path.insert(0, FAKES)
-from fakestock import BEACON_SEEKER, COLOR, LINE_FOLLOWER, NONE, FakeStockBrick  # noqa: E402
+_spec = importlib.util.spec_from_file_location("fakestock", os.path.join(FAKES, "fakestock.py"))
+fakestock = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(fakestock)
+BEACON_SEEKER, COLOR, LINE_FOLLOWER, NONE = fakestock.BEACON_SEEKER, fakestock.COLOR, fakestock.LINE_FOLLOWER, fakestock.NONE
+FakeStockBrick = fakestock.FakeStockBrick
 
 LIGHTS = {"left": "in1", "right": "in4"}
 DEADMAN_S = 0.3  # the issue's bound; the adapter's default is 200 ms
@@ -220,6 +224,25 @@ def test_a_killed_pc_process_leaves_the_motors_stopped(fake):
     assert fake.replies == fake.commands or fake.replies == fake.commands - 1  # killed mid-command
 
 
+def test_a_spec_alone_finds_the_robot_by_its_sensors():
+    for devices, task, ports in ((LINE_FOLLOWER, "line-follow", {"left": "outB", "right": "outC",
+                                                                 "light:left": "in1", "light:right": "in4"}),
+                                 (BEACON_SEEKER, "beacon", {"left": "outB", "right": "outC", "ir": "in4"})):
+        fake = FakeStockBrick(devices, task=task)
+        try:
+            brick = open_ev3(spec(fake))
+            assert brick._ports == ports
+            brick.close()
+            empty = dict((port, (NONE, None)) for port in devices)
+            fake.devices = empty
+            with pytest.raises(ValueError, match="neither the line follower .* nor the beacon seeker .*; its ports "
+                                                 "1-4 hold device types 126: nothing connected, 126"):
+                open_ev3(spec(fake))
+        finally:
+            fake.close()
+        assert fake.errors == []
+
+
 def test_wrong_devices_are_named_in_one_line():
     devices = dict(LINE_FOLLOWER)
     devices[3] = (NONE, None)
@@ -312,6 +335,15 @@ def test_the_usb_link_carries_the_same_commands_in_hid_reports(fake):
     assert not fake.moving()
 
 
+def test_usb_without_hidapi_says_how_to_install_it_and_without_a_brick_says_so(monkeypatch):
+    pytest.importorskip("hid")
+    with pytest.raises(ConnectionError, match="no EV3 on USB"):
+        open_ev3("ev3:usb", lights=LIGHTS)
+    monkeypatch.setitem(sys.modules, "hid", None)
+    with pytest.raises(RuntimeError, match=r"pip install 'brickrl\[ev3\]'"):
+        open_ev3("ev3:usb", lights=LIGHTS)
+
+
 def test_unknown_robots_and_missing_calibrations_are_one_line_cli_errors(fake, tmp_path):
     result = CliRunner().invoke(main, ["train", "line-follow", "--agent", "sarsa", "--robot", "ev3:serial",
                                        "--out", str(tmp_path / "r")])
@@ -368,3 +400,12 @@ def test_calibrate_then_train_line_follow_through_the_adapter_as_processes(fake,
     assert fake.replies == fake.commands
     assert json.loads((run / "config.json").read_text())["robot"] == spec(fake)
     assert not fake.moving()
+    # The run's robot is in its config: evaluate drives the same brick.
+    decisions_before = fake.waits.count(30)
+    child = subprocess.run([sys.executable, "-m", "brickrl", "evaluate", str(run), "--episodes", "1"],
+                           capture_output=True, text=True, timeout=120)
+    assert child.returncode == 0, child.stdout + child.stderr
+    summary = json.loads(child.stdout)
+    assert summary["episodes"] == 1 and summary["lap_rate"] is None
+    assert fake.waits.count(30) - decisions_before == summary["mean_steps"] > 0
+    assert fake.replies == fake.commands and not fake.moving()

@@ -232,8 +232,9 @@ def evaluate(run_dir, episodes=10):
            "mean_steps": sum(r[3] for r in rows) / episodes,
            "mean_return": sum(r[2] for r in rows) / episodes}
     if config.task == "line-follow":
-        out["lap_rate"] = sum(r[4]["lap"] for r in rows) / episodes
-        laps = [r[3] for r in rows if r[4]["lap"]]
+        known = [r for r in rows if r[4]["lap"] is not None]  # a real robot sees no laps
+        out["lap_rate"] = sum(r[4]["lap"] for r in known) / len(known) if known else None
+        laps = [r[3] for r in known if r[4]["lap"]]
         out["mean_lap_steps"] = sum(laps) / len(laps) if laps else None
     elif config.task == "walker":
         out["mean_speed_mm_s"] = sum(r[4]["speed_mm_s"] for r in rows) / episodes

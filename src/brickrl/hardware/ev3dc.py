@@ -207,7 +207,8 @@ class Ev3DcBrick(Brick):
 
     def _connect(self):
         """Open the link and check that each port holds the device its role needs."""
-        self.link.open(self.timeout_s)
+        if not self.link.is_open():
+            self.link.open(self.timeout_s)
         self._open = True
         checks, at, ops = [], 0, b""
         for role, port in sorted(self._ports.items()):
@@ -265,8 +266,45 @@ def _type_name(found):
     return "{}: nothing connected".format(found) if found == dc.TYPE_NONE else str(found)
 
 
-def open_ev3(spec, left="outB", right="outC", lights=None, ir=None, touch=None, channel=1, **kwargs):
-    """The Ev3DcBrick of an ``ev3:usb``, ``ev3:bt:MAC`` or ``ev3:wifi:HOST[:PORT]`` spec."""
+def plugged(link, timeout_s=TIMEOUT_S):
+    """The device type in each input port ("in1".."in4"), in one command over ``link``
+    (opened here and left open)."""
+    link.open(timeout_s)
+    ops = b"".join(dc.get_typemode(i, 2 * i) for i in range(4))
+    link.send(dc.frame(1, ops, 8))
+    counter, status, memory = dc.unframe(link.receive(timeout_s))
+    if status != dc.DIRECT_REPLY or len(memory) != 8:
+        raise ConnectionError("the EV3 did not say what its sensors are")
+    return dict((port, memory[2 * i]) for i, port in enumerate(_ports.INPUTS))
+
+
+def robot_ports(found):
+    """The ports of the robot ``found`` (port -> device type) is, by the default ports
+    (``hardware.DEFAULT_PORTS``): an infrared sensor on 4 is the beacon seeker, colour
+    sensors on 1 and 4 the line follower."""
+    from . import DEFAULT_PORTS
+
+    for task in ("beacon", "line-follow"):
+        ports = DEFAULT_PORTS[task]
+        wanted = [(p, dc.TYPE_COLOR) for p in ports.get("lights", {}).values()]
+        wanted += [(ports["ir"], dc.TYPE_IR)] if "ir" in ports else []
+        if all(found[p] == t for p, t in wanted):
+            return ports
+    raise ValueError("the EV3 is neither the line follower (colour sensors on 1 and 4) nor the beacon seeker "
+                     "(infrared sensor on 4); its ports 1-4 hold device types {}".format(
+                         ", ".join(_type_name(found[p]) for p in _ports.INPUTS)))
+
+
+def open_ev3(spec, **ports):
+    """The Ev3DcBrick of an ``ev3:usb``, ``ev3:bt:MAC`` or ``ev3:wifi:HOST[:PORT]`` spec;
+    without ports, those of the robot its sensors show (``robot_ports``)."""
     from .ev3links import parse
 
-    return Ev3DcBrick(parse(spec), left, right, lights, ir, touch, channel, **kwargs)
+    link = parse(spec)
+    if not ports:
+        try:
+            ports = robot_ports(plugged(link))
+        except (OSError, ValueError):
+            link.close()
+            raise
+    return Ev3DcBrick(link, **ports)

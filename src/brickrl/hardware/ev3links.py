@@ -33,6 +33,9 @@ class StreamLink:
     def __init__(self):
         self._sock = None
 
+    def is_open(self):
+        return self._sock is not None
+
     def open(self, timeout_s):
         self.close()
         self._sock = self._connect(timeout_s)
@@ -126,6 +129,9 @@ class UsbLink:
     def __init__(self, device=None):
         self._injected = device
         self._device = None
+
+    def is_open(self):
+        return self._device is not None
 
     def open(self, timeout_s):
         self.close()

@@ -26,21 +26,19 @@ def load_calibration(path):
         raise ValueError("{} is not a brickrl calibration: {}".format(path, e)) from None
 
 
-def connect(robot, task="line-follow"):
-    """The Brick of a robot spec; a stock EV3's sensors are those of ``task`` at their
-    default ports (``hardware.DEFAULT_PORTS``)."""
+def connect(robot):
+    """The Brick of a ``remote:HOST:PORT`` or ``ev3:...`` spec."""
     if isinstance(robot, str) and robot.startswith("ev3:"):
-        from . import DEFAULT_PORTS
         from .ev3dc import open_ev3
 
-        return open_ev3(robot, **DEFAULT_PORTS[task])
+        return open_ev3(robot)
     host, port = parse_robot(robot)
     return RemoteBrick(host, port, read_token())
 
 
 def robot_task(name, robot, options, reward=None, calibration=None):
     """The ``RobotTask`` ``name`` over ``robot``."""
-    brick = connect(robot, name)
+    brick = connect(robot)
     cal = None
     if name == "line-follow":
         if calibration is None:
