@@ -35,8 +35,8 @@ FAKES = os.path.join(HERE, "fakes")
 _spec = importlib.util.spec_from_file_location("fakestock", os.path.join(FAKES, "fakestock.py"))
 fakestock = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(fakestock)
-BEACON_SEEKER, COLOR, LINE_FOLLOWER, NONE = fakestock.BEACON_SEEKER, fakestock.COLOR, fakestock.LINE_FOLLOWER, fakestock.NONE
-FakeStockBrick = fakestock.FakeStockBrick
+FakeStockBrick, BEACON_SEEKER, LINE_FOLLOWER = fakestock.FakeStockBrick, fakestock.BEACON_SEEKER, fakestock.LINE_FOLLOWER
+COLOR, NONE = fakestock.COLOR, fakestock.NONE
 
 LIGHTS = {"left": "in1", "right": "in4"}
 DEADMAN_S = 0.3  # the bound; the adapter's default is 200 ms

@@ -32,7 +32,6 @@ _OUTPUTS = dict((p, i) for i, p in enumerate(_ports.OUTPUTS))
 _INPUTS = dict((p, i) for i, p in enumerate(_ports.INPUTS))
 _KINDS = {"light": (dc.TYPE_COLOR, "EV3 colour sensor"), "ir": (dc.TYPE_IR, "EV3 infrared sensor"),
           "touch": (dc.TYPE_TOUCH, "EV3 touch sensor")}
-_MODES = {"light": 0, "ir": 1, "touch": 0}  # COL-REFLECT, IR-SEEK, TOUCH (typedata.rcf)
 
 
 class Ev3DcBrick(Brick):
@@ -73,7 +72,7 @@ class Ev3DcBrick(Brick):
         self._zero = {"left": 0, "right": 0}
         try:
             self._connect()
-        except ValueError:
+        except Exception:
             self.link.close()
             raise
         self._zero = {"left": self._counts["left"], "right": self._counts["right"]}
