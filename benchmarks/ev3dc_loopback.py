@@ -5,9 +5,10 @@ Run from the project root: ``python benchmarks/ev3dc_loopback.py``. It reports:
 - decisions per second of the line-follow step (drive, wait, two lights, buttons)
   with the task's 30 ms period and with a 1 ms one (what the link and the fake cost);
 - requests and replies per decision, as the fake counted them;
-- how long after the last reply the motors stopped in the fake's world when the PC
-  goes silent, when the link drops, and when the PC process is killed (SIGKILL),
-  on the one monotonic clock of this process (the killed PC is a child process).
+- how long after the last command was carried out (its reply sent) the motors stopped
+  in the fake's world when the PC goes silent, when the link drops, and when the PC
+  process is killed (SIGKILL), on the one monotonic clock of this process (the killed
+  PC is a child process).
 
 The fake runs the simulator in real time; its figures are loopback's, not a brick's.
 """
@@ -73,7 +74,7 @@ def decisions(period_ms):
 def _stop_gap(fake):
     fake.catch_up()
     assert not fake.moving()
-    return (max(t for t, _ in fake.expiries) - fake.last_reply) * 1000
+    return (max(t for t, _ in fake.expiries) - fake.last_done) * 1000
 
 
 def deadman(how):
@@ -99,7 +100,7 @@ def deadman(how):
         time.sleep(0.5)
         gaps.append(_stop_gap(fake))
         fake.close()
-    return {"case": how, "trials": TRIALS, "max_ms_after_last_reply": round(max(gaps), 1),
+    return {"case": how, "trials": TRIALS, "max_ms_after_last_command": round(max(gaps), 1),
             "min_ms": round(min(gaps), 1)}
 
 

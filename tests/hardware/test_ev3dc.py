@@ -160,9 +160,9 @@ def test_a_wait_on_the_pc_side_passes_on_the_brick(fake):
 
 
 def _deadline_gap(fake):
-    """How long after the last reply the fake's motors ran out."""
+    """How long after the last command was carried out (and answered) the motors ran out."""
     last = max(t for t, _ in fake.expiries)
-    return last - fake.last_reply
+    return last - fake.last_done
 
 
 def test_motors_stop_within_300_ms_of_the_pc_going_silent(fake):
@@ -172,11 +172,11 @@ def test_motors_stop_within_300_ms_of_the_pc_going_silent(fake):
     for _ in range(5):
         task.step(0)
     assert fake.moving()
-    silent_from = fake.last_reply
+    silent_from = fake.last_done
     time.sleep(0.6)
     assert not fake.moving()
     assert {side for _, side in fake.expiries} == {"left", "right"}
-    assert 0 < _deadline_gap(fake) <= DEADMAN_S and fake.last_reply == silent_from
+    assert 0 < _deadline_gap(fake) <= DEADMAN_S and fake.last_done == silent_from
     with fake.lock:
         pose = (fake.world.x, fake.world.y)
     time.sleep(0.1)

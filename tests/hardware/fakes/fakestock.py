@@ -116,7 +116,8 @@ class FakeStockBrick:
         log: per command, the names of its operations (e.g. ["TIME_SPEED", ...]).
         waits: per command, its opTIMER_WAIT time in ms (0 without one).
         expiries: (time_s, side) when a timed motor operation ran out (this clock:
-            ``time.monotonic``); ``last_reply`` is when the last reply left.
+            ``time.monotonic``); ``last_done`` is when the last command was carried
+            out (its reply leaves then, if the link still stands).
         errors: every command refused, with the reason.
     """
 
@@ -128,7 +129,7 @@ class FakeStockBrick:
         self.lock = threading.Lock()
         self.commands = self.replies = self.connections = 0
         self.log, self.waits, self.expiries, self.errors = [], [], [], []
-        self.last_reply = None
+        self.last_done = None
         self.motors = {"left": [0, None], "right": [0, None]}  # speed, deadline (None: not timed)
         self._now = time.monotonic()
         self._sock = socket.socket()
@@ -244,7 +245,6 @@ class FakeStockBrick:
             if reply is not None:
                 conn.sendall(reply)
                 self.replies += 1
-                self.last_reply = time.monotonic()
 
     # ---- one direct command
 
@@ -320,6 +320,7 @@ class FakeStockBrick:
                 raise Refused("opcode 0x{:02X} is not one this fake knows".format(op))
         self.log.append(names)
         self.waits.append(wait)
+        self.last_done = time.monotonic()
         if kind == 0x80:
             return None
         return struct.pack("<HHB", 3 + len(memory), counter, 0x02) + bytes(memory)
