@@ -243,8 +243,12 @@ class FakeStockBrick:
                 conn.sendall(struct.pack("<HHB", 3, struct.unpack_from("<H", body)[0] if length >= 2 else 0, 0x04))
                 return
             if reply is not None:
-                conn.sendall(reply)
-                self.replies += 1
+                self.replies += 1  # before it leaves: the client may look as soon as it has it
+                try:
+                    conn.sendall(reply)
+                except OSError:
+                    self.replies -= 1
+                    raise
 
     # ---- one direct command
 
@@ -292,7 +296,9 @@ class FakeStockBrick:
                 end = time.monotonic() + ms / 1000.0
                 time.sleep(max(0.0, end - time.monotonic()))
                 with self.lock:
-                    self._catch_up(max(end, time.monotonic()))
+                    # The readings are the world's at the wait's end, even when this
+                    # thread woke late on a loaded machine (a brick's timer would not).
+                    self._catch_up(end)
                 wait += ms
                 names.append("TIMER_WAIT")
             elif op == 0x99:  # opINPUT_DEVICE
