@@ -35,8 +35,8 @@ FAKES = os.path.join(HERE, "fakes")
 _spec = importlib.util.spec_from_file_location("fakestock", os.path.join(FAKES, "fakestock.py"))
 fakestock = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(fakestock)
-FakeStockBrick, BEACON_SEEKER, LINE_FOLLOWER = fakestock.FakeStockBrick, fakestock.BEACON_SEEKER, fakestock.LINE_FOLLOWER
-COLOR, NONE = fakestock.COLOR, fakestock.NONE
+FakeStockBrick, BEACON_SEEKER = fakestock.FakeStockBrick, fakestock.BEACON_SEEKER
+LINE_FOLLOWER, COLOR, NONE = fakestock.LINE_FOLLOWER, fakestock.COLOR, fakestock.NONE
 
 LIGHTS = {"left": "in1", "right": "in4"}
 DEADMAN_S = 0.3  # the bound; the adapter's default is 200 ms
@@ -324,10 +324,12 @@ class FakeHid:
 
 
 def test_the_usb_link_carries_the_same_commands_in_hid_reports(fake):
-    brick = Ev3DcBrick(UsbLink(FakeHid(fake)), lights=LIGHTS)
+    hid = FakeHid(fake)
+    brick = Ev3DcBrick(UsbLink(hid), lights=LIGHTS)
     with fake.lock:
         truth = fake.world.light("left")
-    assert abs(brick.light("left") - truth) <= 3
+    hid.pending.append(struct.pack("<HHB", 4, 0x7777, 2) + b"\x63")  # a late reply to an older command
+    assert abs(brick.light("left") - truth) <= 3  # skipped: the counter is not this command's
     brick.drive(20, 20)
     brick.wait(30)
     assert brick.buttons() == [] and fake.log[-1][:2] == ["TIME_SPEED", "TIME_SPEED"]

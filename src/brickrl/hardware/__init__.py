@@ -3,6 +3,7 @@
 - ``ev3dev2``: python-ev3dev2 on the ev3dev image (Python 3.5 on the brick);
 - ``pybricks``: LEGO Education's EV3 MicroPython (the Pybricks v2.0 API);
 - ``server`` / ``remote``: the Brick operations over TCP, brick side and PC side.
+- ``ev3dc``: a stock-firmware EV3 from the PC, by LEGO's direct commands.
 
 Importing this package imports no hardware library: each adapter imports its own
 library when it is built, and says how to install it when it is missing. Modules that

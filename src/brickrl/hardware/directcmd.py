@@ -17,8 +17,7 @@ to a real brick (README, "A stock-firmware EV3").
 
 import struct
 
-DIRECT_COMMAND_REPLY = 0x00
-DIRECT_COMMAND_NO_REPLY = 0x80
+DIRECT_COMMAND_REPLY = 0x00  # (0x80 would ask for no reply; every command here wants one)
 DIRECT_REPLY = 0x02
 DIRECT_REPLY_ERROR = 0x04
 
@@ -81,12 +80,11 @@ def lv(index):
     return bytes((0x40 | index,))
 
 
-def frame(counter, ops, global_size, local_size=0, reply=True):
-    """The message of a direct command: length, counter, type, header, ``ops``."""
+def frame(counter, ops, global_size, local_size=0):
+    """The message of a direct command wanting a reply: length, counter, type, header, ``ops``."""
     if not 0 <= global_size <= MAX_GLOBAL or not 0 <= local_size <= 63:
         raise ValueError("direct command memory out of range: {} global, {} local".format(global_size, local_size))
-    body = struct.pack("<HBH", counter, DIRECT_COMMAND_REPLY if reply else DIRECT_COMMAND_NO_REPLY,
-                       global_size | local_size << 10) + ops
+    body = struct.pack("<HBH", counter, DIRECT_COMMAND_REPLY, global_size | local_size << 10) + ops
     return struct.pack("<H", len(body)) + body
 
 

@@ -69,13 +69,11 @@ class Ev3DcBrick(Brick):
         self.requests = 0
         self.reconnects = 0
         self._start = clock()
-        self._zero = {"left": 0, "right": 0}
         try:
-            self._connect()
+            self._zero = self._connect()  # angles count from here
         except Exception:
             self.link.close()
             raise
-        self._zero = {"left": self._counts["left"], "right": self._counts["right"]}
 
     # ---- the Brick interface
 
@@ -205,7 +203,8 @@ class Ev3DcBrick(Brick):
         return out
 
     def _connect(self):
-        """Open the link and check that each port holds the device its role needs."""
+        """Open the link, check that each port holds the device its role needs; the
+        tacho counts now."""
         if not self.link.is_open():
             self.link.open(self.timeout_s)
         self._open = True
@@ -229,8 +228,7 @@ class Ev3DcBrick(Brick):
             elif found != _KINDS[kind][0]:
                 raise ValueError("port {} ({}) has no {} (device type {})".format(port, role, _KINDS[kind][1],
                                                                                _type_name(found)))
-        self._counts = {"left": struct.unpack_from("<i", memory, at)[0],
-                        "right": struct.unpack_from("<i", memory, at + 4)[0]}
+        return {"left": struct.unpack_from("<i", memory, at)[0], "right": struct.unpack_from("<i", memory, at + 4)[0]}
 
     def _request(self, ops, global_size, local_size, wait_s):
         """One command and its reply; the link is reopened once if it fails."""
@@ -244,10 +242,10 @@ class Ev3DcBrick(Brick):
                     self.reconnects += 1
                 self.link.send(message)
                 self.requests += 1
-                while True:
+                while True:  # skipping any late reply to a command given up on
                     counter, status, memory = dc.unframe(self.link.receive(self.timeout_s + wait_s))
                     if counter == self._counter:
-                        break  # an older counter: the reply of a command given up on
+                        break
                 break
             except OSError as e:
                 self.link.close()
