@@ -98,7 +98,8 @@ class WifiLink(StreamLink):
 
 
 class BluetoothLink(StreamLink):
-    """RFCOMM channel 1 to the paired brick ``mac`` (Linux and Windows sockets)."""
+    """RFCOMM channel 1 to the paired brick ``mac`` (Python's Bluetooth sockets: Linux;
+    recent Windows builds are said to have them; macOS has none)."""
 
     name = "Bluetooth"
 
@@ -108,7 +109,7 @@ class BluetoothLink(StreamLink):
 
     def _connect(self, timeout_s):
         if not hasattr(socket, "AF_BLUETOOTH"):
-            raise RuntimeError("this Python has no Bluetooth sockets (Linux or Windows needed); use ev3:usb or "
+            raise RuntimeError("this Python has no Bluetooth sockets (Linux has them); use ev3:usb or "
                                "ev3:wifi:HOST")
         sock = socket.socket(socket.AF_BLUETOOTH, socket.SOCK_STREAM, socket.BTPROTO_RFCOMM)
         sock.settimeout(timeout_s)
