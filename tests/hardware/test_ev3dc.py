@@ -350,6 +350,9 @@ def test_unknown_robots_and_missing_calibrations_are_one_line_cli_errors(fake, t
     result = CliRunner().invoke(main, ["train", "line-follow", "--agent", "sarsa", "--robot", "ev3:serial",
                                        "--out", str(tmp_path / "r")])
     assert result.exit_code == 2 and "robot must be ev3:usb, ev3:bt:MAC or ev3:wifi:HOST" in result.output
+    result = CliRunner().invoke(main, ["train", "line-follow", "--agent", "sarsa", "--robot", "ev4:usb",
+                                       "--out", str(tmp_path / "q")])
+    assert result.exit_code == 2 and "robot must be remote:HOST:PORT, ev3:usb, ev3:bt:MAC or" in result.output
     result = CliRunner().invoke(main, ["train", "line-follow", "--agent", "sarsa", "--robot", spec(fake),
                                        "--out", str(tmp_path / "s")])
     assert result.exit_code == 2 and "task.calibration=FILE" in result.output

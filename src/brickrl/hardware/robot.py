@@ -32,6 +32,9 @@ def connect(robot):
         from .ev3dc import open_ev3
 
         return open_ev3(robot)
+    if not (isinstance(robot, str) and robot.startswith("remote:")):
+        raise ValueError("robot must be remote:HOST:PORT, ev3:usb, ev3:bt:MAC or ev3:wifi:HOST[:PORT], "
+                         "got {!r}".format(robot))
     host, port = parse_robot(robot)
     return RemoteBrick(host, port, read_token())
 
