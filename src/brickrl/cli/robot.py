@@ -69,7 +69,7 @@ def serve(host, port, token_file, sim_task, backend, task, deadman_ms):
 
 
 @click.command()
-@click.option("--robot", required=True, help="remote:HOST:PORT of a brickrl serve.")
+@click.option("--robot", required=True, help="remote:HOST:PORT of a brickrl serve, or a stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.")
 @click.option("--out", required=True, help="Where to write the calibration (JSON).")
 @friendly
 def calibrate(robot, out):

@@ -51,3 +51,8 @@ class Brick:
         """The names of the brick buttons pressed now ("left", "right", "up", "down",
         "center"), as a list."""
         raise NotImplementedError
+
+    def prompt(self, surface):
+        """Tell the robot what its user is being asked to do while calibrating ("light":
+        sensors over the paper, "dark": over the line). A real brick may show it; a
+        simulated user acts on it (``serve --sim``). By default it does nothing."""

@@ -47,7 +47,8 @@ class RunConfig:
                          option="--store")
     record: str = setting("test", "Which episodes keep step-by-step traces (for replay and reward-lab).",
                           choices=RECORD, option="--record")
-    robot: str = setting(None, "remote:HOST:PORT: train a real robot (brickrl serve) instead of the simulator.",
+    robot: str = setting(None, "A real robot instead of the simulator: remote:HOST:PORT (brickrl serve), or a "
+                         "stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.",
                          option="--robot", sweep=False)
 
     def check(self):

@@ -225,7 +225,10 @@ def evaluate(run_dir, episodes=10):
     """Greedy test episodes of a run's learned agent (from its store); returns a summary."""
     _, status, _ = load_run(run_dir)
     run = load_trained(run_dir)
-    rows = [run.episode(EVALUATION_EPISODES + k, "test")[0] for k in range(episodes)]
+    try:
+        rows = [run.episode(EVALUATION_EPISODES + k, "test")[0] for k in range(episodes)]
+    finally:
+        run.close()
     out = {"run_dir": run_dir, "status": status.get("status"), "episodes": episodes,
            "mean_steps": sum(r.steps for r in rows) / episodes,
            "mean_return": sum(r.ret for r in rows) / episodes}

@@ -1,6 +1,8 @@
-"""Connecting the PC's trainer to a real robot: ``--robot remote:HOST:PORT``.
+"""Connecting the PC's trainer to a real robot: ``--robot remote:HOST:PORT`` (``brickrl
+serve`` on the brick), or a stock-firmware EV3 by direct commands: ``ev3:usb``,
+``ev3:bt:MAC``, ``ev3:wifi:HOST``.
 
-The token comes from BRICKRL_TOKEN; the line follower's light scaling from a file
+A remote robot's token comes from BRICKRL_TOKEN; the line follower's light scaling from a file
 ``brickrl calibrate`` wrote, given as ``--param task.calibration=FILE``.
 """
 
@@ -23,9 +25,17 @@ def load_calibration(path):
 
 
 def connect(robot, readings=()):
-    """The Brick of a ``remote:HOST:PORT`` spec. With ``readings`` (what a task reads
-    each step, as ``RemoteBrick.sense`` takes them) a decision costs two round trips:
-    see ``SensingBrick``."""
+    """The Brick of a ``remote:HOST:PORT`` or ``ev3:...`` spec. ``readings`` are what a
+    task reads each step (as ``RemoteBrick.sense`` takes them): over a remote link a
+    decision then costs two round trips (see ``SensingBrick``); a stock EV3 answers all
+    of a step in one direct command anyway (``ev3dc``)."""
+    if isinstance(robot, str) and robot.startswith("ev3:"):
+        from .ev3dc import open_ev3
+
+        return open_ev3(robot)
+    if not (isinstance(robot, str) and robot.startswith("remote:")):
+        raise ValueError("robot must be remote:HOST:PORT, ev3:usb, ev3:bt:MAC or ev3:wifi:HOST[:PORT], "
+                         "got {!r}".format(robot))
     host, port = parse_robot(robot)
     remote = RemoteBrick(host, port, read_token())
     return SensingBrick(remote, readings) if readings else remote
