@@ -32,7 +32,7 @@ from ..core.store import Store
 from .calibrate import calibrate_until_good
 from .encoding import EncodedTask, encoder
 from .pace import PacedBrick
-from .robot_task import RobotTask
+from .robot_task import ROBOT_TASKS
 from .ui import wait_press, wait_release
 
 FORMAT = 1
@@ -99,8 +99,9 @@ class Program:
 
     def build_task(self, fresh_calibration=False):
         c = self.config
-        cal = self.calibration(fresh_calibration) if c["task"] == "line-follow" else None
-        task = RobotTask(c["task"], self.paced, c["options"], cal, c.get("reward"))
+        make, calibrated = ROBOT_TASKS[c["task"]]
+        cal = self.calibration(fresh_calibration) if calibrated else None
+        task = make(self.paced, c["options"], cal, c.get("reward"))
         self.task = EncodedTask(task, encoder(c["encoding"]))
 
     def episode(self):
@@ -138,7 +139,7 @@ class Program:
                                                                    row["return"])
                 elif name == "up":
                     self.mode = "test" if self.mode == "train" else "train"
-                elif name == "right" and self.config["task"] == "line-follow":
+                elif name == "right" and ROBOT_TASKS[self.config["task"]][1]:
                     self.build_task(fresh_calibration=True)
                     last = "calibrated"
                 elif name == "down":

@@ -1,74 +1,60 @@
 """The core tasks over a real robot, where only a person knows when an episode is over.
 
 Vamplew ended each episode by hand; here a press of the centre button does, or, for
-the beacon, arrival as the robot itself sees it: the beacon close and straight ahead.
-A real robot gives no truth (no progress along a track, no position), so ``info()``
-reports the figures the simulator would, as None where unknown. Python 3.5 syntax:
-the on-brick program and the PC's remote training both use it.
+the beacon, arrival as the robot itself sees it: the beacon close and straight ahead
+(``core.tasks.beacon.arrived_by_reading``). A real robot gives no truth (no progress
+along a track, no position), so ``info()`` reports the figures the simulator would, as
+None where unknown. ``line_follow`` and ``beacon`` build the two tasks a robot runs;
+``ROBOT_TASKS`` is how the brick program finds one by its name. Python 3.5 syntax: the
+on-brick program and the PC's remote training both use it.
 """
 
-from ..core.tasks.beacon import ARRIVE_DISTANCE, ARRIVE_HEADING, BeaconTask, arrived_by_reading
-from ..core.tasks.line_follow import LineFollowTask
+from ..core.tasks.beacon import BeaconTask, arrived_by_reading
+from ..core.tasks.line_follow import DEFAULT_REWARD, LineFollowTask
 from .ui import wait_press
 
 
 class RobotTask:
-    """A line-follow or beacon task over ``brick``; episodes end on a centre press.
+    """A core task over ``brick``; episodes end on a centre press (or on ``ending``).
 
     Args:
-        name: "line-follow" or "beacon".
         brick: a Brick.
-        options: the task's options (``period_ms``, bins, ...).
-        calibration: the light sensors' ``Calibration`` (line-follow).
-        reward: a line-follow reward name or callable.
+        build: ``build(episode_over)`` -> the core task, which calls ``episode_over()``
+            after each step.
+        figures: ``figures()`` -> what ``info()`` reports beside ``stopped``: the
+            simulator's figures, None where a robot cannot know them.
+        ending: an object whose call tells whether the step just taken also ended the
+            episode (arrival), with ``reset()`` for a new episode; or None.
         wait_for_start: ``reset`` stops the motors and waits for a centre press, so
             that a person can put the robot back first (the PC's trainer runs
             episodes back to back; the brick program has its own idle loop).
     """
 
-    def __init__(self, name, brick, options, calibration=None, reward=None, arrive_distance=ARRIVE_DISTANCE,
-                 arrive_heading=ARRIVE_HEADING, wait_for_start=False):
-        self.name = name
-        self.wait_for_start = wait_for_start
+    def __init__(self, brick, build, figures, ending=None, wait_for_start=False):
         self.brick = brick
+        self.figures = figures
+        self.ending = ending
+        self.wait_for_start = wait_for_start
         self.stopped = False
-        self.arrive_distance = arrive_distance
-        self.arrive_heading = arrive_heading
-        self._arrived = False
-        if name == "line-follow":
-            if calibration is None:
-                raise ValueError("line following on a robot needs a calibration of its light sensors")
-            self.task = LineFollowTask(brick, calibration, self.episode_over, reward or "forward-on-track",
-                                       options["period_ms"])
-            self.n_features = self.task.n_features
-        elif name == "beacon":
-            self.task = BeaconTask(brick, self.episode_over, self.arrived, self.crashed,
-                                   options["heading_bins"], options["distance_bins"], options["period_ms"])
-            self.n_states = self.task.n_states
-        else:
-            raise ValueError("task must be 'line-follow' or 'beacon', got {!r}".format(name))
+        self.task = build(self.episode_over)
         self.n_actions = self.task.n_actions
         self.heuristic = self.task.heuristic
-
-    def arrived(self):
-        """The beacon close and nearly straight ahead, in the step's own IR reading."""
-        self._arrived = arrived_by_reading(self.task.reading, self.arrive_distance, self.arrive_heading)
-        return self._arrived
-
-    def crashed(self):
-        return False
+        for size in ("n_states", "n_features"):
+            if hasattr(self.task, size):
+                setattr(self, size, getattr(self.task, size))
 
     def episode_over(self):
         if "center" in self.brick.buttons():
             self.stopped = True
-        return self.stopped or self._arrived
+        return self.stopped or bool(self.ending and self.ending.seen)
 
     def reset(self, rng):
         if self.wait_for_start:
             self.brick.stop()
             wait_press(self.brick, ("center",))
         self.stopped = False
-        self._arrived = False
+        if self.ending:
+            self.ending.reset()
         return self.task.reset(rng)
 
     def step(self, action):
@@ -79,7 +65,53 @@ class RobotTask:
 
     def info(self):
         """What is known at the episode's end; None where only a simulator would know."""
-        if self.name == "line-follow":
-            return {"progress": None, "best_progress": None, "bends": None, "lap": None,
-                    "stopped": self.stopped}
-        return {"arrived": self._arrived, "crashed": None, "stopped": self.stopped}
+        info = self.figures()
+        info["stopped"] = self.stopped
+        return info
+
+
+def line_follow(brick, options, calibration, reward=None, wait_for_start=False):
+    """Vamplew's line follower over ``brick``, its light sensors scaled by ``calibration``."""
+    if calibration is None:
+        raise ValueError("line following on a robot needs a calibration of its light sensors")
+
+    def build(episode_over):
+        return LineFollowTask(brick, calibration, episode_over, reward or DEFAULT_REWARD, options["period_ms"])
+
+    return RobotTask(brick, build, lambda: {"progress": None, "best_progress": None, "bends": None, "lap": None},
+                     wait_for_start=wait_for_start)
+
+
+class Arrival:
+    """The beacon task's arrival, from the step's own IR reading (the core task asks
+    after each step); ``seen`` remembers it for the episode's end."""
+
+    def __init__(self):
+        self.task = None
+        self.seen = False
+
+    def __call__(self):
+        self.seen = arrived_by_reading(self.task.reading)
+        return self.seen
+
+    def reset(self):
+        self.seen = False
+
+
+def beacon(brick, options, calibration=None, reward=None, wait_for_start=False):
+    """The SOQ paper's beacon seeker over ``brick``; an episode also ends on arrival.
+    A robot knows no crashes (``calibration`` and ``reward`` are not used: the reward is fixed)."""
+    arrival = Arrival()
+
+    def build(episode_over):
+        arrival.task = BeaconTask(brick, episode_over, arrival, lambda: False, options["heading_bins"],
+                                  options["distance_bins"], options["period_ms"])
+        return arrival.task
+
+    return RobotTask(brick, build, lambda: {"arrived": arrival.seen, "crashed": None}, ending=arrival,
+                     wait_for_start=wait_for_start)
+
+
+ROBOT_TASKS = {"line-follow": (line_follow, True), "beacon": (beacon, False)}
+"""Task name -> (its constructor over a robot, whether it needs a light calibration): how
+the brick program, which has no task specs, finds its task."""

@@ -30,9 +30,9 @@ READINGS = (("beacon",), ("buttons",))
 
 def make_robot(robot, options, reward):
     from brickrl.hardware.robot import connect
-    from brickrl.hardware.robot_task import RobotTask
+    from brickrl.hardware.robot_task import beacon
 
-    return RobotTask(SPEC.name, connect(robot, READINGS), options, None, reward, wait_for_start=True)
+    return beacon(connect(robot, READINGS), options, wait_for_start=True)
 
 
 def metrics(info):

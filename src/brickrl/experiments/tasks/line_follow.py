@@ -40,7 +40,7 @@ episode): over a remote link they come in one ``sense`` round trip."""
 
 def make_robot(robot, options, reward):
     from brickrl.hardware.robot import connect, load_calibration
-    from brickrl.hardware.robot_task import RobotTask
+    from brickrl.hardware.robot_task import line_follow
 
     brick = connect(robot, READINGS)
     if options["calibration"] is None:
@@ -52,7 +52,7 @@ def make_robot(robot, options, reward):
     except ValueError:
         brick.close()
         raise
-    return RobotTask(SPEC.name, brick, options, calibration, reward, wait_for_start=True)
+    return line_follow(brick, options, calibration, reward, wait_for_start=True)
 
 
 def metrics(info):
