@@ -11,6 +11,27 @@ from brickrl.experiments.runconfig import RunConfig
 from .group import echo_json, friendly
 
 
+def say(message):
+    """One line of what a command did to load or keep a run (stderr, beside the results)."""
+    click.echo(message, err=True)
+
+
+def plural(n, word):
+    return "{} {}{}".format(n, word, "" if n == 1 else "s")
+
+
+def reward_code(spec):
+    """The ``RewardCode`` of a ``--reward file.py:function``; None for a built-in name or none."""
+    from brickrl.experiments.rewards import RewardCode, is_file_spec
+
+    return RewardCode.from_file(spec) if is_file_spec(spec) else None
+
+
+def accept_loss_option(command):
+    return click.option("--accept-loss", is_flag=True,
+                        help="Use the run's store even if it lost part of the run (said on stderr).")(command)
+
+
 def parse_params(pairs):
     """``key=value`` pairs into (agent params, task params); values are JSON or strings."""
     agent, task = {}, {}
@@ -63,19 +84,51 @@ def demo(out, seeds, episodes):
     from brickrl.experiments.demo import run_demo
 
     s = run_demo(out, seeds, episodes)
-    click.echo("Line following on the vamplew mat, {} seeds x {} episodes (Vamplew's linear Sarsa)".format(
-        seeds, episodes))
-    click.echo("  heuristic lap:               {:.0f} steps".format(s["heuristic_lap_steps"]))
-    first, lap, ratio = s["first_test_lap_episode"], s["final_test_lap_steps"], s["ratio_to_heuristic"]
-    none = "no seed lapped within {} episodes".format(episodes)
-    click.echo("  first greedy lap (median):   {}".format(
-        "episode {:g}".format(first["median"]) if first["median"] else none))
-    click.echo("  learned greedy lap (median): {}".format(
-        "{:.0f} steps".format(lap["median"]) if lap["median"] else none))
-    click.echo("  learned / heuristic:         {}".format(
-        "{:.2f}".format(ratio["median"]) if ratio["median"] else "-"))
+    click.echo("Line following on the vamplew mat, {} x {} (Vamplew's linear Sarsa)".format(
+        plural(seeds, "seed"), plural(episodes, "episode")))
+    heuristic = s["heuristic_lap_steps"]
+    click.echo("  heuristic lap (median of {}):  {:.0f} steps".format(plural(heuristic["n"], "seed"),
+                                                                     heuristic["median"]))
+    for label, key, fmt in (("first greedy lap", "first_test_lap_episode", "episode {:g}"),
+                            ("learned greedy lap", "final_test_lap_steps", "{:.0f} steps"),
+                            ("learned / heuristic", "ratio_to_heuristic", "{:.2f}")):
+        stats = s[key]
+        click.echo("  {:<19} {}".format(label + ":", _median_text(stats, fmt, episodes)))
     click.echo("Replay (open in a browser): {}".format(os.path.abspath(s["replay"]["path"])))
     click.echo("Report: {}".format(os.path.abspath(out)))
+
+
+def _median_text(stats, fmt, episodes):
+    """A median with its n, and how the seeds without a figure enter (they do not)."""
+    if not stats["n_value"]:
+        return "no seed lapped within {} (n = {})".format(plural(episodes, "episode"), stats["n"])
+    text = "{} (median of {}".format(fmt.format(stats["median"]), plural(stats["n_value"], "seed"))
+    if stats["n_missing"]:
+        return text + " that lapped; {} of {} never lapped and are left out)".format(stats["n_missing"], stats["n"])
+    return text + ")"
+
+
+def _given(reward):
+    """A user's ``--reward`` for a command on an existing run, as the trainer takes it."""
+    if reward is None:
+        return None
+    from brickrl.experiments.rewards import RewardCode, is_file_spec
+
+    if is_file_spec(reward):
+        return RewardCode.from_file(reward)
+    return _Named(reward)
+
+
+class _Named:
+    """A built-in reward named with ``--reward`` (no code to pin or check)."""
+
+    sha256 = None
+
+    def __init__(self, spec):
+        self.spec = spec
+
+    def load(self):
+        return self.spec
 
 
 def config_options(command):
@@ -105,13 +158,15 @@ def config_options(command):
 @click.option("--out", default=None, help="Run directory (default runs/TASK-AGENT-sSEED).")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
 @click.option("--db", default=None, help="Also record the run in this results database.")
+@accept_loss_option
 @friendly
-def train(task, params, out, resume, db, **settings):
+def train(task, params, out, resume, db, accept_loss, **settings):
     """Train AGENT on TASK in the simulator, with a greedy test every --test-every episodes.
 
     With --resume, the run's own settings are read from --out; give --episodes (the new
     total) and, if you like, --time-limit; other options given must match the run's."""
     from brickrl.experiments.results import ResultsDB
+    from brickrl.experiments.rewards import is_file_spec
     from brickrl.experiments.rundir import load_run
     from brickrl.experiments.trainer import train as train_run
 
@@ -125,11 +180,15 @@ def train(task, params, out, resume, db, **settings):
                  if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE}
         if params:
             given.update(params=agent_params, task_params=task_params)
+        # A reward file named again is checked against the run's pinned copy by its hash.
+        code = reward_code(given.pop("reward", None)) if is_file_spec(given.get("reward")) else None
         # The task and agent are always the user's: the trainer refuses them if they differ.
         config = load_run(out)[0].resumed_with(dict(given, task=task, agent=config.agent))
+    else:
+        code = reward_code(config.reward)
     out = out or os.path.join("runs", "{}-{}-s{}".format(task, config.agent, config.seed))
     results = ResultsDB(db) if db else None
-    summary = train_run(config, out, results, resume=resume)
+    summary = train_run(config, out, results, resume=resume, reward_code=code, accept_loss=accept_loss, say=say)
     echo_json(summary)
     click.echo("Run: {}".format(os.path.abspath(out)))
 
@@ -137,12 +196,14 @@ def train(task, params, out, resume, db, **settings):
 @click.command()
 @click.argument("run_dir")
 @click.option("--episodes", default=10, show_default=True, type=click.IntRange(min=1))
+@click.option("--reward", default=None, help="Score with this reward instead of the run's pinned one.")
+@accept_loss_option
 @friendly
-def evaluate(run_dir, episodes):
-    """Greedy test episodes of a run's learned agent."""
+def evaluate(run_dir, episodes, reward, accept_loss):
+    """Greedy test episodes of a run's learned agent (its store checked against the run)."""
     from brickrl.experiments.trainer import evaluate as evaluate_run
 
-    result = evaluate_run(run_dir, episodes)
+    result = evaluate_run(run_dir, episodes, _given(reward), accept_loss, say)
     result.pop("rows")
     echo_json(result)
 
@@ -158,10 +219,11 @@ def sweep(spec, db, workers, scheduler, out):
     """Run every configuration of a TOML SPEC over its seeds, into --db."""
     from brickrl.experiments.sweep import run_sweep
 
-    results = run_sweep(spec, db, workers, scheduler, out)
+    results = run_sweep(spec, db, workers, scheduler, out, say)
     failed = [r for r in results if "error" in r]
-    click.echo("{} runs: {} complete, {} failed; results in {}".format(
-        len(results), len(results) - len(failed), len(failed), db))
+    skipped = sum(1 for r in results if r.get("skipped"))
+    click.echo("{}: {} complete ({} already), {} failed; results in {}".format(
+        plural(len(results), "run"), len(results) - len(failed), skipped, len(failed), db))
     for r in failed:
         click.echo("  failed: {} {} seed {}: {}".format(r["config"]["task"], r["config"]["agent"],
                                                         r["config"]["seed"], r["error"]))
@@ -236,13 +298,15 @@ def bench(as_json, steps):
 @click.option("--mode", default="test", show_default=True, type=click.Choice(["test", "train"]))
 @click.option("--out", required=True, help="The HTML file to write.")
 @click.option("--png", default=None, help="Also write the trajectory as this PNG.")
+@click.option("--reward", default=None, help="Use this reward instead of the run's pinned one.")
+@accept_loss_option
 @friendly
-def replay(run_dir, episode, mode, out, png):
+def replay(run_dir, episode, mode, out, png, reward, accept_loss):
     """Write one recorded episode of RUN_DIR as a self-contained HTML page (opens offline)."""
     from brickrl.experiments.replay import replay as write_replay
     from brickrl.experiments.trajectory import trajectory_png
 
-    result = write_replay(run_dir, out, episode, mode)
+    result = write_replay(run_dir, out, episode, mode, _given(reward), accept_loss, say)
     click.echo("{} episode {}: {} steps; {} ({:.0f} KB)".format(
         result["mode"], result["episode"], result["steps"], os.path.abspath(out), result["bytes"] / 1024))
     if png:
@@ -269,8 +333,8 @@ def _echo_lab(result):
 
 
 def _echo_example(result):
-    click.echo("Vamplew's reward hack in the simulator: linear Sarsa, {} seeds x {} episodes".format(
-        result["seeds"], result["episodes"]))
+    click.echo("Vamplew's reward hack in the simulator: linear Sarsa, {} x {}".format(
+        plural(result["seeds"], "seed"), plural(result["episodes"], "episode")))
     for c in result["conditions"]:
         r = c["rates"]
         click.echo("{}: {} of {} episodes flagged (no-progress {}, turned-around {}, oscillating {}); "
@@ -297,7 +361,7 @@ def reward_lab(run_dir, reward, example, seeds, episodes, out, as_json):
 
     if example == bool(run_dir):
         raise ValueError("give either RUN_DIR or --example")
-    result = lab.example(out, seeds, episodes) if example else lab.lab(run_dir, reward)
+    result = lab.example(out, seeds, episodes) if example else lab.lab(run_dir, reward, say)
     if as_json:
         echo_json(result)
     elif example:

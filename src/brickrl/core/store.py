@@ -138,6 +138,9 @@ class Store:
         fs: the file system (``core.fs``); default real files.
         compact_ratio: the journal is compacted when it would exceed this many
             snapshots in size (4: at most 25% of journal bytes are rewritten again).
+        identity: a string naming the run this store belongs to, kept in each
+            snapshot's meta; ``open`` refuses a snapshot of another identity (a store
+            copied from another run of the same shape). None: not kept, not checked.
 
     Attributes:
         seq: the sequence number of the last save (or of the recovered state).
@@ -145,7 +148,7 @@ class Store:
         snapshots: how many of its saves wrote a snapshot.
     """
 
-    def __init__(self, path, agent, rng=None, strategy="journal", fs=None, compact_ratio=4.0):
+    def __init__(self, path, agent, rng=None, strategy="journal", fs=None, compact_ratio=4.0, identity=None):
         if strategy not in STRATEGIES:
             raise ValueError("strategy must be one of {}, got {!r}".format(", ".join(STRATEGIES), strategy))
         if isinstance(compact_ratio, bool) or not isinstance(compact_ratio, (int, float)) or not compact_ratio > 0:
@@ -158,6 +161,7 @@ class Store:
         self.strategy = strategy
         self.fs = Files() if fs is None else fs
         self.compact_ratio = compact_ratio
+        self.identity = identity
         table = getattr(agent, "table", None)
         if not hasattr(table, "layout"):
             raise ValueError("the store cannot keep a {}".format(type(table).__name__))
@@ -273,6 +277,9 @@ class Store:
         if meta.get("agent") != agent or meta.get("table") != self.shape:
             raise ValueError("{} holds a {} over {}, not a {} over {}; it was left untouched".format(
                 name, meta.get("agent"), meta.get("table"), agent, self.shape))
+        if self.identity is not None and meta.get("identity") != self.identity:
+            raise ValueError("{} is the store of run {}, not of this run ({}); it was left untouched".format(
+                name, meta.get("identity"), self.identity))
 
     def _replay(self, journal, seq, state, lengths, report):
         pos = JOURNAL_HEADER_SIZE
@@ -382,6 +389,8 @@ class Store:
                 _round_all(col)
         state = State(cols, agent.episodes, agent.updates, agent.visits, self._rng_state())
         meta = {"agent": type(agent).__name__, "table": self.shape, "settings": _settings(agent)}
+        if self.identity is not None:
+            meta["identity"] = self.identity
         generation = self._generation + 1
         data = encode_snapshot(generation, self.seq + 1, meta, state, self.codes)
         slot = 0 if self._base_slot is None else 1 - self._base_slot

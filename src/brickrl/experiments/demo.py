@@ -5,6 +5,9 @@ The paper's agent (linear Sarsa, epsilon 0.05, alpha 0.1, gamma 0.9, the
 the result is printed and written as a report folder (learning curves and lap steps
 as PNG, ``summary.json``, the runs in ``results.db`` and their directories in ``runs/``),
 with the last greedy lap of seed 0 as ``replay.html`` and ``trajectory.png``.
+
+The heuristic's lap is its median over seeds, the statistic ``lap_steps.png`` shows;
+every figure carries its n (``stats.describe``). One demo at a time writes a folder.
 """
 
 import glob
@@ -13,11 +16,13 @@ import os
 import shutil
 
 from . import registry
+from .lock import lock_dir
 from .replay import replay
 from .report import report
 from .reproduce import PAPER_AGENT, line_seed, run_all
 from .runconfig import RunConfig
 from .stats import describe
+from .tasks import task_spec
 from .trajectory import trajectory_png
 
 OUTPUTS = ("results.db", "results.db-wal", "results.db-shm", "learning_curves.png", "lap_steps.png",
@@ -37,13 +42,20 @@ def _clear(out_dir):
 
 def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
     """Train, compare, report; returns the summary dict (also in ``summary.json``)."""
+    with lock_dir(out_dir, "demo output {}".format(out_dir)):
+        return _demo(out_dir, seeds, episodes, workers)
+
+
+def _demo(out_dir, seeds, episodes, workers):
     _clear(out_dir)
     jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s)) for s in range(seeds)]
     jobs += [("paper", RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                                  reward="forward-on-track")) for s in range(seeds)]
     grouped = run_all(jobs, out_dir, workers, os.path.join(out_dir, "runs"))
-    heuristic = sum(rows[-1].steps for _, rows in grouped["heuristic"]) / seeds
-    per_seed = [line_seed(rows, heuristic) for _, rows in grouped["paper"]]
+    success = task_spec("line-follow").success
+    heuristic = describe([rows[-1].steps if rows[-1].metrics.get(success) else None
+                          for _, rows in grouped["heuristic"]])
+    per_seed = [line_seed(rows, heuristic["median"]) for _, rows in grouped["paper"]]
     summary = {
         "task": "line-follow", "agent": "linear-sarsa (Vamplew: epsilon 0.05, alpha 0.1, gamma 0.9)",
         "seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic,

@@ -37,9 +37,19 @@ def policy_grid(run):
             obs = run.view.encode([left, right])
             row.append(_best(agent.table, obs) if tabular else agent.act(obs))
         cells.append(row)
-    title = ("learned table at the end of the run: best action per state" if tabular
-             else "greedy action of the linear agent at the end of the run, sampled over the readings")
-    return {"title": title, "cells": cells, "n": n}
+    return {"title": _title(run, tabular), "cells": cells, "n": n}
+
+
+def _title(run, tabular):
+    """What the grid shows, and after how much training: an agent that never learned
+    (no episode or no update in its store) is called untrained, never learned."""
+    agent = run.agent
+    what = "best action per state" if tabular else "greedy action, sampled over the readings"
+    if agent.episodes == 0 or agent.updates == 0:
+        return "untrained {} (its store holds no learning): {}".format(
+            "table" if tabular else "linear agent", what)
+    return "{} after {} training episodes ({} updates): {}".format(
+        "learned table" if tabular else "linear agent", agent.episodes, agent.updates, what)
 
 
 def cell_of(obs, n):

@@ -6,6 +6,12 @@ JSON literal. It shows the mat and the robot's path, animated (play, pause, a sc
 bar, ``#t=STEP`` in the URL to jump), charts of the sensor readings, actions, return
 and the truth the robot cannot sense, and, for line-follow agents, what the agent
 learned (``learned.policy_grid``), with the state being visited highlighted.
+
+A run directory may come from someone else, so nothing of it becomes markup: the
+template is filled in one pass (a value is never searched for another placeholder),
+text is HTML-escaped, and the episode is JSON inside ``<script type="application/json">``
+with ``<``, ``>``, ``&``, U+2028 and U+2029 escaped (the OWASP rule for JSON in HTML),
+read by the page with ``JSON.parse`` and shown with ``textContent`` only.
 """
 
 import base64
@@ -14,12 +20,13 @@ import io
 import json
 import math
 import os
+import re
 
 from PIL import Image
 
 from .learned import cell_of, policy_grid
 from .rundir import load_run
-from .traces import list_traces, read_trace
+from .traces import list_traces, read_trace, trace_path
 from .trainer import load_trained
 
 MAT_PX = 360
@@ -58,8 +65,12 @@ def mat_data_url(mat, longest=MAT_PX):
 
 
 def _round(value, digits):
-    if isinstance(value, bool) or value is None:
+    if value is None:
+        return None
+    if isinstance(value, bool):
         return value
+    if not isinstance(value, (int, float)):
+        raise ValueError("{!r} is not a number".format(value))
     return round(value, digits) if math.isfinite(value) else None
 
 
@@ -113,8 +124,23 @@ def policy_svg(grid, actions):
     return "".join(parts)
 
 
+PLACEHOLDER = re.compile(r"__([A-Z]+)__")
+_JSON_ESCAPES = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"}
+
+
+def script_json(data):
+    """``data`` as JSON that cannot end or break out of the script element holding it."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    return re.sub("[<>&\u2028\u2029]", lambda m: _JSON_ESCAPES[m.group(0)], text)
+
+
+def fill(page, values):
+    """The template with every ``__NAME__`` replaced by ``values[NAME]``, in one pass."""
+    return PLACEHOLDER.sub(lambda m: values[m.group(1)], page)
+
+
 def render(run, header, steps):
-    """The page's HTML for one episode's trace."""
+    """The page's HTML for one episode's trace (``header`` as ``traces.read_trace`` checked it)."""
     data, grid = episode_data(run, steps)
     config = run.config
     outcome = run.spec.outcome(steps[-1])
@@ -123,21 +149,25 @@ def render(run, header, steps):
     subtitle = "seed {}, reward {}, {} steps, {}".format(config.seed, reward, len(steps) - 1, outcome)
     with open(os.path.join(os.path.dirname(__file__), "replay_page.html")) as f:
         page = f.read()
-    # "</" inside a script literal would end the script early.
-    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
-    return (page.replace("__TITLE__", html.escape(title)).replace("__SUBTITLE__", html.escape(subtitle))
-            .replace("__POLICY__", policy_svg(grid, data["actions"]) if grid else "")
-            .replace("__DATA__", payload))
+    return fill(page, {"TITLE": html.escape(title), "SUBTITLE": html.escape(subtitle),
+                       "POLICY": policy_svg(grid, data["actions"]) if grid else "",
+                       "DATA": script_json(data)})
 
 
-def replay(run_dir, out, episode=None, mode="test"):
-    """Write the replay page of one recorded episode; returns {"path", "bytes", "episode", "mode", "steps"}."""
+def replay(run_dir, out, episode=None, mode="test", reward_code=None, accept_loss=False, say=None):
+    """Write the replay page of one recorded episode; returns {"path", "bytes", "episode", "mode", "steps"}.
+
+    The run's agent is loaded as ``trainer.load_trained`` checks it (``accept_loss``,
+    ``reward_code`` and ``say`` are its)."""
     episode, mode = pick_episode(run_dir, episode, mode)
-    run = load_trained(run_dir)
+    run = load_trained(run_dir, reward_code, accept_loss, say or (lambda message: None))
     if not run.spec.obs_names:
         raise ValueError("{} is a {} run, which replay does not show yet".format(run_dir, run.config.task))
     header, steps = read_trace(run_dir, episode, mode)
-    page = render(run, header, steps)
+    try:
+        page = render(run, header, steps)
+    except (ValueError, TypeError, KeyError, IndexError) as e:
+        raise ValueError("{}: damaged ({})".format(trace_path(run_dir, episode, mode), e)) from None
     folder = os.path.dirname(os.path.abspath(out))
     os.makedirs(folder, exist_ok=True)
     with open(out + ".tmp", "w") as f:

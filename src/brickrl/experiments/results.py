@@ -5,7 +5,8 @@ parallel workers can write to one file: each write is one short ``BEGIN IMMEDIAT
 transaction, and a busy database is waited for (``busy_timeout``), never skipped. A
 run is inserted as ``running`` before its first episode and becomes ``complete``
 only with its summary, in the same transaction; a run that raises becomes
-``failed`` with its error, so nothing half-done looks complete.
+``failed`` with its error, so nothing half-done looks complete. A sweep's run has the
+hash of its configuration (``config_hash``), so that a sweep run again finds it.
 """
 
 import json
@@ -24,7 +25,8 @@ CREATE TABLE IF NOT EXISTS runs (
     started REAL NOT NULL,
     finished REAL,
     error TEXT,
-    summary TEXT
+    summary TEXT,
+    config_hash TEXT
 );
 CREATE TABLE IF NOT EXISTS episodes (
     run_id INTEGER NOT NULL REFERENCES runs(id),
@@ -52,7 +54,16 @@ class ResultsDB:
         self.conn.execute("PRAGMA busy_timeout = {}".format(int(timeout_s * 1000)))
         self.conn.execute("PRAGMA journal_mode = WAL")
         self.conn.execute("PRAGMA foreign_keys = ON")
-        self._write(lambda c: [c.execute(statement) for statement in SCHEMA.split(";") if statement.strip()])
+        self._write(self._schema)
+
+    @staticmethod
+    def _schema(c):
+        for statement in SCHEMA.split(";"):
+            if statement.strip():
+                c.execute(statement)
+        # A database made before runs had a configuration hash gets the column.
+        if "config_hash" not in [row[1] for row in c.execute("PRAGMA table_info(runs)")]:
+            c.execute("ALTER TABLE runs ADD COLUMN config_hash TEXT")
 
     def _write(self, body):
         c = self.conn
@@ -65,19 +76,25 @@ class ResultsDB:
         c.execute("COMMIT")
         return result
 
-    def start_run(self, task, agent, seed, config, run_dir=None):
-        """Insert a run as running; returns its id. A run directory is one run: starting
-        it again (a resumed run) reuses its row, and its episodes are recorded afresh."""
+    def start_run(self, task, agent, seed, config, run_dir=None, config_hash=None):
+        """Insert a run as running; returns its id. A run directory, or a configuration
+        hash, is one run: starting it again (a resumed or repeated run) reuses its row,
+        and its episodes are recorded afresh."""
 
         def body(c):
-            row = c.execute("SELECT id FROM runs WHERE run_dir = ?", (run_dir,)).fetchone() if run_dir else None
-            values = (task, agent, seed, json.dumps(config, sort_keys=True), time.time())
+            row = None
+            if config_hash:
+                row = c.execute("SELECT id FROM runs WHERE config_hash = ?", (config_hash,)).fetchone()
+            if row is None and run_dir:
+                row = c.execute("SELECT id FROM runs WHERE run_dir = ?", (run_dir,)).fetchone()
+            values = (task, agent, seed, json.dumps(config, sort_keys=True), time.time(), run_dir, config_hash)
             if row is None:
-                return c.execute("INSERT INTO runs (task, agent, seed, config, started, run_dir, status) "
-                                 "VALUES (?, ?, ?, ?, ?, ?, 'running')", values + (run_dir,)).lastrowid
+                return c.execute("INSERT INTO runs (task, agent, seed, config, started, run_dir, config_hash, status) "
+                                 "VALUES (?, ?, ?, ?, ?, ?, ?, 'running')", values).lastrowid
             c.execute("DELETE FROM episodes WHERE run_id = ?", (row[0],))
-            c.execute("UPDATE runs SET task = ?, agent = ?, seed = ?, config = ?, started = ?, status = 'running', "
-                      "finished = NULL, error = NULL, summary = NULL WHERE id = ?", values + (row[0],))
+            c.execute("UPDATE runs SET task = ?, agent = ?, seed = ?, config = ?, started = ?, run_dir = ?, "
+                      "config_hash = ?, status = 'running', finished = NULL, error = NULL, summary = NULL "
+                      "WHERE id = ?", values + (row[0],))
             return row[0]
 
         return self._write(body)
@@ -101,18 +118,23 @@ class ResultsDB:
 
     def runs(self, status=None):
         """All runs as dicts (config and summary decoded), oldest first."""
-        query = "SELECT id, task, agent, seed, config, run_dir, status, error, summary FROM runs"
+        query = "SELECT id, task, agent, seed, config, run_dir, status, error, summary, config_hash FROM runs"
         args = ()
         if status:
             query += " WHERE status = ?"
             args = (status,)
         out = []
         for row in self.conn.execute(query + " ORDER BY id", args):
-            rid, task, agent, seed, config, run_dir, st, error, summary = row
+            rid, task, agent, seed, config, run_dir, st, error, summary, config_hash = row
             out.append({"id": rid, "task": task, "agent": agent, "seed": seed, "config": json.loads(config),
-                        "run_dir": run_dir, "status": st, "error": error,
+                        "run_dir": run_dir, "status": st, "error": error, "config_hash": config_hash,
                         "summary": json.loads(summary) if summary else None})
         return out
+
+    def by_hash(self):
+        """{config_hash: (status, run_dir)} of the runs that have one."""
+        return {h: (st, d) for h, st, d in self.conn.execute(
+            "SELECT config_hash, status, run_dir FROM runs WHERE config_hash IS NOT NULL")}
 
     def episodes(self, run_id, mode=None):
         """A run's episodes as dicts, in order."""
@@ -126,3 +148,29 @@ class ResultsDB:
 
     def close(self):
         self.conn.close()
+
+
+class Recorder:
+    """What a worker records instead of writing a database: the same calls as
+    ``ResultsDB``'s (``start_run``, ``add_episodes``, ``finish_run``, ``fail_run``),
+    kept in memory for the client to write."""
+
+    def __init__(self):
+        self.rows = {}
+
+    def start_run(self, *args, **kwargs):
+        self.rows = {}
+        return 1
+
+    def add_episodes(self, run_id, rows):
+        for row in rows:
+            self.rows[(row[0], row[1])] = row
+
+    def finish_run(self, run_id, summary):
+        pass
+
+    def fail_run(self, run_id, error):
+        pass
+
+    def episodes(self):
+        return sorted(self.rows.values(), key=lambda r: (r[0], r[1]))

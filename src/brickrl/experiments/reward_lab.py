@@ -13,19 +13,21 @@ runs retrained with ``forward-on-track``.
 
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from brickrl.core.tasks.line_follow import FORWARD, reward_function
 
 from .exploits import find_exploits
 from .reproduce import PAPER_AGENT
+from .lock import lock_dir
+from .progress import runs_progress
 from .rewards import load_reward
 from .runconfig import RunConfig
-from .rundir import load_run
+from .rundir import load_run, read_config
 from .tasks import task_spec
 from .taskview import make_task
 from .traces import list_traces, read_trace
-from .trainer import train
+from .trainer import run_reward, train
 
 KINDS = ("no-progress", "turned-around", "oscillating")
 
@@ -48,12 +50,14 @@ def rescore(steps, reward):
     return out
 
 
-def lab(run_dir, reward=None):
+def lab(run_dir, reward=None, say=None):
     """Re-score and check every recorded episode of a line-follow run trained with record "all".
 
     Args:
         run_dir: the run directory.
-        reward: a built-in reward name or ``file.py:function``; default the run's own.
+        reward: a built-in reward name or ``file.py:function``; default the run's own
+            (a reward file: the run's pinned copy, checked by ``trainer.run_reward``).
+        say: prints one line (which reward code runs).
 
     Returns:
         {"run_dir", "reward", "trained_with", "episodes": [per-episode dict], "flagged":
@@ -63,7 +67,8 @@ def lab(run_dir, reward=None):
     Raises:
         ValueError: not a run, not line-follow, no training traces, a bad reward.
     """
-    config, _, _ = load_run(run_dir)
+    load_run(run_dir)
+    config, meta = read_config(run_dir)
     if not task_spec(config.task).reward_files:
         raise ValueError("reward-lab works on runs of tasks whose reward can be replaced (line-follow); {} is a {} "
                          "run".format(run_dir, config.task))
@@ -73,7 +78,11 @@ def lab(run_dir, reward=None):
             run_dir, config.record))
     trained_with = config.reward or task_spec(config.task).default_reward
     spec = reward or trained_with
-    function = reward_function(load_reward(spec))
+    if reward is None:
+        code = run_reward(run_dir, config, meta, None, say or (lambda message: None))
+        function = reward_function(code.load() if code else spec)
+    else:
+        function = reward_function(load_reward(spec))
     task, _ = make_task(config.task, config.seed, config.task_params)
     pace = forward_pace(config)
     episodes = []
@@ -122,15 +131,26 @@ def example(out_dir, seeds=3, episodes=8, workers=None):
     """
     if os.path.exists(out_dir) and os.listdir(out_dir):
         raise ValueError("{} is not empty; choose another --out".format(out_dir))
+    with lock_dir(out_dir, "reward-lab output {}".format(out_dir)):
+        return _example(out_dir, seeds, episodes, workers)
+
+
+def _example(out_dir, seeds, episodes, workers):
     jobs = [(RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                        reward=reward, record="all"), os.path.join(out_dir, "{}-s{}".format(reward, s)))
             for reward in ("on-track", "forward-on-track") for s in range(seeds)]
     workers = workers or min(len(jobs), os.cpu_count() or 1)
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            dirs = list(pool.map(_train, jobs))
-    else:
-        dirs = [_train(job) for job in jobs]
+    dirs = [run_dir for _, run_dir in jobs]
+    with runs_progress("reward-lab example", len(jobs)) as bar:
+        if workers > 1:
+            with ProcessPoolExecutor(workers) as pool:
+                for future in as_completed([pool.submit(_train, job) for job in jobs]):
+                    future.result()
+                    bar.advance()
+        else:
+            for job in jobs:
+                _train(job)
+                bar.advance()
     on, fixed = dirs[:seeds], dirs[seeds:]
     conditions = [
         ("trained with on-track", on, None),

@@ -1,17 +1,32 @@
 """A run directory's files: created, checked, resumed, read; never left looking complete.
 
-A run directory holds ``config.json``, ``episodes.jsonl`` (one line per episode),
-the agent's store (``agent.store*``), ``status.json`` (running, complete or failed),
-``traces/`` (``traces.py``) and, only when the run is complete, ``summary.json``. JSON
-files are written to a temporary name, synced and renamed, so a crash leaves the old
-file or the new one.
+A run directory holds ``config.json`` (the ``RunConfig``, plus the run's ``identity``,
+also kept in its store, and the sha256 of its pinned reward ``reward.py``, if any),
+``episodes.jsonl`` (one line per episode), the agent's store (``agent.store*``),
+``status.json`` (running, complete or failed), ``traces/`` (``traces.py``), while a
+writer works ``writer.lock`` (``lock.py``) and, only when the run is complete,
+``summary.json``. JSON files are written to a temporary name, synced and renamed, so
+a crash leaves the old file or the new one.
+
+A run directory may come from someone else, so everything read here is checked: any
+damage is a ``ValueError`` of one line naming the file and what is wrong with it.
 """
 
 import json
+import math
 import os
+import uuid
 
 from .rows import EpisodeRow
 from .runconfig import RunConfig, resumable
+
+STATUSES = ("running", "complete", "failed")
+META = ("identity", "reward_sha256")
+"""``config.json``'s keys beside the ``RunConfig``'s."""
+
+
+class RunDamaged(ValueError):
+    """A file of a run directory is not what brickrl wrote."""
 
 
 def atomic_json(path, data):
@@ -23,6 +38,46 @@ def atomic_json(path, data):
     os.replace(tmp, path)
 
 
+def _text(path):
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise RunDamaged("{}: cannot be read: {}".format(path, e.strerror or e)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise RunDamaged("{}: not UTF-8 text (byte 0x{:02x} at {})".format(path, data[e.start], e.start)) from None
+
+
+def read_json(path, what="a JSON object"):
+    """The JSON object in ``path``; RunDamaged naming the file otherwise."""
+    try:
+        data = json.loads(_text(path))
+    except ValueError as e:
+        if isinstance(e, RunDamaged):
+            raise
+        raise RunDamaged("{}: not valid JSON ({})".format(path, e)) from None
+    if not isinstance(data, dict):
+        raise RunDamaged("{}: should hold {}, holds {}".format(path, what, json.dumps(data)[:40]))
+    return data
+
+
+def read_config(run_dir):
+    """(RunConfig, meta) of ``config.json``; meta holds the keys of ``META`` it has."""
+    path = os.path.join(run_dir, "config.json")
+    data = read_json(path, "a run configuration")
+    try:
+        config = RunConfig.from_dict(data).check()
+    except (ValueError, TypeError) as e:
+        raise RunDamaged("{}: {}".format(path, e)) from None
+    meta = {k: data[k] for k in META if k in data}
+    for k, v in meta.items():
+        if not isinstance(v, str):
+            raise RunDamaged("{}: {} must be a string, got {!r}".format(path, k, v))
+    return config, meta
+
+
 def check_dir(run_dir, config, resume):
     """Refuse a run directory that cannot take this run; changes nothing."""
     config_path = os.path.join(run_dir, "config.json")
@@ -32,8 +87,7 @@ def check_dir(run_dir, config, resume):
         return
     if not os.path.isfile(config_path):
         raise ValueError("no run to resume in {} (no config.json)".format(run_dir))
-    with open(config_path) as f:
-        saved = RunConfig.from_dict(json.load(f)).to_dict()
+    saved = read_config(run_dir)[0].to_dict()
     wanted = config.to_dict()
     changed = sorted(k for k in wanted if k not in resumable() and saved.get(k) != wanted[k])
     if changed:
@@ -41,20 +95,24 @@ def check_dir(run_dir, config, resume):
             run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
 
 
-def prepare_dir(run_dir, config, resume):
-    """Create a run directory, or open one to resume; returns the episode rows so far."""
+def new_identity():
+    """A run's identity: unique, so that a store copied from another run is recognised."""
+    return uuid.uuid4().hex
+
+
+def prepare_dir(run_dir, config, resume, meta):
+    """Create a run directory, or open one to resume; returns the episode rows so far.
+
+    ``meta`` (``META`` keys) is written into ``config.json`` beside the config."""
     config_path = os.path.join(run_dir, "config.json")
-    if resume:
-        # Until it completes again, the run must not look complete.
-        if os.path.exists(os.path.join(run_dir, "summary.json")):
-            os.remove(os.path.join(run_dir, "summary.json"))
-        atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
-        atomic_json(config_path, config.to_dict())
-        return read_rows(run_dir)
+    rows = read_rows(run_dir) if resume else []
     os.makedirs(run_dir, exist_ok=True)
+    if resume and os.path.exists(os.path.join(run_dir, "summary.json")):
+        # Until it completes again, the run must not look complete.
+        os.remove(os.path.join(run_dir, "summary.json"))
     atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
-    atomic_json(config_path, config.to_dict())
-    return []
+    atomic_json(config_path, dict(config.to_dict(), **meta))
+    return rows
 
 
 def _lines(rows):
@@ -77,37 +135,76 @@ def write_rows(run_dir, rows):
     os.replace(path + ".tmp", path)
 
 
+def _number(v):
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def _row(data):
+    """The EpisodeRow of one decoded line, or the reason it is none."""
+    if not isinstance(data, dict):
+        return "not a JSON object"
+    for key in ("episode", "mode", "return", "steps", "metrics"):
+        if key not in data:
+            return "no {!r}".format(key)
+    if isinstance(data["episode"], bool) or not isinstance(data["episode"], int) or data["episode"] < 0:
+        return "episode {!r} is not a count".format(data["episode"])
+    if data["mode"] not in ("train", "test"):
+        return "mode {!r} is neither train nor test".format(data["mode"])
+    if not _number(data["return"]):
+        return "return {!r} is not a number".format(data["return"])
+    if isinstance(data["steps"], bool) or not isinstance(data["steps"], int) or data["steps"] < 0:
+        return "steps {!r} is not a count".format(data["steps"])
+    if not isinstance(data["metrics"], dict):
+        return "metrics is not a JSON object"
+    return EpisodeRow.from_json(data)
+
+
 def read_rows(run_dir):
-    """The ``EpisodeRow``s of a run directory; a torn last line (a crash) is dropped."""
+    """The ``EpisodeRow``s of a run directory; a torn last line (a crash while it was
+    written) is dropped; any other damage is RunDamaged naming the line."""
     path = os.path.join(run_dir, "episodes.jsonl")
-    rows = []
     if not os.path.exists(path):
-        return rows
-    with open(path) as f:
-        for line in f:
-            try:
-                d = json.loads(line)
-            except ValueError:
+        return []
+    text = _text(path)
+    lines = text.split("\n")
+    rows, seen = [], set()
+    for number, line in enumerate(lines, 1):
+        if not line:
+            continue
+        try:
+            row = _row(json.loads(line))
+        except ValueError:
+            if number == len(lines):  # no newline after it: torn by a crash
                 break
-            rows.append(EpisodeRow.from_json(d))
+            row = "not valid JSON"
+        if isinstance(row, str):
+            raise RunDamaged("{} line {}: {}".format(path, number, row))
+        if (row.episode, row.mode) in seen:
+            raise RunDamaged("{} line {}: {} episode {} appears twice".format(path, number, row.mode, row.episode))
+        seen.add((row.episode, row.mode))
+        rows.append(row)
     return rows
 
 
 def load_run(run_dir):
-    """(config, status, summary or None) of a run directory."""
-    config_path = os.path.join(run_dir, "config.json")
+    """(config, status, summary or None) of a run directory, each checked."""
     if not os.path.isdir(run_dir):
         raise ValueError("run directory not found: {}".format(run_dir))
-    if not os.path.isfile(config_path):
+    if not os.path.isfile(os.path.join(run_dir, "config.json")):
         raise ValueError("{} is not a brickrl run (no config.json)".format(run_dir))
-    with open(config_path) as f:
-        config = RunConfig.from_dict(json.load(f))
+    config, _ = read_config(run_dir)
     status = {"status": "unknown"}
-    if os.path.isfile(os.path.join(run_dir, "status.json")):
-        with open(os.path.join(run_dir, "status.json")) as f:
-            status = json.load(f)
+    status_path = os.path.join(run_dir, "status.json")
+    if os.path.isfile(status_path):
+        status = read_json(status_path, "the run's status")
+        if status.get("status") not in STATUSES:
+            raise RunDamaged("{}: status {!r} is not one of {}".format(status_path, status.get("status"),
+                                                                        ", ".join(STATUSES)))
     summary = None
-    if os.path.isfile(os.path.join(run_dir, "summary.json")):
-        with open(os.path.join(run_dir, "summary.json")) as f:
-            summary = json.load(f)
+    summary_path = os.path.join(run_dir, "summary.json")
+    if os.path.isfile(summary_path):
+        summary = read_json(summary_path, "the run's summary")
+        for key in ("train_episodes", "test_episodes"):
+            if isinstance(summary.get(key), bool) or not isinstance(summary.get(key), int):
+                raise RunDamaged("{}: {} {!r} is not a count".format(summary_path, key, summary.get(key)))
     return config, status, summary

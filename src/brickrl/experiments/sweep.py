@@ -12,18 +12,32 @@ A spec is TOML::
     params = { alpha = [0.05, 0.1], epsilon = 0.05 }   # a list is a grid axis
     task_params = { features = ["raw", "tiles"] }
 
-Every combination of list values, times every seed, is one run. Each run is recorded
-by its worker in the results database (``results.ResultsDB``), so workers write to it
-in parallel. By default runs go to local processes (standard library); with a Dask
+Every combination of list values, times every seed, is one run. A run travels whole:
+its configuration and its reward file's source (``rewards.RewardCode``, read once by
+the client); a worker trains in a folder of its own and returns the rows, the summary
+and, with ``--out``, the run directory's files; only the client writes the results
+database (``results.ResultsDB``) and the run directories, so a worker in another
+folder or on another machine uses none of its own files and writes none of the
+client's. By default runs go to local processes (standard library); with a Dask
 scheduler address, or ``local-cluster``, they go to Dask workers. A run's result
 depends only on its configuration, so every backend gives the same figures.
+
+Each run has a hash of its configuration and reward source: a sweep run again into the
+same database skips the runs already complete (saying so) and runs again, or with
+``--out`` resumes from their directories, the ones left incomplete. One sweep at a
+time writes a database (``lock.py``).
 """
 
+import contextlib
 import hashlib
 import itertools
 import json
 import os
+import shutil
 
+from .lock import LOCK, lock_dir, lock_file
+from .progress import runs_progress
+from .rewards import RewardCode, is_file_spec
 from .runconfig import RunConfig, sweepable
 
 try:
@@ -78,6 +92,30 @@ def _expand(defaults, entry, seeds):
 
 def load_spec(path):
     """The run configurations of a spec file; ValueError for an unreadable or malformed one."""
+    return [job.config for job in load_jobs(path)]
+
+
+class Job:
+    """One run of a sweep: its ``RunConfig``, its reward code (or None) and its hash."""
+
+    def __init__(self, config, reward_code=None):
+        self.config = config
+        if reward_code is None and is_file_spec(config.reward):
+            reward_code = RewardCode.from_file(config.reward)
+        self.reward_code = reward_code
+        text = json.dumps(config.to_dict(), sort_keys=True)
+        if reward_code is not None:
+            text += reward_code.sha256
+        self.hash = hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def name(self):
+        """The run directory's name under ``--out``."""
+        c = self.config
+        return "{}-{}-{}-s{}".format(c.task, c.agent, self.hash[:8], c.seed)
+
+
+def load_jobs(path):
+    """The ``Job``s of a spec file, each reward file read once (from the current folder)."""
     spec = _read(path)
     unknown = sorted(set(spec) - set(sweepable()) - set(SPEC_KEYS))
     if unknown:
@@ -98,76 +136,196 @@ def load_spec(path):
                 raise ValueError("run {}: {}".format(i + 1, e)) from None
     except ValueError as e:
         raise ValueError("sweep spec {}: {}".format(path, e)) from None
-    # Build one of each kind now, so a bad name or value fails before any run starts.
+    codes = {}
+    for config in configs:
+        if is_file_spec(config.reward) and config.reward not in codes:
+            codes[config.reward] = RewardCode.from_file(config.reward)
+    return check_jobs([Job(c, codes.get(c.reward)) for c in configs])
+
+
+def check_jobs(jobs):
+    """Build one run of each kind now, so a bad name or value fails before any run starts."""
     from .trainer import Run
 
     seen = set()
-    for config in configs:
-        key = json.dumps(dict(config.to_dict(), seed=0), sort_keys=True)
+    for job in jobs:
+        key = json.dumps(dict(job.config.to_dict(), seed=0), sort_keys=True)
         if key not in seen:
             seen.add(key)
-            Run(config)
-    return configs
+            Run(job.config, job.reward_code)
+    return jobs
 
 
-def run_job(config_dict, db_path, out_dir=None):
-    """One run in a worker: trains, records itself in the database, returns its summary
-    (or the error, so that one failed run does not stop the sweep)."""
-    from .results import ResultsDB
+def _pack(folder):
+    """{relative path: bytes} of a run directory (its lock excepted)."""
+    files = {}
+    for root, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(root, name)
+            rel = os.path.relpath(path, folder)
+            if rel != LOCK and not rel.endswith(".tmp"):
+                with open(path, "rb") as f:
+                    files[rel] = f.read()
+    return files
+
+
+def _unpack(files, folder):
+    for rel, data in files.items():
+        parts = rel.replace("\\", "/").split("/")
+        if os.path.isabs(rel) or ".." in parts:
+            raise ValueError("a run's files name a path outside it: {!r}".format(rel))
+        path = os.path.join(folder, rel)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "wb") as f:
+            f.write(data)
+
+
+def run_job(job):
+    """One run in a worker, in a temporary folder of its own: returns {"hash", "config",
+    "summary" or "error", "rows", "files" (the run directory, if kept) and "notes"}.
+    ``job`` is plain data: {"config", "hash", "reward" (``RewardCode.to_job``), "keep",
+    "files" (a run directory to resume, or None)}; an error is returned, so that one
+    failed run does not stop the sweep."""
+    import tempfile
+
+    from .results import Recorder
     from .trainer import train
 
-    config = RunConfig.from_dict(config_dict)
-    db = ResultsDB(db_path)
-    run_dir = None
-    if out_dir:
-        digest = hashlib.sha1(json.dumps(config_dict, sort_keys=True).encode()).hexdigest()[:8]
-        name = "{}-{}-{}-s{}".format(config.task, config.agent, digest, config.seed)
-        run_dir = os.path.join(out_dir, name)
-    try:
-        return {"config": config_dict, "summary": train(config, run_dir, db, show_progress=False)}
-    except Exception as e:
-        return {"config": config_dict, "error": "{}: {}".format(type(e).__name__, e)}
-    finally:
-        db.close()
+    config = RunConfig.from_dict(job["config"])
+    code = RewardCode.from_job(job["reward"])
+    out = {"hash": job["hash"], "config": job["config"], "rows": [], "files": None, "notes": []}
+    with tempfile.TemporaryDirectory(prefix="brickrl-run-") as tmp:
+        run_dir = os.path.join(tmp, "run") if job["keep"] else None
+        resume = bool(job.get("files"))
+        recorder = Recorder()
+        try:
+            if resume:
+                _unpack(job["files"], run_dir)
+                try:
+                    summary = train(config, run_dir, recorder, resume=True, show_progress=False, reward_code=code,
+                                    say=out["notes"].append)
+                except ValueError as e:
+                    out["notes"].append("could not resume ({}); run again from the start".format(e))
+                    shutil.rmtree(run_dir)
+                    resume = False
+            if not resume:
+                summary = train(config, run_dir, recorder, show_progress=False, reward_code=code)
+            out["summary"] = summary
+        except Exception as e:
+            out["error"] = "{}: {}".format(type(e).__name__, e)
+        out["rows"] = [list(r) for r in recorder.episodes()]
+        if run_dir is not None and os.path.isdir(run_dir):
+            out["files"] = _pack(run_dir)
+    return out
 
 
-def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None):
-    """Run every configuration of a spec; returns the list of job results, in spec order.
+def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None, say=None):
+    """Run every configuration of a spec; returns the list of job results, in spec order
+    (a run already complete in the database is {"hash", "config", "skipped": True, "summary"}).
 
     Args:
         workers: local processes (default: CPU count), or workers of a local cluster.
         scheduler: None for local processes, ``"local-cluster"`` to start a Dask
             LocalCluster, or a Dask scheduler address such as ``tcp://host:8786``.
+        say: prints one line (runs skipped or resumed).
     """
-    configs = [c.to_dict() for c in load_spec(spec_path)]
-    if scheduler is None:
-        return run_local(configs, db_path, workers, out_dir)
-    return _dask(configs, db_path, workers, scheduler, out_dir)
-
-
-def _create(db_path):
-    """Create the database and its schema once, before the workers race for it."""
-    from .results import ResultsDB
-
-    ResultsDB(db_path).close()
+    jobs = load_jobs(spec_path)
+    return run_jobs(jobs, db_path, workers, out_dir, scheduler, say)
 
 
 def run_local(configs, db_path, workers, out_dir):
+    """Run ``RunConfig`` dicts on local processes into ``db_path`` (see ``run_jobs``)."""
+    return run_jobs(check_jobs([Job(RunConfig.from_dict(c)) for c in configs]), db_path, workers, out_dir)
+
+
+def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None, label="runs"):
+    """Run ``Job``s, skipping those complete in the database; the client alone writes
+    the database and the run directories under ``out_dir``, holding both locks."""
+    from .results import ResultsDB
+
+    say = say or (lambda message: None)
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(lock_file(db_path, "results database {}".format(db_path)))
+        if out_dir:
+            stack.enter_context(lock_dir(out_dir, "sweep output {}".format(out_dir)))
+        db = ResultsDB(db_path)
+        stack.callback(db.close)
+        known = db.by_hash()
+        results, todo = {}, []
+        for job in jobs:
+            status, run_dir = known.get(job.hash, (None, None))
+            if status == "complete":
+                results[job.hash] = {"hash": job.hash, "config": job.config.to_dict(), "skipped": True}
+                continue
+            files = None
+            if status is not None and out_dir and os.path.isfile(os.path.join(out_dir, job.name(), "config.json")):
+                files = _pack(os.path.join(out_dir, job.name()))
+            todo.append((job, {"config": job.config.to_dict(), "hash": job.hash, "keep": bool(out_dir),
+                               "reward": job.reward_code.to_job() if job.reward_code else None, "files": files}))
+        skipped = len(results)
+        if skipped:
+            say("{} of {} runs are already complete in {}: skipped".format(skipped, len(jobs), db_path))
+        resumed = sum(1 for _, data in todo if data["files"])
+        if resumed:
+            say("{} incomplete runs resume from their directories in {}".format(resumed, out_dir))
+        with runs_progress(label, len(jobs), skipped) as bar:
+            for result in _execute([data for _, data in todo], workers, scheduler):
+                _record(db, result, out_dir, {j.hash: j for j, _ in todo}[result["hash"]])
+                results[result["hash"]] = result
+                bar.advance()
+        summaries = {r["config_hash"]: r["summary"] for r in db.runs(status="complete")}
+        for result in results.values():
+            if result.get("skipped"):
+                result["summary"] = summaries[result["hash"]]
+    return [results[job.hash] for job in jobs]
+
+
+def _record(db, result, out_dir, job):
+    """Write one finished run: its directory (replacing an old one whole), then its database rows."""
+    config = job.config
+    run_dir = None
+    if out_dir and result["files"] is not None:
+        run_dir = os.path.join(out_dir, job.name())
+        tmp = run_dir + ".incoming"
+        if os.path.exists(tmp):
+            shutil.rmtree(tmp)
+        _unpack(result["files"], tmp)
+        if os.path.exists(run_dir):
+            shutil.rmtree(run_dir)
+        os.replace(tmp, run_dir)
+    run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir, job.hash)
+    db.add_episodes(run_id, [tuple(r) for r in result["rows"]])
+    if "error" in result:
+        db.fail_run(run_id, result["error"])
+    else:
+        db.finish_run(run_id, result["summary"])
+    result.pop("files")
+
+
+def _execute(jobs, workers, scheduler):
+    """Results of the job dicts as they finish: inline, on local processes or on Dask."""
+    if not jobs:
+        return
+    if scheduler is not None:
+        yield from _dask(jobs, workers, scheduler)
+        return
     import concurrent.futures
     import multiprocessing
 
-    _create(db_path)
-    workers = workers or os.cpu_count() or 1
+    workers = min(len(jobs), workers or os.cpu_count() or 1)
     if workers == 1:
-        return [run_job(c, db_path, out_dir) for c in configs]
+        for job in jobs:
+            yield run_job(job)
+        return
     context = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-        return list(pool.map(run_job, configs, [db_path] * len(configs), [out_dir] * len(configs)))
+        for future in concurrent.futures.as_completed([pool.submit(run_job, job) for job in jobs]):
+            yield future.result()
 
 
-def _dask(configs, db_path, workers, scheduler, out_dir):
+def _dask(jobs, workers, scheduler):
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise ValueError("Dask is not installed: pip install 'brickrl[dask]'") from None
     cluster = None
@@ -181,9 +339,8 @@ def _dask(configs, db_path, workers, scheduler, out_dir):
         except (OSError, TimeoutError, ValueError) as e:
             raise ValueError("cannot reach the Dask scheduler at {}: {}".format(scheduler, e)) from None
     try:
-        _create(db_path)
-        futures = client.map(run_job, configs, db_path=db_path, out_dir=out_dir, pure=False)
-        return client.gather(futures)
+        for future in as_completed(client.map(run_job, jobs, pure=False)):
+            yield future.result()
     finally:
         client.close()
         if cluster is not None:

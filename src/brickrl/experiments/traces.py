@@ -11,6 +11,10 @@ so a crash never leaves a trace that looks complete but is cut short.
 import gzip
 import json
 import os
+import re
+import zlib
+
+_NAME = re.compile(r"(train|test)-([0-9]{1,9})\.jsonl\.gz")
 
 
 def trace_path(run_dir, episode, mode):
@@ -30,30 +34,65 @@ def write_trace(run_dir, task, episode, mode, trace):
 
 
 def read_trace(run_dir, episode, mode):
-    """(header, steps) of a trace; each step a dict with obs, action, reward and the fields."""
+    """(header, steps) of a trace; each step a dict with obs, action, reward and the fields.
+
+    Raises:
+        ValueError: no such trace, or one that is damaged (a bad gzip stream, a cut
+            file, not UTF-8, a line that is not what ``write_trace`` wrote), naming it.
+    """
     path = trace_path(run_dir, episode, mode)
     if not os.path.isfile(path):
         raise ValueError("{} has no {} trace of episode {} (record mode may exclude it)".format(
             run_dir, mode, episode))
-    with gzip.open(path, "rt") as f:
-        header = json.loads(f.readline())
-        steps = []
-        for line in f:
-            obs, action, reward, *values = json.loads(line)
-            step = {"obs": obs, "action": action, "reward": reward}
-            step.update(zip(header["fields"], values))
-            steps.append(step)
+    try:
+        with gzip.open(path, "rb") as f:
+            text = f.read().decode("utf-8")
+    except (OSError, EOFError, zlib.error) as e:
+        raise ValueError("{}: damaged ({})".format(path, str(e) or type(e).__name__)) from None
+    except UnicodeDecodeError as e:
+        raise ValueError("{}: not UTF-8 text (at byte {})".format(path, e.start)) from None
+    lines = text.split("\n")
+    try:
+        header = _header(json.loads(lines[0]), episode, mode)
+        steps = [_step(json.loads(line), header["fields"]) for line in lines[1:] if line]
+    except ValueError as e:
+        raise ValueError("{}: damaged ({})".format(path, e)) from None
+    if not steps:
+        raise ValueError("{}: damaged (no steps)".format(path))
     return header, steps
 
 
+def _header(header, episode, mode):
+    if not isinstance(header, dict) or not isinstance(header.get("fields"), list) or not all(
+            isinstance(k, str) for k in header["fields"]):
+        raise ValueError("the header is not a trace header")
+    if header.get("episode") != episode or header.get("mode") != mode:
+        raise ValueError("the header names {} episode {!r}, not {} episode {}".format(
+            header.get("mode"), header.get("episode"), mode, episode))
+    return header
+
+
+def _step(values, fields):
+    if not isinstance(values, list) or len(values) != 3 + len(fields):
+        raise ValueError("a step is not a list of {} values".format(3 + len(fields)))
+    obs, action, reward, *rest = values
+    if action is not None and (isinstance(action, bool) or not isinstance(action, int) or action < 0):
+        raise ValueError("action {!r} is not an action number".format(action))
+    if isinstance(reward, bool) or not isinstance(reward, (int, float)):
+        raise ValueError("reward {!r} is not a number".format(reward))
+    step = {"obs": obs, "action": action, "reward": reward}
+    step.update(zip(fields, rest))
+    return step
+
+
 def list_traces(run_dir):
-    """(mode, episode) of every trace in a run directory, in order."""
+    """(mode, episode) of every trace in a run directory, in order (other files are ignored)."""
     folder = os.path.join(run_dir, "traces")
     if not os.path.isdir(folder):
         return []
     out = []
     for name in os.listdir(folder):
-        if name.endswith(".jsonl.gz"):
-            mode, episode = name[:-len(".jsonl.gz")].split("-")
-            out.append((mode, int(episode)))
+        match = _NAME.fullmatch(name)
+        if match:
+            out.append((match.group(1), int(match.group(2))))
     return sorted(out, key=lambda t: (t[1], t[0]))

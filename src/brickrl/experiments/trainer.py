@@ -11,6 +11,7 @@ Run directories and their files are ``rundir.py``'s; the configuration is
 ``runconfig.RunConfig``; what a task reports is its ``TaskSpec``'s.
 """
 
+import dataclasses
 import os
 import sys
 import time
@@ -21,22 +22,32 @@ from brickrl.core.store import Store
 
 from . import registry
 from .engine import Engine
-from .rewards import load_reward
+from .lock import lock_dir
+from .rewards import PINNED, RewardCode, is_file_spec, load_reward
 from .rows import split
-from .rundir import append_rows, atomic_json, check_dir, load_run, prepare_dir, write_rows
+from .rundir import (append_rows, atomic_json, check_dir, load_run, new_identity, prepare_dir, read_config,
+                     read_rows, write_rows)
 from .tasks import task_spec
 from .taskview import make_task, view
 from .traces import write_trace
 
 
+def _quiet(message):
+    pass
+
+
 class Run:
     """A configured run: its task spec and view, agent, generator and engine, built
-    from a ``RunConfig``."""
+    from a ``RunConfig``; a reward file is run from ``reward_code`` (a ``RewardCode``)
+    when given, else read from the file ``config.reward`` names."""
 
-    def __init__(self, config):
+    def __init__(self, config, reward_code=None):
         self.config = config.check()
         self.spec = task_spec(config.task)
-        reward = load_reward(config.reward) if config.reward else None
+        self.reward_code = None
+        if is_file_spec(config.reward):
+            self.reward_code = reward_code or RewardCode.from_file(config.reward)
+        reward = load_reward(config.reward, self.reward_code) if config.reward else None
         tabular = config.agent in registry.TABULAR
         kinds = ("tabular" if tabular else "linear",) + (("robot",) if config.robot else ())
         self.task, self.options = make_task(config.task, config.seed, config.task_params, reward, config.robot,
@@ -104,17 +115,107 @@ def _progress(show):
                     TimeElapsedColumn(), transient=True)
 
 
-def _open_store(run, run_dir):
-    """The run's store, opened (a store of another agent or shape is refused here,
-    before any file changes), or None for the heuristic. Without a run directory the
-    store is kept in memory: saving rounds values to float32 as on flash, so a run
-    gives the same figures with or without files."""
+def _store(run, run_dir, identity):
+    return Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=run.config.store,
+                 identity=identity)
+
+
+def _open_store(run, run_dir, identity):
+    """A fresh run's store (the heuristic has none). Without a run directory the store
+    is kept in memory: saving rounds values to float32 as on flash, so a run gives the
+    same figures with or without files."""
     if run.config.agent == registry.HEURISTIC:
         return None
-    path, fs = (os.path.join(run_dir, "agent.store"), None) if run_dir else ("agent.store", MemoryFS())
-    store = Store(path, run.agent, run.rng, strategy=run.config.store, fs=fs)
+    if run_dir is None:
+        store = Store("agent.store", run.agent, run.rng, strategy=run.config.store, fs=MemoryFS())
+    else:
+        store = _store(run, run_dir, identity)
     store.open()
     return store
+
+
+def _expected(run_dir, status, summary, rows):
+    """(train episodes, agent updates or None, where from, slack) the run's store should hold:
+    a complete run's summary says exactly; an interrupted run's log may be one episode
+    ahead of its store (the log is written first)."""
+    if status.get("status") == "complete" and summary is not None:
+        return summary["train_episodes"], summary.get("agent_updates"), "summary.json", 0
+    return sum(1 for r in rows if r.mode == "train"), None, "episodes.jsonl", 1
+
+
+def check_store(run, run_dir, identity, accept_loss=False, say=_quiet):
+    """Open a run's store and check that it holds the run's own state.
+
+    The store's recovery report is said, line by line; a store of another run is
+    refused (``Store`` checks the identity); a state that is not the run's (episodes or
+    updates other than the summary's, or behind the log) is refused unless
+    ``accept_loss``. Returns (store or None, {"episodes", "expected", "from",
+    "discarded", "loss"}).
+    """
+    if run.config.agent == registry.HEURISTIC:
+        return None, None
+    path = os.path.join(run_dir, "agent.store")
+    if not any(os.path.exists(path + ext) for ext in ("", ".1", ".log")):
+        raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
+    _, status, summary = load_run(run_dir)
+    episodes, updates, source, slack = _expected(run_dir, status, summary, read_rows(run_dir))
+    store = _store(run, run_dir, identity)
+    report = store.open()
+    for d in report.discarded:
+        say("{}: recovery discarded {} bytes ({})".format(d["file"], d["bytes"], d["reason"]))
+    got = run.agent.episodes
+    loss = None
+    if got > episodes:
+        loss = "holds {} training episodes, more than the run's {} ({})".format(got, episodes, source)
+    elif got < episodes - slack:
+        loss = "holds the state after {} of the run's {} training episodes ({}){}".format(
+            got, episodes, source, "; nothing learned survived" if report.seq == 0 else "")
+    elif updates is not None and got == episodes and run.agent.updates != updates:
+        loss = "holds {} updates, not the run's {} (summary.json)".format(run.agent.updates, updates)
+    if loss is not None:
+        if not accept_loss:
+            raise ValueError("{} {}: it is not the run's learned state; give --accept-loss to use it "
+                             "anyway".format(path, loss))
+        say("{} {}; used anyway (--accept-loss)".format(path, loss))
+    check = {"episodes": got, "expected": episodes, "from": source, "discarded": report.discarded, "loss": loss}
+    return store, check
+
+
+def run_reward(run_dir, config, meta, given=None, say=_quiet):
+    """The reward code a later command runs for a run directory (None: a built-in).
+
+    The code named by ``config.json`` is never run from where it names: only the run's
+    pinned copy (``reward.py``), and only if its sha256 is the one recorded at
+    training. ``given`` (a ``RewardCode`` the user named with ``--reward``) replaces it.
+
+    Raises:
+        ValueError: the copy is missing or changed, or the config names code outside the run.
+    """
+    if given is not None:
+        say("reward: {} (named with --reward)".format(given.spec))
+        return given
+    if not is_file_spec(config.reward):
+        return None
+    config_path = os.path.join(run_dir, "config.json")
+    sha = meta.get("reward_sha256")
+    pinned = os.path.join(run_dir, PINNED)
+    fix = "it was not run; name the reward yourself with --reward FILE.py:FUNCTION"
+    if sha is None:
+        raise ValueError("{} names reward code outside the run ({}) with no pinned copy; {}".format(
+            config_path, config.reward, fix))
+    if not os.path.isfile(pinned):
+        raise ValueError("{} (the run's pinned reward) is missing; {}".format(pinned, fix))
+    function = config.reward.rsplit(":", 1)[1]
+    try:
+        code = RewardCode.from_file("{}:{}".format(pinned, function))
+    except ValueError as e:
+        raise ValueError("{}; {}".format(e, fix)) from None
+    if code.sha256 != sha:
+        raise ValueError("{} was changed after training (its sha256 is not the one in {}); {}".format(
+            pinned, config_path, fix))
+    say("reward: running the run's pinned copy {}:{} (sha256 {}, trained as {})".format(
+        pinned, function, sha[:12], config.reward))
+    return code
 
 
 def _resumed_rows(run, store, run_dir, rows):
@@ -158,27 +259,76 @@ def _train_loop(run, store, rows, run_dir, db, run_id, show_progress):
     return time.time() - start
 
 
-def train(config, run_dir=None, db=None, resume=False, show_progress=True):
+def train(config, run_dir=None, db=None, resume=False, show_progress=True, reward_code=None, accept_loss=False,
+          say=_quiet):
     """Train (and test) one run; returns its summary dict.
 
     Args:
         config: a ``RunConfig``.
-        run_dir: where the run's files go (None: keep nothing on disk).
+        run_dir: where the run's files go (None: keep nothing on disk). One writer at a
+            time: a second one is refused (``lock.py``).
         db: a ``results.ResultsDB`` to record the run in, or None.
-        resume: continue the run in ``run_dir`` from its store.
+        resume: continue the run in ``run_dir`` from its store (checked: ``check_store``).
         show_progress: draw a progress bar when stderr is a terminal.
+        reward_code: the ``RewardCode`` of a reward file (a sweep sends it; a user's
+            ``--reward`` on resume); on resume it must be the code the run was trained with.
+        accept_loss: resume from a store that lost part of the run.
+        say: prints one line (what was pinned, loaded or discarded).
 
     Raises:
         ValueError: bad configuration, a reward function that fails, a run directory
-            that holds another run (or none, with ``resume``).
+            that holds another run (or none, with ``resume``), a store that is not the
+            run's, a run directory another writer holds.
     """
-    run = Run(config)
-    if run_dir is not None:
+    if run_dir is None:
+        return _train(Run(config, reward_code), None, db, False, show_progress, None, {}, say)
+    if resume:
+        if not os.path.isfile(os.path.join(run_dir, "config.json")):
+            raise ValueError("no run to resume in {} (no config.json)".format(run_dir))
+        saved, meta = read_config(run_dir)
+        if reward_code is not None and meta.get("reward_sha256") not in (None, reward_code.sha256):
+            raise ValueError("{} is not the reward {} was trained with (its sha256 differs); a resumed run "
+                             "keeps its reward".format(reward_code.spec, run_dir))
+        if reward_code is not None and is_file_spec(saved.reward):
+            config = dataclasses.replace(config, reward=saved.reward)
+        code = run_reward(run_dir, saved, meta, reward_code, say)
+    else:
+        code = reward_code
+        meta = {"identity": new_identity()}
+    run = Run(config, code)
+    if run.reward_code is not None:
+        meta["reward_sha256"] = run.reward_code.sha256
+    with lock_dir(run_dir, "run directory {}".format(run_dir)):
         check_dir(run_dir, config, resume)
-    store = _open_store(run, run_dir)
-    rows = prepare_dir(run_dir, config, resume) if run_dir is not None else []
+        store = None
+        if resume:
+            store, _ = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
+        return _train(run, run_dir, db, resume, show_progress, store, meta, say)
+
+
+def _pin(run_dir, code):
+    path = os.path.join(run_dir, PINNED)
+    with open(path + ".tmp", "w", encoding="utf-8") as f:
+        f.write(code.source)
+    os.replace(path + ".tmp", path)
+
+
+def _train(run, run_dir, db, resume, show_progress, store, meta, say):
+    config = run.config
+    if store is None and not resume:
+        store = _open_store(run, run_dir, meta.get("identity"))
+    # The database first: if it cannot be written, the run directory is not touched.
     run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir) if db else None
+    rows = []
     try:
+        if run_dir is not None:
+            rows = prepare_dir(run_dir, config, resume, meta)
+            if run.reward_code is not None:
+                _pin(run_dir, run.reward_code)
+                if not resume:
+                    say("reward: {} pinned as {} (sha256 {})".format(run.reward_code.spec,
+                                                                     os.path.join(run_dir, PINNED),
+                                                                     run.reward_code.sha256[:12]))
         if resume:
             rows = _resumed_rows(run, store, run_dir, rows)
         if db and rows:
@@ -189,8 +339,9 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
         if store is not None:
             summary["store_bytes_written"] = store.bytes_written
             summary["store_write_calls"] = store.write_calls
+            summary["agent_updates"] = run.agent.updates
     except BaseException as e:
-        if run_dir is not None:
+        if run_dir is not None and os.path.isfile(os.path.join(run_dir, "status.json")):
             atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": str(e)})
         if db:
             db.fail_run(run_id, "{}: {}".format(type(e).__name__, e))
@@ -205,15 +356,17 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
     return summary
 
 
-def load_trained(run_dir):
-    """The run (``Run``) of a run directory, its agent loaded from the run's store."""
-    config, _, _ = load_run(run_dir)
-    run = Run(config)
-    if config.agent != registry.HEURISTIC:
-        path = os.path.join(run_dir, "agent.store")
-        if not os.path.exists(path) and not os.path.exists(path + ".1"):
-            raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
-        Store(path, run.agent, run.rng, strategy=config.store).open()
+def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet):
+    """The run (``Run``) of a run directory, its agent loaded from the run's store and
+    checked (``check_store``: ``run.store_check``); its reward the pinned copy, or
+    ``reward_code`` (a user's ``--reward``)."""
+    config, meta = read_config(run_dir)
+    load_run(run_dir)
+    code = run_reward(run_dir, config, meta, reward_code, say)
+    if reward_code is not None:
+        config = dataclasses.replace(config, reward=reward_code.spec)
+    run = Run(config, code)
+    _, run.store_check = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
     return run
 
 
@@ -221,14 +374,16 @@ EVALUATION_EPISODES = 10 ** 6
 """Evaluation episodes are numbered from here, so their seeds differ from the run's own."""
 
 
-def evaluate(run_dir, episodes=10):
-    """Greedy test episodes of a run's learned agent (from its store); returns a summary."""
+def evaluate(run_dir, episodes=10, reward_code=None, accept_loss=False, say=_quiet):
+    """Greedy test episodes of a run's learned agent (from its store, checked); returns a summary."""
     _, status, _ = load_run(run_dir)
-    run = load_trained(run_dir)
+    run = load_trained(run_dir, reward_code, accept_loss, say)
     rows = [run.episode(EVALUATION_EPISODES + k, "test")[0] for k in range(episodes)]
     out = {"run_dir": run_dir, "status": status.get("status"), "episodes": episodes,
            "mean_steps": sum(r.steps for r in rows) / episodes,
            "mean_return": sum(r.ret for r in rows) / episodes}
+    if run.store_check is not None:
+        out["store"] = run.store_check
     out.update(run.spec.evaluate(rows))
     out["rows"] = [dict(r.metrics, steps=r.steps, **{"return": r.ret}) for r in rows]
     return out
