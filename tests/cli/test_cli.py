@@ -33,8 +33,14 @@ def test_demo_learns_the_line_and_writes_a_report(tmp_path):
     assert result.exit_code == 0, result.output
     assert "heuristic lap" in result.output and "learned / heuristic" in result.output
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["seeds"] == 2 and summary["heuristic_lap_steps"] > 1500
-    assert summary["first_test_lap_episode"]["n"] >= 1  # at least one seed lapped within 6 episodes
+    assert summary["seeds"] == 2 and summary["heuristic_lap_steps"]["median"] > 1500
+    assert summary["first_test_lap_episode"]["n_value"] >= 1  # at least one seed lapped within 6 episodes
+    assert summary["final_test_lap_steps"]["n"] == 2  # every seed is counted, lapped or not
+    # The demo's heuristic figure is the statistic lap_steps.png shows (the report's median).
+    report = json.loads((out / "report.json").read_text())
+    [heuristic] = [g for g in report["groups"] if g["group"].startswith("heuristic")]
+    assert heuristic["greedy_lap_steps"]["median"] == summary["heuristic_lap_steps"]["median"]
+    assert "median of 2 seeds" in result.output and "2 seeds x 6 episodes" in result.output
     for png in ("learning_curves.png", "lap_steps.png", "trajectory.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "data:image/png;base64," in (out / "replay.html").read_text()

@@ -2,6 +2,8 @@
 
 import json
 
+from brickrl.experiments.results import ResultsDB
+
 from cli_support import one_line_error, run_cli
 
 
@@ -31,6 +33,16 @@ def test_sweep_command(tmp_path):
     spec.write_text('task = "beacon"\nepisodes = 2\nseeds = 2\n[[run]]\nagent = "q-learning"\n')
     result = run_cli("sweep", spec, "--db", tmp_path / "r.db", "--workers", 1)
     assert result.exit_code == 0 and "2 runs: 2 complete, 0 failed" in result.output
+    # Run again into the same database: nothing is run twice, and it says so.
+    again = run_cli("sweep", spec, "--db", tmp_path / "r.db", "--workers", 1)
+    assert again.exit_code == 0 and "2 already complete in the database, skipped" in again.output
+    db = ResultsDB(str(tmp_path / "r.db"))
+    assert len(db.runs()) == 2
+    db.close()
+    reported = run_cli("report", tmp_path / "r.db", "--out", tmp_path / "rep")
+    assert reported.exit_code == 0
+    [group] = json.loads((tmp_path / "rep" / "report.json").read_text())["groups"]
+    assert group["seeds"] == 2 and group["runs"] == 2
 
 
 def test_reproduce_command(tmp_path):

@@ -191,6 +191,9 @@ def train(task, params, out, resume, db, accept_loss, **settings):
     summary = train_run(config, out, results, resume=resume, reward_code=code, accept_loss=accept_loss, say=say)
     echo_json(summary)
     click.echo("Run: {}".format(os.path.abspath(out)))
+    if is_file_spec(config.reward) and not resume:
+        click.echo("Reward {} pinned as {} (its sha256 in config.json)".format(
+            config.reward, os.path.abspath(os.path.join(out, "reward.py"))))
 
 
 @click.command()
@@ -222,8 +225,9 @@ def sweep(spec, db, workers, scheduler, out):
     results = run_sweep(spec, db, workers, scheduler, out, say)
     failed = [r for r in results if "error" in r]
     skipped = sum(1 for r in results if r.get("skipped"))
-    click.echo("{}: {} complete ({} already), {} failed; results in {}".format(
-        plural(len(results), "run"), len(results) - len(failed), skipped, len(failed), db))
+    click.echo("{}: {} complete, {} failed{}; results in {}".format(
+        plural(len(results), "run"), len(results) - len(failed), len(failed),
+        " ({} already complete in the database, skipped)".format(skipped) if skipped else "", db))
     for r in failed:
         click.echo("  failed: {} {} seed {}: {}".format(r["config"]["task"], r["config"]["agent"],
                                                         r["config"]["seed"], r["error"]))

@@ -5,7 +5,13 @@ any seed), the training return and the task's test figure (line-follow: progress
 the greedy lap, capped at one lap; beacon: greedy steps to the beacon) per episode,
 as the mean over seeds with a 95% band. ``lap_steps.png`` (line-follow): greedy lap
 steps of each group against the heuristic's (``arrived_steps.png`` for the beacon:
-greedy steps to arrival). What each task plots is its ``TaskSpec``'s.
+greedy steps to arrival), each bar with its n; a group none of whose seeds succeeded
+is shown as such, not left out. What each task plots is its ``TaskSpec``'s.
+
+A group counts distinct seeds: if a database holds one seed twice (a sweep run twice
+by an older brickrl), its newest complete run is the one kept, and ``runs`` says so.
+The legend has a row of its own sized to the number of groups, so that many groups
+never squeeze the panels.
 """
 
 import json
@@ -43,7 +49,7 @@ def label(config):
 
 
 def load_source(source):
-    """Runs (config dict, episode dicts) from a database file or a run directory."""
+    """Runs (config dict, episode dicts), oldest first, from a database file or a run directory."""
     if os.path.isdir(source):
         config, status, _ = load_run(source)
         rows = [row.flat() for row in read_rows(source)]
@@ -62,11 +68,11 @@ def load_source(source):
 
 def _curve(ax, name, curves):
     """Mean over seeds with a 95% band; a heuristic (which does not learn) as one
-    reference line, the mean over all its episodes."""
+    reference line, the median over all its episodes (as the success chart shows it)."""
     values = [v for c in curves for v in c if v == v]
     if name.startswith("heuristic"):
         if values:
-            ax.axhline(sum(values) / len(values), color="gray", linestyle="--", label=name)
+            ax.axhline(float(np.median(values)), color="gray", linestyle="--", label=name + " (median)")
         return
     n = min(len(c) for c in curves)
     if n == 0:
@@ -83,15 +89,17 @@ def _curve(ax, name, curves):
     ax.fill_between(xs, low, high, alpha=0.2)
 
 
-def _task_row(row_axes, spec, groups):
-    """One task's two panels (training return, greedy test figure); returns the groups' entries."""
+def _task_row(row_axes, legend_ax, spec, groups):
+    """One task's two panels (training return, greedy test figure) and its legend;
+    returns the groups' entries. ``groups``: name -> {seed: rows} (distinct seeds)."""
     entries = []
-    for name, runs_rows in sorted(groups.items()):
+    for name, by_seed in sorted(groups.items()):
+        runs_rows = [rows for _, rows in sorted(by_seed["seeds"].items())]
         train = [[r["return"] for r in rows if r["mode"] == "train"] for rows in runs_rows]
         test = [[spec.test_figure(r) for r in rows if r["mode"] == "test"] for rows in runs_rows]
         _curve(row_axes[0], name, train)
         _curve(row_axes[1], name, test)
-        entry = {"task": spec.name, "group": name, "seeds": len(runs_rows)}
+        entry = {"task": spec.name, "group": name, "seeds": len(runs_rows), "runs": by_seed["runs"]}
         if spec.success:
             last = [[r["steps"] for r in rows if r["mode"] == "test" and r.get(spec.success)] for rows in runs_rows]
             entry["greedy_{}_steps".format(spec.success)] = describe([s[-1] if s else None for s in last])
@@ -100,32 +108,46 @@ def _task_row(row_axes, spec, groups):
     row_axes[1].set(title="{}: greedy test".format(spec.name), xlabel="episode", ylabel=spec.test_label)
     for ax in row_axes:
         ax.grid(alpha=0.3)
-    # One legend per task, under its row, so that it never covers a curve.
     handles, names = row_axes[1].get_legend_handles_labels()
-    row_axes[0].legend(handles, names, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=2,
-                       frameon=False)
+    legend_ax.axis("off")
+    if handles:
+        legend_ax.legend(handles, names, fontsize=7, loc="upper left", ncol=2, frameon=False)
     return entries
 
 
 def _success_chart(plt, spec, entries, out_dir):
-    """``{success}_steps.png``: each group's last successful greedy test (lap, arrival)."""
+    """``{success}_steps.png``: each group's last successful greedy test (lap, arrival),
+    the median over the seeds that succeeded with its n; a group with none is labelled so."""
     key = "greedy_{}_steps".format(spec.success)
-    shown = [g for g in entries if g[key]["n"]]
-    if not shown:
+    if not entries:
         return
-    names = [g["group"] for g in shown]
+    names = ["{} (n={}/{})".format(g["group"], g[key]["n_value"], g[key]["n"]) for g in entries]
     fig, ax = plt.subplots(figsize=(11, 1.5 + 0.5 * len(names)))
-    medians = [g[key]["median"] for g in shown]
-    errors = [[m - g[key]["q1"] for m, g in zip(medians, shown)],
-              [g[key]["q3"] - m for m, g in zip(medians, shown)]]
-    ax.barh(names, medians, xerr=errors, color=["tab:gray" if n.startswith("heuristic") else "tab:blue"
-                                                  for n in names])
-    ax.set(xlabel="greedy {} steps (median, interquartile range)".format(spec.success),
-           title="{}: {} steps".format(spec.name, spec.success))
+    medians = [g[key]["median"] or 0.0 for g in entries]
+    errors = [[m - (g[key]["q1"] or 0.0) for m, g in zip(medians, entries)],
+              [(g[key]["q3"] or 0.0) - m for m, g in zip(medians, entries)]]
+    ax.barh(names, medians, xerr=errors, color=["tab:gray" if g["group"].startswith("heuristic") else "tab:blue"
+                                                  for g in entries])
+    for i, g in enumerate(entries):
+        if not g[key]["n_value"]:
+            ax.text(0, i, "  no {} in {} seeds".format(spec.success, g[key]["n"]), va="center", fontsize=8,
+                    color="tab:red")
+    ax.set(xlabel="greedy {} steps (median over the seeds that succeeded, interquartile range)".format(
+        spec.success), title="{}: {} steps".format(spec.name, spec.success))
     ax.tick_params(axis="y", labelsize=7)
     fig.subplots_adjust(left=0.45, right=0.97, bottom=0.2)
     fig.savefig(os.path.join(out_dir, "{}_steps.png".format(spec.success)), dpi=110)
     plt.close(fig)
+
+
+def _groups(runs):
+    """{task: {group: {"seeds": {seed: rows}, "runs": runs seen}}}, the newest run of each seed kept."""
+    by_task = {}
+    for config, rows in runs:
+        group = by_task.setdefault(config["task"], {}).setdefault(label(config), {"seeds": {}, "runs": 0})
+        group["seeds"][config.get("seed", 0)] = rows
+        group["runs"] += 1
+    return by_task
 
 
 def report(source, out_dir):
@@ -135,14 +157,18 @@ def report(source, out_dir):
         raise ValueError("{} holds no complete runs to report".format(source))
     plt = pyplot()
     os.makedirs(out_dir, exist_ok=True)
-    by_task = {}
-    for config, rows in runs:
-        by_task.setdefault(config["task"], {}).setdefault(label(config), []).append(rows)
+    by_task = _groups(runs)
     specs = [task_spec(t) for t in sorted(by_task)]
-    fig, axes = plt.subplots(len(specs), 2, figsize=(11, 5.5 * len(specs)), squeeze=False)
+    # Each task: its panels (4.5 in) and a legend row as tall as its groups need (two columns).
+    legend_in = [0.4 + 0.16 * ((len(by_task[spec.name]) + 1) // 2) for spec in specs]
+    ratios = [r for legend in legend_in for r in (4.5, legend)]
+    fig = plt.figure(figsize=(11, sum(ratios)))
+    grid = fig.add_gridspec(2 * len(specs), 2, height_ratios=ratios)
     summary = {"groups": []}
-    for row_axes, spec in zip(axes, specs):
-        summary["groups"] += _task_row(row_axes, spec, by_task[spec.name])
+    for i, spec in enumerate(specs):
+        row_axes = [fig.add_subplot(grid[2 * i, 0]), fig.add_subplot(grid[2 * i, 1])]
+        legend_ax = fig.add_subplot(grid[2 * i + 1, :])
+        summary["groups"] += _task_row(row_axes, legend_ax, spec, by_task[spec.name])
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "learning_curves.png"), dpi=110)
     plt.close(fig)

@@ -325,10 +325,6 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
             rows = prepare_dir(run_dir, config, resume, meta)
             if run.reward_code is not None:
                 _pin(run_dir, run.reward_code)
-                if not resume:
-                    say("reward: {} pinned as {} (sha256 {})".format(run.reward_code.spec,
-                                                                     os.path.join(run_dir, PINNED),
-                                                                     run.reward_code.sha256[:12]))
         if resume:
             rows = _resumed_rows(run, store, run_dir, rows)
         if db and rows:

@@ -6,6 +6,8 @@ start is a circle, the end a cross. Picking the episode works as for the replay.
 
 import numpy as np
 
+from brickrl.sim.mats import BLACK, WHITE
+
 from .replay import pick_episode
 from .report import pyplot
 from .rundir import load_run
@@ -24,7 +26,8 @@ def trajectory_png(run_dir, out, episode=None, mode="test"):
     from matplotlib.collections import LineCollection
 
     fig, ax = plt.subplots(figsize=(6, 6 * mat.height / mat.width + 0.4))
-    grey = (mat.reflectance.astype(float) - mat.reflectance.min()) / max(1, np.ptp(mat.reflectance))
+    # The scale of ``Mat.to_png``, which the replay page shows: an even arena is the same grey in both.
+    grey = np.clip((mat.reflectance.astype(float) - BLACK) / (WHITE - BLACK), 0, 1)
     ax.imshow(grey, cmap="gray", origin="lower", extent=(0, mat.width, 0, mat.height), vmin=0, vmax=1)
     xy = np.array([[s["x"], s["y"]] for s in steps])
     segments = np.stack([xy[:-1], xy[1:]], axis=1)
