@@ -17,12 +17,13 @@ from .group import BadInput, friendly
               help="ev3dev (python3 and python-ev3dev2) or pybricks (LEGO's EV3 MicroPython).")
 @click.option("--out", required=True, help="The folder to write, then copy onto the brick.")
 @click.option("--calibration", default=None, help="A calibration.json to take along (else the brick asks).")
+@click.option("--accept-loss", is_flag=True, help="Export the run's store even if it lost part of the run.")
 @friendly
-def export(run_dir, target, out, calibration):
+def export(run_dir, target, out, calibration, accept_loss):
     """Write the brick program for RUN_DIR: main.py, the modules it needs and the learned table."""
     from brickrl.experiments.export import export as export_run
 
-    summary = export_run(run_dir, target, out, calibration)
+    summary = export_run(run_dir, target, out, calibration, accept_loss, lambda m: click.echo(m, err=True))
     click.echo("Wrote {} ({} modules, {} bytes; table after {} episodes{}).".format(
         summary["out"], summary["modules"], summary["bytes"], summary["episodes_so_far"],
         ", store files: " + ", ".join(summary["store_files"]) if summary["store_files"] else ", no store yet"))

@@ -20,6 +20,7 @@ from .lock import lock_dir
 from .replay import replay
 from .report import report
 from .reproduce import PAPER_AGENT, line_seed, run_all
+from .rows import split
 from .runconfig import RunConfig
 from .stats import describe
 from .tasks import task_spec
@@ -53,8 +54,9 @@ def _demo(out_dir, seeds, episodes, workers):
                                  reward="forward-on-track")) for s in range(seeds)]
     grouped = run_all(jobs, out_dir, workers, os.path.join(out_dir, "runs"))
     success = task_spec("line-follow").success
-    heuristic = describe([rows[-1].steps if rows[-1].metrics.get(success) else None
-                          for _, rows in grouped["heuristic"]])
+    # Its greedy test episode's lap, as the report takes it.
+    tests = [split(rows)[1][-1] for _, rows in grouped["heuristic"]]
+    heuristic = describe([row.steps if row.metrics.get(success) else None for row in tests])
     per_seed = [line_seed(rows, heuristic["median"]) for _, rows in grouped["paper"]]
     summary = {
         "task": "line-follow", "agent": "linear-sarsa (Vamplew: epsilon 0.05, alpha 0.1, gamma 0.9)",

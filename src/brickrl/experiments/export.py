@@ -119,20 +119,21 @@ def _read_calibration(path):
             raise ValueError("{} is not a calibration: {}".format(path, e)) from None
 
 
-def export(run_dir, target, out, calibration=None):
-    """Write the brick folder for the run in ``run_dir``; returns a summary dict.
+def export(run_dir, target, out, calibration=None, accept_loss=False, say=None):
+    """Write the brick folder for the run in ``run_dir``; returns a summary dict. The
+    run's store and reward are checked as ``trainer.load_trained`` checks them.
 
     Raises:
         ValueError: an unknown target, a run that cannot go on a brick, or an ``out``
             folder that is not empty.
     """
-    from brickrl.core.store import Store
-
-    from .rundir import load_run
+    from .rundir import load_run, read_config
     from .tasks import task_spec
-    from .trainer import Run
+    from .trainer import Run, check_store, run_reward
 
+    say = say or (lambda message: None)
     config, _, _ = load_run(run_dir)
+    meta = read_config(run_dir)[1]
     spec = task_spec(config.task)
     _refuse(config, spec, target, out)
     # A run trained on a robot names its calibration; it goes along unless another is given.
@@ -140,10 +141,10 @@ def export(run_dir, target, out, calibration=None):
     robot_only = [o.name for o in spec.options if o.only == "robot"]
     sim_config = type(config).from_dict(dict(config.to_dict(), robot=None, task_params={
         k: v for k, v in config.task_params.items() if k not in robot_only}))
-    run = Run(sim_config)
+    run = Run(sim_config, run_reward(run_dir, config, meta, None, say))
     stores = [n for n in STORE_FILES if os.path.exists(os.path.join(run_dir, n))]
     if stores:
-        Store(os.path.join(run_dir, "agent.store"), run.agent, run.rng, strategy=config.store).open()
+        check_store(run, run_dir, meta.get("identity"), accept_loss, say)
     options = run.options
     program = {"format": 1, "target": target, "task": config.task, "agent": config.agent, "seed": config.seed,
                "options": options, "max_steps": options["max_steps"], "reward": config.reward,
