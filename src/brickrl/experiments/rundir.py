@@ -12,6 +12,7 @@ A run directory may come from someone else, so everything read here is checked: 
 damage is a ``ValueError`` of one line naming the file and what is wrong with it.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -75,6 +76,7 @@ def read_config(run_dir):
     for k, v in meta.items():
         if not isinstance(v, str):
             raise RunDamaged("{}: {} must be a string, got {!r}".format(path, k, v))
+    check_identity(run_dir, config, meta.get("identity"))
     return config, meta
 
 
@@ -95,9 +97,23 @@ def check_dir(run_dir, config, resume):
             run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
 
 
-def new_identity():
-    """A run's identity: unique, so that a store copied from another run is recognised."""
-    return uuid.uuid4().hex
+def settings_hash(config):
+    """A hash of the settings a run cannot change on resume (``resumable`` ones excluded)."""
+    data = {k: v for k, v in config.to_dict().items() if k not in resumable()}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def new_identity(config):
+    """A run's identity: unique (so that a store copied from another run is recognised)
+    and bound to its settings (so that a config.json changed after training is)."""
+    return "{}-{}".format(uuid.uuid4().hex, settings_hash(config))
+
+
+def check_identity(run_dir, config, identity):
+    """Refuse a ``config.json`` whose settings are not those its identity was made from."""
+    if identity is not None and identity.rsplit("-", 1)[-1] != settings_hash(config):
+        raise RunDamaged("{}: its settings are not the ones the run was trained with (they changed after "
+                         "training)".format(os.path.join(run_dir, "config.json")))
 
 
 def prepare_dir(run_dir, config, resume, meta):
@@ -181,6 +197,11 @@ def read_rows(run_dir):
             raise RunDamaged("{} line {}: {}".format(path, number, row))
         if (row.episode, row.mode) in seen:
             raise RunDamaged("{} line {}: {} episode {} appears twice".format(path, number, row.mode, row.episode))
+        # Training episodes come in order from 0; a test follows the training episode it tests.
+        trained = sum(1 for r in rows if r.mode == "train")
+        if (row.mode == "train" and row.episode != trained) or (row.mode == "test" and row.episode != trained - 1):
+            raise RunDamaged("{} line {}: {} episode {} out of order (after {} training episodes)".format(
+                path, number, row.mode, row.episode, trained))
         seen.add((row.episode, row.mode))
         rows.append(row)
     return rows

@@ -294,7 +294,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
         code = run_reward(run_dir, saved, meta, reward_code, say)
     else:
         code = reward_code
-        meta = {"identity": new_identity()}
+        meta = {"identity": new_identity(config)}
     run = Run(config, code)
     if run.reward_code is not None:
         meta["reward_sha256"] = run.reward_code.sha256
