@@ -184,8 +184,11 @@ class Fuzz:
             return result
         f["resume_refused_then_accepted" if accepted else "resume_exit_0"] += 1
         new_rows = [r for r in _rows(run_dir) if r["episode"] >= EPISODES]
-        if (_final_state(run_dir) != self.reference_state
-                or new_rows != [r for r in self.reference_rows if r["episode"] >= EPISODES]):
+        try:
+            state = _final_state(run_dir)
+        except ValueError as e:  # the resumed run itself does not load: as bad as unequal
+            state = str(e)
+        if state != self.reference_state or new_rows != [r for r in self.reference_rows if r["episode"] >= EPISODES]:
             f["resume_unequal"] += 1
             self._fail("resume differs from an uninterrupted run", case, result)
         return result

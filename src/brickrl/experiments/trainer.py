@@ -303,6 +303,11 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
         store = None
         if resume:
             store, _ = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
+            logged = sum(1 for r in read_rows(run_dir) if r.mode == "train")
+            if store is not None and logged < run.agent.episodes:
+                raise ValueError("{} holds {} training episodes but the store {}: episodes were lost from the log, "
+                                 "so the run cannot be resumed as it was".format(
+                                     os.path.join(run_dir, "episodes.jsonl"), logged, run.agent.episodes))
         return _train(run, run_dir, db, resume, show_progress, store, meta, say)
 
 
