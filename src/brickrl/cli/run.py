@@ -86,14 +86,12 @@ def demo(out, seeds, episodes):
     s = run_demo(out, seeds, episodes)
     click.echo("Line following on the vamplew mat, {} x {} (Vamplew's linear Sarsa)".format(
         plural(seeds, "seed"), plural(episodes, "episode")))
-    heuristic = s["heuristic_lap_steps"]
-    click.echo("  heuristic lap (median of {}):  {:.0f} steps".format(plural(heuristic["n"], "seed"),
-                                                                     heuristic["median"]))
-    for label, key, fmt in (("first greedy lap", "first_test_lap_episode", "episode {:g}"),
+    for label, key, fmt in (("heuristic lap", "heuristic_lap_steps", "{:.0f} steps"),
+                            ("first greedy lap", "first_test_lap_episode", "episode {:g}"),
                             ("learned greedy lap", "final_test_lap_steps", "{:.0f} steps"),
                             ("learned / heuristic", "ratio_to_heuristic", "{:.2f}")):
         stats = s[key]
-        click.echo("  {:<19} {}".format(label + ":", _median_text(stats, fmt, episodes)))
+        click.echo("  {:<20} {}".format(label + ":", _median_text(stats, fmt, episodes)))
     click.echo("Replay (open in a browser): {}".format(os.path.abspath(s["replay"]["path"])))
     click.echo("Report: {}".format(os.path.abspath(out)))
 
@@ -104,7 +102,7 @@ def _median_text(stats, fmt, episodes):
         return "no seed lapped within {} (n = {})".format(plural(episodes, "episode"), stats["n"])
     text = "{} (median of {}".format(fmt.format(stats["median"]), plural(stats["n_value"], "seed"))
     if stats["n_missing"]:
-        return text + " that lapped; {} of {} never lapped and are left out)".format(stats["n_missing"], stats["n"])
+        return text + " that lapped; {} of {} never lapped, left out)".format(stats["n_missing"], stats["n"])
     return text + ")"
 
 

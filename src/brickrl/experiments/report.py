@@ -134,6 +134,7 @@ def _success_chart(plt, spec, entries, out_dir):
                     color="tab:red")
     ax.set(xlabel="greedy {} steps (median over the seeds that succeeded, interquartile range)".format(
         spec.success), title="{}: {} steps".format(spec.name, spec.success))
+    ax.set_xlim(left=0)
     ax.tick_params(axis="y", labelsize=7)
     fig.subplots_adjust(left=0.45, right=0.97, bottom=0.2)
     fig.savefig(os.path.join(out_dir, "{}_steps.png".format(spec.success)), dpi=110)
