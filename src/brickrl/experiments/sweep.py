@@ -235,10 +235,11 @@ def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None, sa
 
 def run_local(configs, db_path, workers, out_dir):
     """Run ``RunConfig`` dicts on local processes into ``db_path`` (see ``run_jobs``)."""
-    return run_jobs(check_jobs([Job(RunConfig.from_dict(c)) for c in configs]), db_path, workers, out_dir)
+    return run_jobs(check_jobs([Job(RunConfig.from_dict(c)) for c in configs]), db_path, workers, out_dir,
+                    label="training")
 
 
-def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None, label="runs"):
+def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None, label="sweep"):
     """Run ``Job``s, skipping those complete in the database; the client alone writes
     the database and the run directories under ``out_dir``, holding both locks."""
     from .results import ResultsDB
