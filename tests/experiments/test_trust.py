@@ -251,6 +251,11 @@ def test_a_stale_lock_is_taken_over_and_a_live_one_named(tmp_path):
     demo_lock.mkdir()
     (demo_lock / "writer.lock").write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
     refused(cli("demo", "--out", demo_lock, "--seeds", 1, "--episodes", 1), "demo output")
+    spec = tmp_path / "s.toml"
+    spec.write_text('task = "beacon"\nepisodes = 1\n[[run]]\nagent = "q-learning"\n')
+    (tmp_path / "r.db.lock").write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
+    refused(cli("sweep", spec, "--db", tmp_path / "r.db", "--workers", 1), "results database")
+    assert not (tmp_path / "r.db").exists()
 
 
 def test_fuzz_of_run_files_and_foreign_stores(tmp_path):

@@ -186,9 +186,11 @@ def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
 
 
 def _fmt(stats, digits=0):
+    """Median [quartiles], and ``n=k/n`` when some seeds have no figure (left out of it)."""
     if stats["median"] is None:
-        return "-"
-    return "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
+        return "- (n=0/{})".format(stats["n"])
+    text = "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
+    return text + (" n={}/{}".format(stats["n_value"], stats["n"]) if stats["n_missing"] else "")
 
 
 def format_line(result):
