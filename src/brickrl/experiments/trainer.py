@@ -9,6 +9,11 @@ seed gives the same run on any backend.
 
 Run directories and their files are ``rundir.py``'s; the configuration is
 ``runconfig.RunConfig``; what a task reports is its ``TaskSpec``'s.
+
+A run directory may come from someone else, so loading one checks it: a reward file
+runs only as the run's pinned copy with the recorded sha256 (``run_reward``), the store
+must carry the run's identity and hold the run's state, and what its recovery
+discarded is said (``check_store``); one process at a time writes a run (``lock.py``).
 """
 
 import dataclasses
