@@ -12,7 +12,9 @@ the CLI in-process (click's runner, stdout and stderr apart):
   as a failure;
 - ``train --resume --episodes 9`` (and, if refused, again with ``--accept-loss``):
   a traceback, or an exit-0 resume whose final store or new episodes differ from an
-  uninterrupted 9-episode run, counts as a failure.
+  uninterrupted 9-episode run, counts as a failure. (A mutation that leaves a log row
+  valid but changed, such as one digit of a return, is kept as found: such resumes are
+  counted apart, ``resume_kept_changed_rows``, as the log carries no checksum.)
 
 Then ``FOREIGN`` stores of other runs of the same shape (seeds 1..FOREIGN) replace the
 run's store; each must be refused by both commands, with and without ``--accept-loss``.
@@ -131,6 +133,7 @@ class Fuzz:
         self.figures = {"cases": 0, "tracebacks": 0, "silent_wrong_state": 0, "evaluate_exit_0": 0,
                         "evaluate_refused": 0, "evaluate_said_and_used": 0, "resume_exit_0": 0,
                         "resume_refused_then_accepted": 0, "resume_refused": 0, "resume_unequal": 0,
+                        "resume_kept_changed_rows": 0,
                         "foreign": 0, "foreign_accepted": 0, "failures": []}
 
     def _copy(self, name):
@@ -191,6 +194,8 @@ class Fuzz:
         if state != self.reference_state or new_rows != [r for r in self.reference_rows if r["episode"] >= EPISODES]:
             f["resume_unequal"] += 1
             self._fail("resume differs from an uninterrupted run", case, result)
+        elif _rows(run_dir) != self.reference_rows:
+            f["resume_kept_changed_rows"] += 1
         return result
 
     def mutation(self, k, rng):

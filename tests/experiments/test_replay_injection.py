@@ -158,3 +158,30 @@ def test_hostile_run_files_are_refused_in_one_line_or_shown_as_text(run_dir, tmp
         result = run_cli("replay", run, "--episode", 0, "--out", out)
         assert result.exit_code == 2 and result.output.startswith("Error: ") and not out.exists(), (key, result.output)
         assert len(result.output.strip().splitlines()) == 1, result.output
+
+
+def test_the_beacon_arena_is_the_same_grey_in_the_page_and_the_png(tmp_path):
+    """The trajectory PNG scales the mat as ``Mat.to_png`` does, which the page shows."""
+    import base64
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from brickrl.experiments.trajectory import trajectory_png
+
+    run = tmp_path / "beacon"
+    train(RunConfig("beacon", "q-learning", episodes=1), str(run), show_progress=False)
+    replay_module.replay(str(run), str(tmp_path / "b.html"))
+    trajectory_png(str(run), str(tmp_path / "b.png"))
+    url = re.search(r'"png":"data:image/png;base64,([^"]+)"', (tmp_path / "b.html").read_text()).group(1)
+    page_grey = np.asarray(Image.open(io.BytesIO(base64.b64decode(url))).convert("L"))
+    png_grey = np.asarray(Image.open(tmp_path / "b.png").convert("L"))
+    h, w = png_grey.shape
+    png_grey = png_grey[h // 4:3 * h // 4, w // 4:w // 2]  # inside the axes, where the mat is drawn
+
+    def mode(a):
+        values, counts = np.unique(a, return_counts=True)
+        return int(values[np.argmax(counts)])
+
+    assert abs(mode(page_grey) - mode(png_grey)) <= 3, (mode(page_grey), mode(png_grey))
