@@ -57,3 +57,35 @@ def test_soq_beacon_and_storage_reproductions_on_a_small_budget(tmp_path):
     assert storage["table_bytes"] == {"q-learning": 32064, "soq": 6012}
     assert json.loads((tmp_path / "storage" / "soq-storage.json").read_text())["episodes"] == 4
     assert "journal" in format_storage(storage)
+
+
+def test_many_groups_keep_their_panels_and_groups_without_a_lap_are_shown(tmp_path, monkeypatch):
+    """Nine groups: every panel stays as tall as with one, the legend overlaps no panel,
+    and lap_steps.png lists every group, those that never lapped included."""
+    import matplotlib.pyplot as plt
+
+    from brickrl.experiments.results import ResultsDB
+
+    db = ResultsDB(str(tmp_path / "r.db"))
+    for alpha in (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45):
+        for seed in (0, 1):
+            train(RunConfig("line-follow", "sarsa", episodes=2, seed=seed, params={"alpha": alpha},
+                            task_params={"max_steps": 100}), None, db, show_progress=False)
+    db.close()
+    figures = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: figures.append(fig))
+    summary = report(str(tmp_path / "r.db"), str(tmp_path / "out"))
+    curves, laps = figures
+    renderer = curves.canvas.get_renderer()
+    panels = [ax for ax in curves.axes if ax.axison]
+    [legend] = [ax.get_legend() for ax in curves.axes if ax.get_legend()]
+    assert len(panels) == 2 and all(ax.get_position().height * curves.get_figheight() > 3.0 for ax in panels)
+    legend_box = legend.get_window_extent(renderer)
+    assert not any(legend_box.overlaps(ax.get_window_extent(renderer)) for ax in panels)
+    assert len(legend.get_texts()) == 9
+    # No group lapped within 100 steps: all nine are on the chart, labelled as such, with their n.
+    assert [g["greedy_lap_steps"]["n"] for g in summary["groups"]] == [2] * 9
+    labels = [t.get_text() for t in laps.axes[0].get_yticklabels()]
+    assert len(labels) == 9 and all(label.endswith("(n=0/2)") for label in labels)
+    assert sum("no lap in 2 seeds" in t.get_text() for t in laps.axes[0].texts) == 9
+    assert (tmp_path / "out" / "lap_steps.png").read_bytes()[:8] == PNG
