@@ -2,7 +2,7 @@
 
 A run directory holds ``config.json`` (the ``RunConfig``, plus the run's ``identity``,
 also kept in its store, and the sha256 of its pinned reward ``reward.py``, if any),
-``episodes.jsonl`` (one line per episode), the agent's store (``agent.store*``),
+``episodes.jsonl`` (one line per episode, with a CRC-32 of it), the agent's store (``agent.store*``),
 ``status.json`` (running, complete or failed), ``traces/`` (``traces.py``), while a
 writer works ``writer.lock`` (``lock.py``) and, only when the run is complete,
 ``summary.json``. JSON files are written to a temporary name, synced and renamed, so
@@ -17,6 +17,7 @@ import json
 import math
 import os
 import uuid
+import zlib
 
 from .rows import EpisodeRow
 from .runconfig import RunConfig, resumable
@@ -131,8 +132,18 @@ def prepare_dir(run_dir, config, resume, meta):
     return rows
 
 
+def _crc(data):
+    return zlib.crc32(json.dumps(data, sort_keys=True).encode())
+
+
+def _line(row):
+    """One log line: the row and a CRC-32 of it, so that a changed line is found."""
+    data = row.to_json()
+    return json.dumps(dict(data, crc=_crc(data)), sort_keys=True) + "\n"
+
+
 def _lines(rows):
-    return "".join(json.dumps(row.to_json(), sort_keys=True) + "\n" for row in rows)
+    return "".join(_line(row) for row in rows)
 
 
 def append_rows(run_dir, rows):
@@ -159,6 +170,10 @@ def _row(data):
     """The EpisodeRow of one decoded line, or the reason it is none."""
     if not isinstance(data, dict):
         return "not a JSON object"
+    if "crc" in data:  # lines written before rows had one have none
+        crc = data.pop("crc")
+        if crc != _crc(data):
+            return "its checksum does not match (the line was changed)"
     for key in ("episode", "mode", "return", "steps", "metrics"):
         if key not in data:
             return "no {!r}".format(key)
