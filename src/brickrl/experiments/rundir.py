@@ -191,11 +191,14 @@ def _row(data):
 
 
 def read_rows(run_dir):
-    """The ``EpisodeRow``s of a run directory; a torn last line (a crash while it was
-    written) is dropped; any other damage is RunDamaged naming the line."""
+    """The ``EpisodeRow``s of a run directory; a torn tail (a crash while the last
+    episode's lines were written: a cut line, or a training row without the test row
+    written with it) is dropped; any other damage is RunDamaged naming the line."""
     path = os.path.join(run_dir, "episodes.jsonl")
     if not os.path.exists(path):
         return []
+    config_path = os.path.join(run_dir, "config.json")
+    test_every = read_config(run_dir)[0].test_every if os.path.isfile(config_path) else None
     text = _text(path)
     lines = text.split("\n")
     rows, seen = [], set()
@@ -217,9 +220,18 @@ def read_rows(run_dir):
         if (row.mode == "train" and row.episode != trained) or (row.mode == "test" and row.episode != trained - 1):
             raise RunDamaged("{} line {}: {} episode {} out of order (after {} training episodes)".format(
                 path, number, row.mode, row.episode, trained))
+        if row.mode == "train" and _test_due(rows, test_every):
+            raise RunDamaged("{} line {}: the test of episode {} is missing".format(path, number, row.episode - 1))
         seen.add((row.episode, row.mode))
         rows.append(row)
+    if _test_due(rows, test_every):
+        rows.pop()
     return rows
+
+
+def _test_due(rows, test_every):
+    """Whether the last row is a training episode whose test row should follow it."""
+    return bool(test_every and rows and rows[-1].mode == "train" and (rows[-1].episode + 1) % test_every == 0)
 
 
 def load_run(run_dir):
