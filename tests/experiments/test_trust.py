@@ -267,6 +267,7 @@ def test_fuzz_of_run_files_and_foreign_stores(tmp_path):
     figures = fuzz.fuzz(mutations=30, foreign=3, seed=7, work=str(tmp_path))
     assert figures["failures"] == [], figures["failures"]
     assert figures["tracebacks"] == figures["silent_wrong_state"] == figures["resume_unequal"] == 0
+    assert figures["resume_kept_changed_rows"] == 0
     assert figures["foreign"] == 12 and figures["foreign_accepted"] == 0
     # It exercised both outcomes: refused loads, and resumes that ran to the end.
     assert figures["evaluate_refused"] > 0 and figures["resume_exit_0"] + figures["resume_refused_then_accepted"] > 0
