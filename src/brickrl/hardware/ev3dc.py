@@ -281,8 +281,7 @@ def robot_ports(found):
     sensors on 1 and 4 the line follower."""
     from . import DEFAULT_PORTS
 
-    for task in ("beacon", "line-follow"):
-        ports = DEFAULT_PORTS[task]
+    for ports in DEFAULT_PORTS.values():  # the robots' sensors differ: at most one fits
         wanted = [(p, dc.TYPE_COLOR) for p in ports.get("lights", {}).values()]
         wanted += [(ports["ir"], dc.TYPE_IR)] if "ir" in ports else []
         if all(found[p] == t for p, t in wanted):
