@@ -133,3 +133,15 @@ def test_resuming_into_the_same_database_keeps_one_row_per_run(tmp_path):
     train(_beacon(4), str(tmp_path / "run"), db, resume=True, show_progress=False)
     [run] = db.runs()
     assert run["status"] == "complete" and len(db.episodes(run["id"])) == 8
+
+
+def test_config_json_records_what_the_run_used_defaults_included(tmp_path):
+    run_dir = tmp_path / "run"
+    train(RunConfig("line-follow", "sarsa", episodes=1, params={"alpha": 0.3}, task_params={"max_steps": 20}),
+          str(run_dir), show_progress=False)
+    saved = json.loads((run_dir / "config.json").read_text())
+    assert saved["params"] == {"alpha": 0.3} and saved["reward"] is None  # what the user gave
+    used = saved["resolved"]
+    assert used["agent"]["alpha"] == 0.3 and used["agent"]["gamma"] == 0.9
+    assert used["task_options"]["max_steps"] == 20 and used["task_options"]["bins"] == 5
+    assert used["reward"] == "forward-on-track" and used["versions"]["brickrl"]

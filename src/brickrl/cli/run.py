@@ -54,11 +54,12 @@ def parse_params(pairs):
 @click.command()
 def agents():
     """List the learning agents and where each comes from."""
-    from brickrl.experiments.registry import AGENTS, HEURISTIC, HEURISTIC_DOC, agent_parameters
+    from brickrl.experiments.registry import AGENTS, HEURISTIC, HEURISTIC_DOC, agent_defaults
 
     for name, (_cls, description) in AGENTS.items():
         click.echo("{:<14} {}".format(name, description))
-        click.echo("{:<14} parameters: {}".format("", ", ".join(agent_parameters(name))))
+        click.echo("{:<14} parameters: {}".format("", ", ".join(
+            "{}={}".format(k, v) for k, v in agent_defaults(name).items())))
     click.echo("{:<14} {}".format(HEURISTIC, HEURISTIC_DOC))
 
 

@@ -60,9 +60,20 @@ def agent_class(name):
 
 def agent_parameters(name):
     """The keyword parameters an agent takes beyond its sizes and generator."""
+    return list(agent_defaults(name))
+
+
+def agent_defaults(name):
+    """Each keyword parameter of agent ``name`` and its default (a number, a name, or
+    the text of a default object such as a step-size schedule)."""
     signature = inspect.signature(agent_class(name).__init__)
-    return [p for p in signature.parameters
-            if p not in ("self", "n_states", "n_features", "n_actions", "rng", "table", "approximator")]
+    out = {}
+    for p in signature.parameters.values():
+        if p.name in ("self", "n_states", "n_features", "n_actions", "rng", "table", "approximator"):
+            continue
+        default = p.default
+        out[p.name] = default if default is None or isinstance(default, (bool, int, float, str)) else repr(default)
+    return out
 
 
 def make_agent(name, size, n_actions, rng, **params):

@@ -120,7 +120,8 @@ def check_identity(run_dir, config, identity):
 def prepare_dir(run_dir, config, resume, meta):
     """Create a run directory, or open one to resume; returns the episode rows so far.
 
-    ``meta`` (``META`` keys) is written into ``config.json`` beside the config."""
+    ``meta`` (``META`` keys, and ``resolved``: what the run used, for people to read)
+    is written into ``config.json`` beside the config."""
     config_path = os.path.join(run_dir, "config.json")
     rows = read_rows(run_dir) if resume else []
     os.makedirs(run_dir, exist_ok=True)

@@ -332,6 +332,21 @@ def _pin(run_dir, code):
     os.replace(path + ".tmp", path)
 
 
+def resolved(run):
+    """What the run used, defaults included, for ``config.json`` to record (the config
+    itself holds only what the user gave): the task's options, the reward, the agent's
+    parameters and the versions that ran it."""
+    import platform
+
+    from brickrl import __version__
+
+    config = run.config
+    agent = {} if config.agent == registry.HEURISTIC else dict(registry.agent_defaults(config.agent),
+                                                              **config.params)
+    return {"task_options": run.options, "reward": config.reward or run.spec.default_reward, "agent": agent,
+            "versions": {"brickrl": __version__, "python": platform.python_version()}}
+
+
 def _train(run, run_dir, db, resume, show_progress, store, meta, say):
     config = run.config
     if store is None and not resume:
@@ -341,7 +356,7 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
     rows = []
     try:
         if run_dir is not None:
-            rows = prepare_dir(run_dir, config, resume, meta)
+            rows = prepare_dir(run_dir, config, resume, dict(meta, resolved=resolved(run)))
             if run.reward_code is not None:
                 _pin(run_dir, run.reward_code)
         if resume:
