@@ -10,6 +10,10 @@ from brickrl.experiments.runconfig import RunConfig
 
 from .group import echo_json, friendly
 
+OUT = "out"
+"""Where the commands write by default (one folder to ignore or delete): ``out/demo``,
+``out/runs/...``, ``out/reproduce-NAME``, ``out/reward-lab-example``."""
+
 
 def say(message):
     """One line of what a command did to load or keep a run (stderr, beside the results)."""
@@ -76,7 +80,7 @@ def tasks():
 
 
 @click.command()
-@click.option("--out", default="reports/demo", show_default=True, help="Report folder.")
+@click.option("--out", default=os.path.join(OUT, "demo"), show_default=True, help="Report folder.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1))
 @click.option("--episodes", default=15, show_default=True, type=click.IntRange(min=1))
 @friendly
@@ -154,7 +158,7 @@ def config_options(command):
 @click.argument("task")
 @config_options
 @click.option("--param", "params", multiple=True, help="key=value for the agent, task.key=value for the task.")
-@click.option("--out", default=None, help="Run directory (default runs/TASK-AGENT-sSEED).")
+@click.option("--out", default=None, help="Run directory (default out/runs/TASK-AGENT-sSEED).")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its store.")
 @click.option("--db", default=None, help="Also record the run in this results database.")
 @accept_loss_option
@@ -185,7 +189,7 @@ def train(task, params, out, resume, db, accept_loss, **settings):
         config = load_run(out)[0].resumed_with(dict(given, task=task, agent=config.agent))
     else:
         code = reward_code(config.reward)
-    out = out or os.path.join("runs", "{}-{}-s{}".format(task, config.agent, config.seed))
+    out = out or os.path.join(OUT, "runs", "{}-{}-s{}".format(task, config.agent, config.seed))
     results = ResultsDB(db) if db else None
     summary = train_run(config, out, results, resume=resume, reward_code=code, accept_loss=accept_loss, say=say)
     echo_json(summary)
@@ -249,7 +253,7 @@ def report(source, out):
 @click.command()
 @click.argument("name")
 @click.option("--seeds", default=None, type=click.IntRange(min=1), help="Seeds (default per reproduction).")
-@click.option("--out", default=None, help="Output folder (default reproduce-NAME).")
+@click.option("--out", default=None, help="Output folder (default out/reproduce-NAME).")
 @click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run.")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
 @friendly
@@ -265,8 +269,7 @@ def reproduce(name, seeds, out, episodes, as_json):
         kwargs["seeds"] = seeds
     if episodes is not None:
         kwargs["episodes"] = episodes
-    if out is not None:
-        kwargs["out_dir"] = out
+    kwargs["out_dir"] = out or os.path.join(OUT, "reproduce-" + name)
     reproduction, text = REPRODUCTIONS[name]
     result = reproduction(**kwargs)
     if as_json:
@@ -355,7 +358,8 @@ def _echo_example(result):
 @click.option("--example", is_flag=True, help="Reproduce Vamplew's hack: on-track runs, then the fix.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1), help="With --example.")
 @click.option("--episodes", default=8, show_default=True, type=click.IntRange(min=1), help="With --example.")
-@click.option("--out", default="reward-lab-example", show_default=True, help="With --example: where runs go.")
+@click.option("--out", default=os.path.join(OUT, "reward-lab-example"), show_default=True,
+              help="With --example: where runs go.")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
 @friendly
 def reward_lab(run_dir, reward, example, seeds, episodes, out, as_json):
