@@ -99,6 +99,14 @@ def demo(out, seeds, episodes):
         click.echo("  {:<20} {}".format(label + ":", _median_text(stats, fmt, episodes)))
     click.echo("Replay (open in a browser): {}".format(os.path.abspath(s["replay"]["path"])))
     click.echo("Report: {}".format(os.path.abspath(out)))
+    click.echo(NEXT)
+
+
+NEXT = """Try next (brickrl is in .venv/bin; `source .venv/bin/activate` puts it on PATH):
+  brickrl reward-lab --example                 Vamplew's reward hack, found and fixed
+  brickrl train line-follow --agent linear-sarsa --reward my_reward.py:reward
+                                               your own reward(obs, action, next_obs)
+  brickrl reproduce soq-storage                the SOQ paper's flash figures"""
 
 
 def _median_text(stats, fmt, episodes):
