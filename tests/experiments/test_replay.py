@@ -124,3 +124,15 @@ def test_cli_bad_input_is_one_line(run_dir, tmp_path):
           str(bare), show_progress=False)
     one_line_error(run_cli("replay", bare, "--out", tmp_path / "r.html"), "no recorded test episodes")
     assert not (tmp_path / "r.html").exists()
+
+
+def test_a_run_trained_on_a_robot_is_refused_without_contacting_it(tmp_path):
+    run_dir = tmp_path / "robot-run"
+    train(RunConfig("line-follow", "sarsa", episodes=1, record="test", task_params={"max_steps": 30}),
+          str(run_dir), show_progress=False)
+    config = json.loads((run_dir / "config.json").read_text())
+    config["robot"] = "remote:192.0.2.1:8765"  # TEST-NET: nothing answers there
+    del config["identity"]  # as a run from before identities (an edited config is refused anyway)
+    (run_dir / "config.json").write_text(json.dumps(config))
+    with pytest.raises(ValueError, match="trained on a robot .*evaluate"):
+        replay(str(run_dir), str(tmp_path / "r.html"))

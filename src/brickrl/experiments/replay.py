@@ -25,7 +25,7 @@ import re
 from PIL import Image
 
 from .learned import cell_of, policy_grid
-from .rundir import load_run
+from .rundir import load_run, read_config
 from .traces import list_traces, read_trace, trace_path
 from .trainer import load_trained
 
@@ -160,6 +160,10 @@ def replay(run_dir, out, episode=None, mode="test", reward_code=None, accept_los
     The run's agent is loaded as ``trainer.load_trained`` checks it (``accept_loss``,
     ``reward_code`` and ``say`` are its)."""
     episode, mode = pick_episode(run_dir, episode, mode)
+    config, _ = read_config(run_dir)
+    if config.robot is not None:
+        raise ValueError("{} was trained on a robot ({}): its traces hold no positions to draw; `brickrl "
+                         "evaluate` it, or replay a run trained in the simulator".format(run_dir, config.robot))
     run = load_trained(run_dir, reward_code, accept_loss, say or (lambda message: None))
     if not run.spec.obs_names:
         raise ValueError("{} is a {} run, which replay does not show yet".format(run_dir, run.config.task))
