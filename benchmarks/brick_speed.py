@@ -6,7 +6,7 @@ as on the EV3), ``BRICKRL_MICROPYTHON_V111_64``, ``BRICKRL_PYTHON35`` and the te
 extra's ``micropython``, where set or found, and prints a table. No interpreter here is
 a brick: the 32-bit build has the brick's int sizes but an x86 CPU, so its figures are
 a proxy, to be scaled by the CPU (the EV3's 300 MHz ARM926 without an FPU does floats
-in software; EV3_FACTS.md).
+in software; docs/ev3-facts.md).
 
 A "decision" is one step of ``core.run_episode`` on the line-follow task over a brick
 whose I/O costs nothing: two light readings, the calibration, the encoder, ``act`` and

@@ -1,6 +1,6 @@
 """Test doubles for the hardware adapters without a brick.
 
-``FakeSysfs`` builds an ev3dev sysfs tree (EV3_FACTS.md, "Testing python-ev3dev2
+``FakeSysfs`` builds an ev3dev sysfs tree (docs/ev3-facts.md, "Testing python-ev3dev2
 without a brick") and points the real python-ev3dev2 library at it through
 ``ev3dev2.Device.DEVICE_ROOT_PATH``. The tree is driven by the simulator: ``step(ms)``
 reads the motor commands ev3dev2 wrote, moves the ``World`` and writes the sensor
@@ -18,7 +18,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 FAKES = os.path.join(HERE, "fakes")
 FAKE_LIBS = os.path.join(FAKES, "libs")  # fake ``pybricks`` and ``ev3dev2`` packages
 
-MAX_SPEED = 1050  # EV3 large motor (EV3_FACTS.md)
+MAX_SPEED = 1050  # EV3 large motor (docs/ev3-facts.md)
 _MOTOR_FILES = {"command": "", "speed_sp": "0", "duty_cycle_sp": "0", "position": "0",
                 "max_speed": str(MAX_SPEED), "count_per_rot": "360", "state": "",
                 "stop_action": "coast", "polarity": "normal", "driver_name": "lego-ev3-l-motor",

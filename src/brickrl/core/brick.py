@@ -3,7 +3,7 @@
 The simulator (``brickrl.sim``), the hardware adapters (``brickrl.hardware``) and the
 remote client all implement it, so a task runs the same code on all of them. Every
 call that does I/O is a method; readings have the EV3's units and ranges
-(EV3_FACTS.md), and "nothing detected" is ``None``.
+(docs/ev3-facts.md), and "nothing detected" is ``None``.
 
 Motors and sensors are named by role ("left", "right", "front", ...), not by port;
 each implementation maps roles to its ports.

@@ -12,7 +12,7 @@ imports ``json``, ``os`` and ``struct`` from here, never by itself.
   builds may be compiled without it (``MICROPY_PY_BINASCII_CRC32``), so a table-driven
   fallback gives the same IEEE 802.3 checksum (zlib's).
 - ``sync``: CPython needs ``os.fsync`` after ``flush``; MicroPython's ``os`` has no
-  ``fsync`` and its ``flush`` already syncs (EV3_FACTS.md, "MicroPython for tests").
+  ``fsync`` and its ``flush`` already syncs (docs/ev3-facts.md, "MicroPython for tests").
 - ``sync_dir``: on POSIX CPython a new file's directory entry is only durable after the
   directory itself is fsynced (fsync(2), "Notes"); MicroPython cannot, so it is a no-op.
 """

@@ -7,7 +7,7 @@ throughput for streaming the bytes.
 Presets:
     ``lejos-paper``: 20 KB in about a minute (Xu, Wu, Zhao, SOQ paper), taken as
         20480 bytes / 60 s and no per-call cost: the paper gives one figure only.
-    ``ev3dev-sd``: microSD on an EV3 (2017 benchmark, EV3_FACTS.md): sequential write
+    ``ev3dev-sd``: microSD on an EV3 (2017 benchmark, docs/ev3-facts.md): sequential write
         6-7 MB/s, 4 KiB random write 0.3-1.3 MB/s. Throughput 6.5 MB/s (the middle of
         the sequential range); a synced small write behaves like one 4 KiB random write
         at 0.8 MB/s (the middle of that range), 5.12 ms, of which 4096 B / 6.5 MB/s =

@@ -22,7 +22,7 @@ STORE_FILES = ("agent.store", "agent.store.1", "agent.store.log")
 PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # src/brickrl
 
 # Generated code: every value goes in through ``_literal``. A message comes first, before
-# the imports: ev3dev's python3 takes 10-20 s to import ev3dev2 (EV3_FACTS.md), and its
+# the imports: ev3dev's python3 takes 10-20 s to import ev3dev2 (docs/ev3-facts.md), and its
 # stdout may be a pipe (VS Code), so it is flushed; the v1.11 core's print has no flush.
 HELLO = {"ev3dev": 'print("brickrl: starting; loading python-ev3dev2 takes 10-20 s", flush=True)',
          "pybricks": 'print("brickrl: starting")'}

@@ -7,7 +7,7 @@
 
 Importing this package imports no hardware library: each adapter imports its own
 library when it is built, and says how to install it when it is missing. Modules that
-run on the brick keep to Python 3.5 syntax (EV3_FACTS.md, "The brick").
+run on the brick keep to Python 3.5 syntax (docs/ev3-facts.md, "The brick").
 """
 
 BACKENDS = ("ev3dev", "pybricks")

@@ -12,7 +12,7 @@ from .ui import wait_press
 SAMPLES = 20
 GAP_MS = 10
 # The light surface must read this much (of 0-100) above the dark one: a still surface
-# is noisy by up to 10% of the range (Vamplew, EV3_FACTS.md), so two samples of the
+# is noisy by up to 10% of the range (Vamplew, docs/ev3-facts.md), so two samples of the
 # same surface (centre pressed twice) can differ by a few points either way.
 MIN_CONTRAST = 10
 

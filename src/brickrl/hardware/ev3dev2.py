@@ -1,6 +1,6 @@
 """The Brick over python-ev3dev2, on the ev3dev image (Python 3.5 syntax: it runs there).
 
-Costs and traps from EV3_FACTS.md shape it:
+Costs and traps from docs/ev3-facts.md shape it:
 
 - every sysfs attribute read or write costs about 1 ms, so each sensor's mode is
   written once, when the brick is built, and readings are then taken straight from

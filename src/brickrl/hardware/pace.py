@@ -2,7 +2,7 @@
 
 A task steps as drive, ``wait(period_ms)``, read; on a real brick the reads, the
 agent's update and the motor writes take time too (about 1 ms per sysfs access on
-ev3dev, EV3_FACTS.md), so sleeping the whole period after them stretched a 30 ms step
+ev3dev, docs/ev3-facts.md), so sleeping the whole period after them stretched a 30 ms step
 to 37-70 ms (issue 12), and a table learned in the simulator met another robot. Here
 ``wait`` sleeps only what is left of the period since the previous step's wait ended,
 and counts the steps that found nothing left (overruns) instead of sleeping.

@@ -1,7 +1,7 @@
 """The Brick over the Pybricks v2.0 API, LEGO Education's EV3 MicroPython.
 
 MicroPython syntax rules apply (no f-strings). Pybricks itself waits out a sensor's
-mode switch (30 ms for colour, about 1.1 s for infrared, EV3_FACTS.md), so the
+mode switch (30 ms for colour, about 1.1 s for infrared, docs/ev3-facts.md), so the
 constructor takes one reading of each sensor in its mode: the switch, and its wait,
 happen once, before the first episode, not inside the first step. Beacon angles
 (-75..75 degrees) become the Brick's heading units of about 3 degrees (-25..25).
@@ -11,7 +11,7 @@ from ..core.brick import Brick
 from . import ports as _ports
 from .ui import StatusLight, wrap
 
-MAX_SPEED_DPS = 1050  # EV3 large motor, EV3_FACTS.md ("Motors")
+MAX_SPEED_DPS = 1050  # EV3 large motor, docs/ev3-facts.md ("Motors")
 DEGREES_PER_HEADING = 3
 _PORTS = {"outA": "A", "outB": "B", "outC": "C", "outD": "D",
           "in1": "S1", "in2": "S2", "in3": "S3", "in4": "S4"}

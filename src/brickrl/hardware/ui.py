@@ -11,7 +11,7 @@ GREEN (issue 12). Five states therefore use colour and blinking: idle orange,
 calibrate orange blinking, train green, test green blinking, error red.
 """
 
-POLL_MS = 20  # a loop without a sleep starves ev3dev at nice -10 (EV3_FACTS.md)
+POLL_MS = 20  # a loop without a sleep starves ev3dev at nice -10 (docs/ev3-facts.md)
 
 # The EV3 screen is 178 pixels wide (LMS2012 bytecodes, ev3.yml LCD_WIDTH); Pybricks
 # v2.0's default font cuts a line at about 26 characters (issue 12, measured).

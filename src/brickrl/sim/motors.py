@@ -2,7 +2,7 @@
 per-direction gains.
 
 The EV3 large motor under ev3dev2 runs speed-regulated, so its speed follows the power
-linearly up to ``max_speed``, about 1050 deg/s (EV3_FACTS.md): ``EV3_LINEAR``. The RCX
+linearly up to ``max_speed``, about 1050 deg/s (docs/ev3-facts.md): ``EV3_LINEAR``. The RCX
 of Vamplew's paper set unregulated power levels; ``RCX_HYPOTHESIS`` is a guess at what
 that did to a loaded Roverbot, stated as such below.
 """

@@ -1,4 +1,4 @@
-"""EV3 sensor models, each quirk a switchable parameter (facts from EV3_FACTS.md).
+"""EV3 sensor models, each quirk a switchable parameter (facts from docs/ev3-facts.md).
 
 Light: reflected light 0..100, the mat averaged over the spot (``Mat.blurred_rows``),
 plus uniform noise spanning ``noise`` % of the range (Vamplew saw up to 10% on a still

@@ -1,6 +1,6 @@
 """What a real brick adds to a decision besides its wait: I/O time and motor ramps.
 
-Profiles (EV3_FACTS.md, "Time on a real brick"; estimates, none measured on a brick):
+Profiles (docs/ev3-facts.md, "Time on a real brick"; estimates, none measured on a brick):
 
 - ``ideal``: the default; reads and commands take no time, speeds change at once.
 - ``ev3dev``: each sysfs read or write costs about 1 ms, and ev3dev2's ``on()`` makes 3

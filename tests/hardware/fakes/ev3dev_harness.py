@@ -33,7 +33,7 @@ def _set_and_truncate(device, attribute, name, value):
 ev3dev2.Device._set_attribute = _set_and_truncate
 
 PORTS = {"left": "in1", "right": "in4"}
-DPS_PER_PERCENT = 10.5  # 1050 deg/s at 100% (EV3_FACTS.md)
+DPS_PER_PERCENT = 10.5  # 1050 deg/s at 100% (docs/ev3-facts.md)
 
 
 class World:

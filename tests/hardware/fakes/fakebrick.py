@@ -17,7 +17,7 @@ Driven by two environment variables:
 
 No kinder than the brick: each reading or motor command through the Pybricks names
 takes ``IO_MS`` of the world's time (about 1 ms per sysfs access on the brick,
-EV3_FACTS.md), so a program that sleeps a whole period after its I/O falls behind; the
+docs/ev3-facts.md), so a program that sleeps a whole period after its I/O falls behind; the
 screen keeps only the first ``SCREEN_COLUMNS`` characters
 of a printed line, as Pybricks v2.0's does, and the log says what colour a person sees
 (YELLOW, (30, 255, 0) on red and green LEDs, looks GREEN). Runs under the v1.11 core too,

@@ -1,6 +1,6 @@
 """Fake python-ev3dev2 modules over ``fakeev3dev2`` (see there).
 
-The real package takes 10-20 s to import on a brick (EV3_FACTS.md); with
+The real package takes 10-20 s to import on a brick (docs/ev3-facts.md); with
 ``FAKE_EV3DEV2_GATE`` set, importing this one waits until that file exists, so a test
 can see what a program shows before its slow import ends.
 """
