@@ -145,3 +145,18 @@ def test_config_json_records_what_the_run_used_defaults_included(tmp_path):
     assert used["agent"]["alpha"] == 0.3 and used["agent"]["gamma"] == 0.9
     assert used["task_options"]["max_steps"] == 20 and used["task_options"]["bins"] == 5
     assert used["reward"] == "forward-on-track" and used["versions"]["brickrl"]
+
+
+def test_record_last_keeps_only_the_final_greedy_test(tmp_path):
+    from brickrl.experiments.traces import list_traces, read_trace
+
+    run_dir = str(tmp_path / "run")
+    train(RunConfig("line-follow", "sarsa", episodes=5, test_every=2, task_params={"max_steps": 60}), run_dir,
+          show_progress=False)
+    assert list_traces(run_dir) == [("test", 3)]  # tests after episodes 2 and 4 (0-based 1 and 3)
+    header, steps = read_trace(run_dir, 3, "test")
+    assert len(steps) - 1 == [r for r in read_rows(run_dir) if r.mode == "test"][-1].steps
+    timed = str(tmp_path / "timed")  # a time limit may stop it at any test: each replaces the one before
+    train(RunConfig("line-follow", "sarsa", episodes=4, time_limit_s=60, task_params={"max_steps": 60}), timed,
+          show_progress=False)
+    assert list_traces(timed) == [("test", 3)]

@@ -213,12 +213,12 @@ def test_two_concurrent_writers_one_refused_nothing_lost_or_duplicated(tmp_path)
     run = tmp_path / "run"
     train(RunConfig("line-follow", "sarsa", episodes=2, task_params={"max_steps": 400}), str(run),
           show_progress=False)
-    first = _brickrl("train", "line-follow", "--agent", "sarsa", "--out", run, "--resume", "--episodes", 40,
+    first = _brickrl("train", "line-follow", "--agent", "sarsa", "--out", run, "--resume", "--episodes", 300,
                      cwd=tmp_path)
     deadline = time.time() + 120
     while not (run / "writer.lock").exists() and first.poll() is None and time.time() < deadline:
         time.sleep(0.02)
-    second = _brickrl("train", "line-follow", "--agent", "sarsa", "--out", run, "--resume", "--episodes", 50,
+    second = _brickrl("train", "line-follow", "--agent", "sarsa", "--out", run, "--resume", "--episodes", 350,
                       cwd=tmp_path)
     out2, err2 = second.communicate(timeout=300)
     out1, err1 = first.communicate(timeout=300)
@@ -226,9 +226,9 @@ def test_two_concurrent_writers_one_refused_nothing_lost_or_duplicated(tmp_path)
     assert second.returncode == 2 and "being written by pid {} on {}".format(first.pid, socket.gethostname()) in err2
     rows = [json.loads(line) for line in (run / "episodes.jsonl").read_text().splitlines()]
     train_rows = [r["episode"] for r in rows if r["mode"] == "train"]
-    assert train_rows == list(range(40))
+    assert train_rows == list(range(300))
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["train_episodes"] == 40 and load_trained(str(run)).agent.episodes == 40
+    assert summary["train_episodes"] == 300 and load_trained(str(run)).agent.episodes == 300
     assert not (run / "writer.lock").exists()
 
 

@@ -53,6 +53,9 @@ class ResultsDB:
         self.conn = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None)
         self.conn.execute("PRAGMA busy_timeout = {}".format(int(timeout_s * 1000)))
         self.conn.execute("PRAGMA journal_mode = WAL")
+        # Under WAL a commit survives a crash of the process; NORMAL risks only the last
+        # commits on a power cut, which the run directory's log (synced) brings back on resume.
+        self.conn.execute("PRAGMA synchronous = NORMAL")
         self.conn.execute("PRAGMA foreign_keys = ON")
         self._write(self._schema)
 

@@ -12,8 +12,10 @@ from brickrl.core.store import STRATEGIES
 
 from . import registry
 
-RECORD = ("none", "test", "all")
-"""Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
+RECORD = ("none", "last", "test", "all")
+"""Which episodes' step-by-step traces a run directory keeps (``traces.py``): none, the
+last greedy test (what the replay shows), every greedy test, or every episode (what the
+reward lab needs)."""
 
 
 def setting(default, help, low=None, choices=None, option=None, resumable=False, sweep=True, low_open=False):
@@ -45,7 +47,8 @@ class RunConfig:
                                   low=0, low_open=True, option="--time-limit", resumable=True)
     store: str = setting("journal", "How the learned values are kept on flash (core.store).", choices=STRATEGIES,
                          option="--store")
-    record: str = setting("test", "Which episodes keep step-by-step traces (for replay and reward-lab).",
+    record: str = setting("last", "Which episodes keep step-by-step traces: the last greedy test (for replay), "
+                          "every test, or all (for reward-lab).",
                           choices=RECORD, option="--record")
     robot: str = setting(None, "A real robot instead of the simulator: remote:HOST:PORT (brickrl serve), or a "
                          "stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.",

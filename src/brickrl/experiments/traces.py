@@ -21,16 +21,23 @@ def trace_path(run_dir, episode, mode):
     return os.path.join(run_dir, "traces", "{}-{:04d}.jsonl.gz".format(mode, episode))
 
 
-def write_trace(run_dir, task, episode, mode, trace):
-    """Write one episode's trace (rows of (obs, action, reward, info))."""
+def write_trace(run_dir, task, episode, mode, trace, replace=False):
+    """Write one episode's trace (rows of (obs, action, reward, info)); with ``replace``,
+    the run's other traces of ``mode`` are removed once it is written."""
     fields = sorted(trace[0][3]) if trace else []
     path = trace_path(run_dir, episode, mode)
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    with gzip.open(path + ".tmp", "wt") as f:
-        f.write(json.dumps({"task": task, "episode": episode, "mode": mode, "fields": fields}) + "\n")
-        for obs, action, reward, info in trace:
-            f.write(json.dumps([obs, action, reward] + [info[k] for k in fields]) + "\n")
+    encode = json.JSONEncoder(separators=(",", ":")).encode
+    lines = [encode({"task": task, "episode": episode, "mode": mode, "fields": fields})]
+    lines += [encode([obs, action, reward] + [info[k] for k in fields]) for obs, action, reward, info in trace]
+    # Level 1: a sixth of level 9's time for a file about 30% larger (traces are read rarely).
+    with gzip.open(path + ".tmp", "wt", compresslevel=1) as f:
+        f.write("\n".join(lines) + "\n")
     os.replace(path + ".tmp", path)
+    if replace:
+        for other_mode, other in list_traces(run_dir):
+            if other_mode == mode and other != episode:
+                os.remove(trace_path(run_dir, other, mode))
 
 
 def read_trace(run_dir, episode, mode):

@@ -87,8 +87,19 @@ class Run:
         if self.config.robot is not None and hasattr(brick, "close"):
             brick.close()
 
-    def records(self, mode):
-        return self.config.record == "all" or (self.config.record == "test" and mode == "test")
+    def records(self, episode, mode):
+        """Whether episode ``episode`` of ``mode`` is traced. ``record="last"`` traces the
+        last greedy test: the run's final one, known in advance, or, when a time limit may
+        stop the run sooner, each test in turn, replacing the one before (``superseded``)."""
+        config = self.config
+        if config.record == "last":
+            last = (config.episodes // config.test_every) * config.test_every - 1
+            return mode == "test" and (episode == last or config.time_limit_s is not None)
+        return config.record == "all" or (config.record == "test" and mode == "test")
+
+    def superseded(self, mode):
+        """Whether a trace of ``mode`` replaces the run's previous one."""
+        return mode == "test" and self.config.record == "last"
 
 
 def summarize(config, rows):
@@ -257,10 +268,10 @@ def _train_loop(run, store, rows, run_dir, db, run_id, show_progress):
             modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
             new = []
             for mode in modes:
-                row, trace = run.episode(episode, mode, record=run_dir is not None and run.records(mode))
+                row, trace = run.episode(episode, mode, record=run_dir is not None and run.records(episode, mode))
                 new.append(row)
                 if trace is not None:
-                    write_trace(run_dir, config.task, episode, mode, trace)
+                    write_trace(run_dir, config.task, episode, mode, trace, replace=run.superseded(mode))
             rows.extend(new)
             steps += sum(r.steps for r in new)
             if run_dir is not None:
