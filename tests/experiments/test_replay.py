@@ -126,13 +126,62 @@ def test_cli_bad_input_is_one_line(run_dir, tmp_path):
     assert not (tmp_path / "r.html").exists()
 
 
-def test_a_run_trained_on_a_robot_is_refused_without_contacting_it(tmp_path):
+def _page_data(page):
+    text = page.read_text()
+    return json.loads(re.search(r'<script type="application/json" id="episode-data">(.*?)</script>', text,
+                                re.S).group(1))
+
+
+@needs_chromium
+def test_a_walker_run_replays_with_its_legs_and_contacts(tmp_path):
+    run = tmp_path / "walker"
+    train(RunConfig("walker", "linear-sarsa", episodes=2, task_params={"max_steps": 60}), str(run),
+          show_progress=False)
+    page = tmp_path / "w.html"
+    replay(str(run), str(page))
+    data = _page_data(page)
+    assert data["mat"] is not None and len(data["steps"]["x"]) == 61
+    assert {"phase_difference_deg", "left_crank_deg", "right_crank_deg", "touch 1", "touch 2"} <= set(data["truth"])
+    state, console = _page_state(page, 30, tmp_path / "p")
+    assert state["frame"] == 30 and state["errors"] == [] and console == []
+
+
+def _robot_trace(run_dir, episode):
+    """A greedy test recorded as a real robot records it: the line follower over a brick
+    (the simulator's, standing in for the robot), with a robot task's info (no position,
+    no progress)."""
+    from brickrl.core import Random, run_episode
+    from brickrl.experiments.taskview import view
+    from brickrl.experiments.traces import write_trace
+    from brickrl.experiments.trainer import load_trained
+    from brickrl.hardware.robot_task import line_follow
+    from brickrl.sim import LineFollowSim
+
+    sim = LineFollowSim(seed=2)
+    sim.reset(Random(2))
+    task = line_follow(sim.brick, {"period_ms": 30}, sim.calibration)
+    run = load_trained(str(run_dir))
+    seen = view(task, run.options, tabular=True)
+    seen.trace = []
+    run_episode(seen, run.agent, Random(3), 80, greedy=True)
+    write_trace(str(run_dir), "line-follow", episode, "test", seen.trace, replace=True)
+
+
+@needs_chromium
+def test_a_run_trained_on_a_robot_replays_its_readings_without_contacting_it(tmp_path):
     run_dir = tmp_path / "robot-run"
-    train(RunConfig("line-follow", "sarsa", episodes=1, record="test", task_params={"max_steps": 30}),
-          str(run_dir), show_progress=False)
+    train(RunConfig("line-follow", "sarsa", episodes=1, task_params={"max_steps": 30}), str(run_dir),
+          show_progress=False)
+    _robot_trace(run_dir, 0)
     config = json.loads((run_dir / "config.json").read_text())
     config["robot"] = "remote:192.0.2.1:8765"  # TEST-NET: nothing answers there
+    config["task_params"]["calibration"] = "cal.json"  # a robot run names one; no file needed to replay
     del config["identity"]  # as a run from before identities (an edited config is refused anyway)
     (run_dir / "config.json").write_text(json.dumps(config))
-    with pytest.raises(ValueError, match="trained on a robot .*evaluate"):
-        replay(str(run_dir), str(tmp_path / "r.html"))
+    page = tmp_path / "r.html"
+    replay(str(run_dir), str(page))
+    data = _page_data(page)
+    assert data["mat"] is None and "x" not in data["steps"] and data["truth"] == {}
+    assert len(data["steps"]["obs"]) == 81 and "policy" in page.read_text()
+    state, console = _page_state(page, 40, tmp_path / "p")
+    assert state == {"frame": 40, "robot_px": None, "errors": []} and console == []

@@ -25,7 +25,7 @@ import re
 from PIL import Image
 
 from .learned import cell_of, policy_grid
-from .rundir import load_run, read_config
+from .rundir import load_run
 from .traces import list_traces, read_trace, trace_path
 from .trainer import load_trained
 
@@ -83,23 +83,44 @@ def episode_data(run, steps):
         total += s["reward"]
         ret.append(round(total, 4))
     obs = [[_round(v, 3) for v in (s["obs"] if isinstance(s["obs"], list) else [s["obs"]])] for s in steps]
-    columns = {"x": [_round(s["x"], 1) for s in steps], "y": [_round(s["y"], 1) for s in steps],
-               "theta": [_round(s["theta"], 3) for s in steps], "obs": obs,
-               "action": [s["action"] for s in steps], "ret": ret}
+    columns = {"obs": obs, "action": [s["action"] for s in steps], "ret": ret}
+    placed = all(k in steps[0] for k in ("x", "y", "theta"))  # a real robot knows no position
+    if placed:
+        columns.update({"x": [_round(s["x"], 1) for s in steps], "y": [_round(s["y"], 1) for s in steps],
+                        "theta": [_round(s["theta"], 3) for s in steps]})
     grid = policy_grid(run)
     if grid:
         columns["cell"] = [cell_of(s["obs"], grid["n"]) for s in steps]
     sensors = list(world.robot.light_sensors.values()) or [world.robot.ir_sensor]
     return {
-        "mat": {"width": world.mat.width, "height": world.mat.height, "png": mat_data_url(world.mat)},
+        "mat": {"width": world.mat.width, "height": world.mat.height, "png": mat_data_url(world.mat)}
+        if placed else None,
         "robot": {"radius": world.robot.body_radius_mm, "sensors": [list(p) for p in sensors]},
         "beacon": list(world.beacon_at) if world.beacon_at else None,
         "actions": list(run.spec.action_names),
         "obs_names": list(run.spec.obs_names),
         "period_ms": options["period_ms"],
         "steps": columns,
-        "truth": {k: [_round(s[k], 4) for s in steps] for k in run.spec.truth_charts},
+        "truth": _truth(run.spec.truth_charts, steps),
     }, grid
+
+
+def _truth(keys, steps):
+    """The truth charts: one series per key; a key holding a list per step (the walker's
+    two contacts) becomes one series per element. Keys a robot's trace lacks are left out."""
+    out = {}
+    for key in keys:
+        if key not in steps[0]:
+            continue
+        first = steps[0][key]
+        if all(s[key] is None for s in steps):
+            continue  # what only a simulator knows, from a robot's run
+        if isinstance(first, list):
+            for i in range(len(first)):
+                out["{} {}".format(key, i + 1)] = [_round(float(s[key][i]), 4) for s in steps]
+        else:
+            out[key] = [_round(s[key], 4) for s in steps]
+    return out
 
 
 def policy_svg(grid, actions):
@@ -160,11 +181,9 @@ def replay(run_dir, out, episode=None, mode="test", reward_code=None, accept_los
     The run's agent is loaded as ``trainer.load_trained`` checks it (``accept_loss``,
     ``reward_code`` and ``say`` are its)."""
     episode, mode = pick_episode(run_dir, episode, mode)
-    config, _ = read_config(run_dir)
-    if config.robot is not None:
-        raise ValueError("{} was trained on a robot ({}): its traces hold no positions to draw; `brickrl "
-                         "evaluate` it, or replay a run trained in the simulator".format(run_dir, config.robot))
-    run = load_trained(run_dir, reward_code, accept_loss, say or (lambda message: None))
+    # A run from a robot is shown over the simulator's task (the policy it learned), with
+    # its own trace: the readings, actions and rewards, and no position or mat.
+    run = load_trained(run_dir, reward_code, accept_loss, say or (lambda message: None), simulated=True)
     if not run.spec.obs_names:
         raise ValueError("{} is a {} run, which replay does not show yet".format(run_dir, run.config.task))
     header, steps = read_trace(run_dir, episode, mode)

@@ -72,6 +72,10 @@ def lab(run_dir, reward=None, say=None):
     if not task_spec(config.task).reward_files:
         raise ValueError("reward-lab works on runs of tasks whose reward can be replaced (line-follow); {} is a {} "
                          "run".format(run_dir, config.task))
+    if config.robot is not None:
+        raise ValueError("{} was trained on a robot ({}): the lab's flags come from the simulator's truth "
+                         "(progress along the line), which a robot does not know; replay it instead".format(
+                             run_dir, config.robot))
     traces = list_traces(run_dir)
     if config.record != "all" or not any(mode == "train" for mode, _ in traces):
         raise ValueError("{} has no training traces (trained with record {!r}); train it with --record all".format(

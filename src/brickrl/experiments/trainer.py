@@ -397,15 +397,20 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
     return summary
 
 
-def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet):
+def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet, simulated=False):
     """The run (``Run``) of a run directory, its agent loaded from the run's store and
     checked (``check_store``: ``run.store_check``); its reward the pinned copy, or
-    ``reward_code`` (a user's ``--reward``)."""
+    ``reward_code`` (a user's ``--reward``). ``simulated``: a run trained on a robot is
+    rebuilt over the simulator (to look at what it learned without driving the robot)."""
     config, meta = read_config(run_dir)
     load_run(run_dir)
     code = run_reward(run_dir, config, meta, reward_code, say)
     if reward_code is not None:
         config = dataclasses.replace(config, reward=reward_code.spec)
+    if simulated and config.robot is not None:
+        robot_only = [o.name for o in task_spec(config.task).options if o.only == "robot"]
+        config = dataclasses.replace(config, robot=None, task_params={
+            k: v for k, v in config.task_params.items() if k not in robot_only})
     run = Run(config, code)
     _, run.store_check = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
     return run

@@ -79,5 +79,7 @@ class WalkerSim:
             "touch": [w.touch(s) for s in SIDES],
             "off_mat": self.episode_over(),
             "x": w.x,
+            "y": w.y,
+            "theta": w.theta,
         }
 

@@ -57,6 +57,7 @@ def test_figure(row):
 
 
 def outcome(last):
+    """How a recorded episode ended (a robot knows no crashes: None)."""
     return "arrived" if last.get("arrived") else ("crashed" if last.get("crashed") else "did not arrive")
 
 

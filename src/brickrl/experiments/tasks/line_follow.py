@@ -95,6 +95,8 @@ def test_figure(row):
 
 def outcome(last):
     """How a recorded episode ended, from its last step's truth (the replay's subtitle)."""
+    if last.get("progress") is None:  # a real robot's episode: no truth
+        return "on a robot, {}".format("stopped by the centre button" if last.get("stopped") else "at the step limit")
     return "{}, progress {:.2f} laps, {} bends".format("lap completed" if last.get("lap") else "no lap",
                                                          last["progress"], last["bends"])
 

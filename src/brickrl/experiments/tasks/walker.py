@@ -49,8 +49,16 @@ def test_figure(row):
     return row["speed_mm_s"]
 
 
+def outcome(last):
+    """How a recorded episode ended: the true distance and speed (the replay's subtitle)."""
+    return "walked {:.0f} mm at {:.1f} mm/s{}".format(last["distance_mm"], last["speed_mm_s"],
+                                                      ", off the mat" if last.get("off_mat") else "")
+
+
 SPEC = register(TaskSpec(
     name="walker", doc="Vamplew's four-legged shuffler on the gradient mat (3 actions; linear agents)",
     options=OPTIONS, rewards=("brightness-change",), action_names=ACTION_NAMES, make_sim=make_sim,
     metrics=metrics, summarize=summarize, evaluate=evaluate, test_figure=test_figure, test_label="speed (mm/s)",
+    outcome=outcome, obs_names=("left steps", "right steps", "difference"),
+    truth_charts=("distance_mm", "phase_difference_deg", "left_crank_deg", "right_crank_deg", "touch"),
     gym_id="brickrl/Walker-v0"))
