@@ -3,11 +3,16 @@
 Each episode's randomness comes from generators seeded by (seed, episode, mode)
 alone: the simulator is reseeded (``reseed``) and the start pose and agent's
 exploration of a test come from ``Random(episode seed)``, so an episode played again
-(after a crash, on another backend) is the same episode. The loop itself is the
-core's ``run_episode``, the one the brick runs.
+(after a crash, on another backend) is the same episode. The loop is the core's
+``run_episode``, the one the brick runs, or where one exists the fused loop of the
+task and agent (``fused.py``): the same episode bit for bit, without the layers'
+per-step checks and calls. Recorded episodes take ``run_episode`` (the trace is the
+``TaskView``'s).
 """
 
 from brickrl.core import Random, run_episode
+
+from .fused import fused_loop, play_fused
 
 from .rows import EpisodeRow
 
@@ -27,15 +32,17 @@ class Engine:
         max_steps: an episode is cut short after this many decisions.
         seed: the run's seed.
         simulated: reseed the task each episode (a real robot's noise is its own).
+        fused: play unrecorded episodes by the fused loop where there is one.
     """
 
-    def __init__(self, spec, view, agent, max_steps, seed, simulated=True):
+    def __init__(self, spec, view, agent, max_steps, seed, simulated=True, fused=True):
         self.spec = spec
         self.view = view
         self.agent = agent
         self.max_steps = max_steps
         self.seed = seed
         self.simulated = simulated
+        self.fused = fused_loop(view, agent) if fused and simulated else None
 
     def play(self, episode, mode, record=False):
         """One episode; returns its ``EpisodeRow`` and, when ``record``, its trace
@@ -44,7 +51,10 @@ class Engine:
         if self.simulated:
             self.view.task.reseed(seed)
         self.view.trace = [] if record else None
-        result = run_episode(self.view, self.agent, Random(seed), self.max_steps, greedy=(mode == "test"))
+        if self.fused is not None and not record:
+            result = play_fused(self.fused, self.view, self.agent, Random(seed), self.max_steps, mode == "test")
+        else:
+            result = run_episode(self.view, self.agent, Random(seed), self.max_steps, greedy=(mode == "test"))
         metrics = self.spec.metrics(self.view.info())
         metrics["truncated"] = not result["terminated"]
         trace, self.view.trace = self.view.trace, None

@@ -1,0 +1,407 @@
+"""Fused episode loops: ``core.run_episode`` over a simulated task, with the glue inlined.
+
+The trainer's episodes go through five layers per step (the loop, ``TaskView``, the
+core task, ``SimBrick``, ``World``), and every layer checks its arguments; on the
+PC's simulator those checks and calls cost about as much as the physics and the
+learning together (issue 15's profile). Here each supported (task, agent) pair has
+one loop that does, in the same order and with the same floating-point operations,
+what those layers do: the same draws from the same generators, the same world and
+truth, the same agent updates. The arguments are checked once, at the episode
+boundary, by choosing the loop (``fused_loop``): anything a loop does not cover
+exactly (motor ramps, I/O time, height terms, other agents or policies, a real
+robot, recording a trace) is played by ``core.run_episode`` instead.
+
+Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
+tile-coded readings), the simulated beacon search with ``QLearning`` or ``SOQ``.
+The reset (start pose, first readings) is the task's own code; only steps are fused.
+"""
+
+import math
+
+from brickrl.core import checks
+from brickrl.core.linear_sarsa import LinearSarsa
+from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
+from brickrl.core.qlearning import QLearning
+from brickrl.core.soq import SOQ
+from brickrl.core.tasks.beacon import COMMANDS
+from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+
+_M32 = 0xFFFFFFFF
+_TWO_PI = 2 * math.pi
+_HALF_PI = math.pi / 2
+
+
+def _ideal_world(world):
+    """Whether the world's steps are what the loops inline: no I/O time, no ramp, no height."""
+    t = world.timing
+    return not (t.read_ms or t.drive_ms or t.ramp_dps2) and not world._height_gain
+
+
+def fused_loop(view, agent):
+    """The fused loop for this task view and agent, or None when there is none."""
+    from brickrl.sim.beacon import BeaconSim
+    from brickrl.sim.line_follow import LineFollowSim
+
+    task = view.task
+    kind = view.spec.get("kind")
+    if type(task) is LineFollowSim and task.track is not None and _ideal_world(task.world) \
+            and not task.world.robot.slip:
+        if type(agent) is LinearSarsa and type(agent.policy) in (EpsilonGreedy, Greedy) and kind in ("raw", "tiles"):
+            return _line_follow_sarsa
+    if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity":
+        if type(agent) is QLearning and type(agent.policy) in (EpsilonGreedy, Greedy):
+            return _beacon_tabular
+        if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
+            return _beacon_tabular
+    return None
+
+
+def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
+    """``core.run_episode(view, agent, rng, max_steps, greedy_mode)`` by ``loop``; the
+    same result dict, and the task, world and agent left in the same state."""
+    max_steps = checks.count("max_steps", max_steps)
+    agent.greedy = greedy_mode
+    agent.reset_episode()
+    obs = view.reset(rng)
+    try:
+        total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
+    finally:
+        agent.greedy = False
+    return {"return": total, "steps": steps, "terminated": terminated}
+
+
+def _motion(world, left, right, ms):
+    """What ``World.drive(left, right)`` then ``World.advance(ms)`` do to the wheels,
+    per decision, when there is no slip (one exact arc): (target speeds, wheel angle
+    changes dl and dr, and the arc: (dth, half, chord) or (0, None, ds) when straight)."""
+    r = world.robot
+    target = r.motors.speeds(left, right)
+    dt = ms / 1000.0 / 1
+    dl, dr = target[0] * dt, target[1] * dt
+    sl, sr = dl * world._mm_per_deg, dr * world._mm_per_deg
+    return target, dl, dr, _arc(world, sl, sr)
+
+
+def _arc(world, sl, sr):
+    """``World.advance``'s turn of one sub-step of sides' travel sl, sr: (dth, half, chord),
+    or (dth, None, ds) when it is straight."""
+    r = world.robot
+    ds = (sl + sr) / 2.0
+    if world.radius_skid and sr != sl:
+        loss = (1.0 - r.turn_efficiency) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+        dth = (sr - sl) / r.axle_mm * (1.0 - loss)
+    else:
+        dth = (sr - sl) / r.axle_mm * r.turn_efficiency
+    if abs(dth) < 1e-9:
+        return dth, None, ds
+    return dth, dth / 2.0, 2.0 * ds / dth * math.sin(dth / 2.0)
+
+
+def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
+    """The line follower's steps with linear Sarsa (``LineFollowTask.step`` over
+    ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``)."""
+    sim = view.task
+    task, world, track = sim.task, sim.world, sim.track
+    period = task.period_ms
+    moves = [_motion(world, left, right, period) for left, right in task.commands]
+    powers = [(float(left), float(right)) for left, right in task.commands]
+    # The light sensors, in pixels, and the mat as the sensors see it.
+    px, rows_, n_rows, n_cols = world._px, world._rows, world._n_rows, world._n_cols
+    fl, ll = world._lights["left"]
+    fr, lr = world._lights["right"]
+    noise = world._noise
+    cal = task.calibration
+    mid, span, clip = cal._mid, cal._span, cal.clip
+    # The truth point between the sensors and the track's lookup.
+    (f1, l1), (f2, l2) = world.robot.light_sensors["left"], world.robot.light_sensors["right"]
+    tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0
+    locate, width, length = track.locate, track.width, track.length
+    half_width, half_length = width / 2, length / 2
+    mat_w, mat_h = world.mat.width, world.mat.height
+    reward_fn = task.reward
+    builtin = 1 if reward_fn is on_track else (2 if reward_fn is forward_on_track else 0)
+    # The agent.
+    raw = view.spec["kind"] == "raw"
+    encode = view.encode
+    approx = agent.table
+    weights = approx.weights
+    n_actions = agent.n_actions
+    gamma = agent.gamma
+    inline_update = raw and not agent.lam and not agent.step_size.counts and approx.n_features == 2
+    alpha = agent.step_size(1) if inline_update else None
+    update = agent._update
+    values_of = approx.values
+    eps = 0 if greedy_mode else agent.epsilon
+    rng = agent.rng
+    randrange = rng.randrange
+    wrand = world.rng.random
+    learn = not greedy_mode
+    w_a, w_b, w_c = weights if raw and n_actions == 3 else (None, None, None)
+    # The state carried between steps.
+    x, y, th = world.x, world.y, world.theta
+    c, s = world._cos, world._sin
+    a0, a1 = world.angles
+    time_ms = world.time_ms
+    progress, best, on_line, lap = sim.progress, sim.best_progress, sim.on_track, sim.lap
+    at_s, (at_x, at_y) = sim._s, sim._at
+    prev = task.obs
+    feats = obs
+    values = values_of(feats)
+    if eps and rng.random() < eps:
+        action = randrange(n_actions)
+    else:
+        action = greedy(values, rng)
+    # The agent's generator inline (``rng.Random``'s stream on whole words), written
+    # back before any other draw (randrange, ties) and at the end.
+    g0, g1, g2, g3 = rng.getstate()
+    total = 0.0
+    steps = 0
+    terminated = False
+    updates = 0
+    last = None
+    try:
+        while steps < max_steps:
+            # LineFollowTask.step: drive, wait the period (one exact arc), read both sensors.
+            last = action
+            dth, half, chord = moves[action][3]
+            a0 += moves[action][1]
+            a1 += moves[action][2]
+            if half is None:
+                x += chord * math.cos(th)
+                y += chord * math.sin(th)
+            else:
+                x += chord * math.cos(th + half)
+                y += chord * math.sin(th + half)
+            th += dth
+            th = (th + math.pi) % _TWO_PI - math.pi
+            c, s = math.cos(th), math.sin(th)
+            time_ms += period
+            col = int(x * px + c * fl - s * ll)
+            row = int(y * px + s * fl + c * ll)
+            value = rows_[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
+            value += (wrand() - 0.5) * noise
+            left = 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+            col = int(x * px + c * fr - s * lr)
+            row = int(y * px + s * fr + c * lr)
+            value = rows_[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
+            value += (wrand() - 0.5) * noise
+            right = 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+            o0 = (left - mid) / span
+            o1 = (right - mid) / span
+            if clip:
+                o0 = -0.5 if o0 < -0.5 else (0.5 if o0 > 0.5 else o0)
+                o1 = -0.5 if o1 < -0.5 else (0.5 if o1 > 0.5 else o1)
+            next_obs = [o0, o1]
+            if builtin == 2:
+                reward = 1.0 if action == 0 and o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+            elif builtin == 1:
+                reward = 1.0 if o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+            else:
+                reward = reward_fn(prev, action, next_obs)
+                checks.number("reward", reward)
+            prev = next_obs
+            # LineFollowSim._update_truth, then episode_over.
+            px_ = x + c * tf - s * tl
+            py_ = y + s * tf + c * tl
+            arc_s, d = locate(px_, py_)
+            on_line = d <= half_width
+            if d <= width:
+                delta = (arc_s - at_s + half_length) % length - half_length
+                if delta <= 0 or delta <= _HALF_PI * math.hypot(px_ - at_x, py_ - at_y) + width:
+                    progress += delta
+                at_s, at_x, at_y = arc_s, px_, py_
+                if progress > best:
+                    best = progress
+                lap = progress >= length
+            terminated = not (0.0 <= x <= mat_w and 0.0 <= y <= mat_h) or lap
+            steps += 1
+            total += reward
+            # The agent: act on the next features, then learn (the Sarsa order).
+            next_feats = [o0, o1] if raw else encode(next_obs)
+            if terminated:
+                next_action = None
+            else:
+                if w_a is not None:
+                    next_values = [w_a[-1] + w_a[0] * o0 + w_a[1] * o1, w_b[-1] + w_b[0] * o0 + w_b[1] * o1,
+                                   w_c[-1] + w_c[0] * o0 + w_c[1] * o1]
+                else:
+                    next_values = values_of(next_feats)
+                explore = False
+                if eps:
+                    r = (g1 * 5) & _M32
+                    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+                    tt = (g1 << 9) & _M32
+                    g2 ^= g0
+                    g3 ^= g1
+                    g1 ^= g2
+                    g0 ^= g3
+                    g2 ^= tt
+                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    explore = r / 4294967296.0 < eps
+                top = max(next_values)
+                if not explore and top == top and next_values.count(top) == 1:
+                    next_action = next_values.index(top)
+                else:
+                    rng.setstate([g0, g1, g2, g3])
+                    next_action = randrange(n_actions) if explore else greedy(next_values, rng)
+                    g0, g1, g2, g3 = rng.getstate()
+            if learn:
+                if inline_update:
+                    w = weights[action]
+                    target = reward
+                    if not terminated:
+                        target += gamma * next_values[next_action]
+                    step = alpha * (target - (w[-1] + w[0] * feats[0] + w[1] * feats[1]))
+                    w[0] += step * feats[0]
+                    w[1] += step * feats[1]
+                    w[-1] += step
+                else:
+                    update(feats, action, reward, next_feats, next_action, terminated)
+                updates += 1
+            if terminated:
+                break
+            feats, action = next_feats, next_action
+    finally:
+        rng.setstate([g0, g1, g2, g3])
+    # Leave the world, task and truth as the layered loop would.
+    agent.updates += updates
+    if last is not None:
+        world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+        world.angles[0], world.angles[1] = a0, a1
+        world.time_ms = time_ms
+        world.powers = powers[last]
+        world._target = world._dps = moves[last][0]
+        task.obs = prev
+        view.raw_obs = prev
+        sim.progress, sim.best_progress, sim.on_track, sim.lap = progress, best, on_line, lap
+        sim._looked_ms = time_ms
+        sim._s, sim._at = at_s, (at_x, at_y)
+    return total, steps, terminated
+
+
+def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
+    """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
+    ``SimBrick``, the slipping tracks' sub-steps, the arrival and crash tests)."""
+    sim = view.task
+    task, world = sim.task, sim.world
+    r = world.robot
+    period = task.period_ms
+    targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
+    powers = [(float(left), float(right)) for left, right in COMMANDS]
+    slip = r.slip
+    n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
+    dt = period / 1000.0 / n_sub
+    mm = world._mm_per_deg
+    axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
+    sub = [(t[0] * dt, t[1] * dt) for t in targets]
+    wrand = world.rng.random
+    ir_f, ir_l = r.ir_sensor
+    bx, by = world.beacon_at
+    read = world.infrared.read
+    wrng = world.rng
+    index = task.index
+    n_seen = index.n_states
+    (hpart, dpart) = index.parts
+    h_low, h_scale, h_bins = hpart.low, hpart._scale, hpart.bins
+    d_low, d_scale, d_bins, d_size = dpart.low, dpart._scale, dpart.bins, dpart.size
+    arrive_d, arrive_h = sim.arrive_distance, sim.arrive_heading
+    walls, body = world.mat.walls, r.body_radius_mm
+    mat_w, mat_h = world.mat.width, world.mat.height
+    arrival, step_cost, crash_cost = task.arrival_reward, task.step_cost, task.crash_cost
+    # The agent.
+    table = agent.table
+    soq = type(agent) is SOQ
+    update = agent._update
+    policy = agent.policy
+    eps = 0 if greedy_mode else agent.epsilon
+    rng = agent.rng
+    learn = not greedy_mode
+    if soq:
+        select_best = policy.select_best
+        action = select_best(table, state, eps, rng)
+    else:
+        row, select = table.row, policy.select
+        action = select(row(state), eps, rng)
+    x, y, th = world.x, world.y, world.theta
+    a0, a1 = world.angles
+    time_ms = world.time_ms
+    last_side = task.last_side
+    reading = task.reading
+    total = 0.0
+    steps = 0
+    terminated = False
+    updates = 0
+    last = None
+    while steps < max_steps:
+        last = action
+        dl, dr = sub[action]
+        for _ in range(n_sub):
+            a0 += dl
+            a1 += dr
+            sl, sr = dl * mm, dr * mm
+            if slip:
+                sl *= 1.0 - slip * wrand()
+                sr *= 1.0 - slip * wrand()
+            ds = (sl + sr) / 2.0
+            if radius_skid and sr != sl:
+                loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+                dth = (sr - sl) / axle * (1.0 - loss)
+            else:
+                dth = (sr - sl) / axle * eff
+            if abs(dth) < 1e-9:
+                x += ds * math.cos(th)
+                y += ds * math.sin(th)
+            else:
+                chord = 2.0 * ds / dth * math.sin(dth / 2.0)
+                x += chord * math.cos(th + dth / 2.0)
+                y += chord * math.sin(th + dth / 2.0)
+            th += dth
+        th = (th + math.pi) % _TWO_PI - math.pi
+        c, s = math.cos(th), math.sin(th)
+        time_ms += period
+        # BeaconTask.observe: one IR reading, into a state.
+        sx, sy = x + c * ir_f - s * ir_l, y + s * ir_f + c * ir_l
+        reading = distance, heading = read(bx - sx, by - sy, th, time_ms, wrng)
+        if distance is None or heading is None:
+            next_state = n_seen + last_side
+        else:
+            last_side = 0 if heading < 0 else 1
+            i = int((heading - h_low) * h_scale)
+            i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
+            j = int((distance - d_low) * d_scale)
+            j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
+            next_state = i * d_size + j
+        arrived = distance is not None and heading is not None and distance <= arrive_d \
+            and abs(heading) <= arrive_h
+        crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
+        if arrived:
+            reward = arrival
+        elif crashed:
+            reward = -crash_cost
+        else:
+            reward = -step_cost
+        terminated = arrived or crashed
+        steps += 1
+        total += reward
+        if terminated:
+            next_action = None
+        elif soq:
+            next_action = select_best(table, next_state, eps, rng)
+        else:
+            next_action = select(row(next_state), eps, rng)
+        if learn:
+            update(state, action, reward, next_state, next_action, bool(terminated))
+            updates += 1
+        if terminated:
+            break
+        state, action = next_state, next_action
+    agent.updates += updates
+    if last is not None:
+        world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+        world.angles[0], world.angles[1] = a0, a1
+        world.time_ms = time_ms
+        world.powers = powers[last]
+        world._target = world._dps = targets[last]
+        task.reading, task.last_side = reading, last_side
+        view.raw_obs = next_state
+    return total, steps, terminated
