@@ -1,0 +1,106 @@
+"""The fused loops play the same episodes, bit for bit, as ``core.run_episode``."""
+
+import math
+
+import pytest
+
+from brickrl.core.policies import EpsilonGreedy
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.trainer import Run
+
+CASES = [
+    ("line-follow", "linear-sarsa", {}, {"max_steps": 700}),
+    ("line-follow", "linear-sarsa", {"epsilon": 0.3, "alpha": 0.3, "init_scale": 0.1}, {"max_steps": 500}),
+    ("line-follow", "linear-sarsa", {"lam": 0.7}, {"max_steps": 400}),
+    ("line-follow", "linear-sarsa", {"lam": 0.9, "trace": "replacing"},
+     {"features": "tiles", "tiles": 3, "tilings": 2, "max_steps": 300}),
+    ("line-follow", "linear-sarsa", {}, {"features": "tiles", "max_steps": 300, "robot": "rcx"}),
+    ("line-follow", "linear-sarsa", {}, {"max_steps": 500, "period_ms": 45}),
+    ("beacon", "soq", {}, {}),
+    ("beacon", "soq", {"epsilon": 0.5, "explore": "random", "challenger": "target"}, {}),
+    ("beacon", "q-learning", {}, {"max_steps": 150}),
+    ("beacon", "q-learning", {"epsilon": 0.4, "alpha": 0.5}, {"period_ms": 70}),
+]
+
+
+def _run(task, agent, params, task_params, seed, fused):
+    run = Run(RunConfig(task=task, agent=agent, seed=seed, params=params, task_params=task_params))
+    assert (run.engine.fused is not None) or not fused  # the case is one a fused loop covers
+    if not fused:
+        run.engine.fused = None
+    return run
+
+
+def _state(run):
+    world = run.task.world
+    return (world.x, world.y, world.theta, list(world.angles), world.time_ms, world.powers, world._dps,
+            run.agent.updates, run.agent.episodes, run.agent.epsilon, run.rng.getstate(), run.task.info())
+
+
+def _same(a, b):
+    """Equal, NaN included (float("nan") != itself)."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b and type(a) is type(b)
+
+
+@pytest.mark.parametrize("task, agent, params, task_params", CASES)
+@pytest.mark.parametrize("seed", [0, 7])
+def test_fused_episodes_are_run_episode_bit_for_bit(task, agent, params, task_params, seed):
+    fused = _run(task, agent, params, task_params, seed, True)
+    plain = _run(task, agent, params, task_params, seed, False)
+    for episode in range(4):
+        for mode in ("train", "test"):
+            record = episode == 2  # a recorded episode in between: the layered loop, same stream
+            row_f, _ = fused.episode(episode, mode, record)
+            row_p, _ = plain.episode(episode, mode, record)
+            assert _same(row_f, row_p), (episode, mode)
+            assert _same(_state(fused), _state(plain)), (episode, mode)
+    assert fused.agent.to_dict() == plain.agent.to_dict()
+
+
+def test_fused_with_a_user_reward_and_a_decaying_policy():
+    calls = ([], [])
+
+    def reward_of(log):
+        def reward(obs, action, next_obs):
+            log.append((list(obs), action, list(next_obs)))
+            return next_obs[0] - next_obs[1] + (0.5 if action == 1 else 0.0)
+        return reward
+
+    runs = []
+    for fused, log in zip((True, False), calls):
+        run = _run("line-follow", "linear-sarsa", {}, {"max_steps": 300}, 3, fused)
+        run.task.task.reward = reward_of(log)
+        run.agent.policy = EpsilonGreedy(0.4, decay=0.7)
+        runs.append(run)
+    for episode in range(3):
+        rows = [run.episode(episode, "train")[0] for run in runs]
+        assert _same(rows[0], rows[1])
+    assert runs[0].agent.to_dict() == runs[1].agent.to_dict()
+    assert _same(_state(runs[0]), _state(runs[1]))
+    assert calls[0] == calls[1] and len(calls[0]) > 300
+
+
+def test_a_failing_reward_fails_the_same_way():
+    def reward(obs, action, next_obs):
+        return "one"
+
+    for fused in (True, False):
+        run = _run("line-follow", "linear-sarsa", {}, {"max_steps": 50}, 1, fused)
+        run.task.task.reward = reward
+        with pytest.raises(ValueError, match="reward"):
+            run.episode(0, "train")
+        assert run.agent.greedy is False
+
+
+def test_uncovered_cases_take_the_layered_loop():
+    assert _run("line-follow", "linear-sarsa", {}, {"timing": "ev3dev"}, 0, False).engine.fused is None
+    assert _run("beacon", "soq", {}, {"timing": "pybricks"}, 0, False).engine.fused is None
+    assert _run("line-follow", "heuristic", {}, {}, 0, False).engine.fused is None
+    assert _run("walker", "linear-sarsa", {}, {}, 0, False).engine.fused is None
+    assert _run("line-follow", "sarsa", {}, {}, 0, False).engine.fused is None
