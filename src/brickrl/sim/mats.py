@@ -92,7 +92,7 @@ def make_mat(name):
 
 
 def _vamplew(margin=220.0):
-    probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0))
+    probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
     low = probe.points.min(axis=0)
     high = probe.points.max(axis=0)
     size = (float(math.ceil(high[0] - low[0] + 2 * margin)), float(math.ceil(high[1] - low[1] + 2 * margin)))

@@ -6,13 +6,16 @@ the loop closes (for the ``vamplew`` layout it is large, about 0.94 m, so the cl
 circuit's bends are not the layout's: their places and turns are measured on it).
 ``locate`` answers, for a point on the mat, the nearest
 centerline position (arc length) and the distance to it, from maps precomputed per
-2 mm cell, so it costs two lookups per call.
+2 mm cell (NumPy arrays, a few MiB, cached on disk: ``truth_cache``), so it costs two
+lookups per call.
 """
 
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from . import truth_cache
 
 # (straight before the bend in mm, turn in degrees (+ left), radius in mm): Vamplew's
 # circuit had 10 left and right bends of varying sharpness; turns sum to +360.
@@ -40,9 +43,10 @@ class Track:
         bends: the bends, in arc length along the line.
         width: line width in mm.
         size: (width, height) of the mat in mm, for the lookup map.
+        maps: build the lookup maps (a track only measured, never located on, needs none).
     """
 
-    def __init__(self, points, bends, width, size):
+    def __init__(self, points, bends, width, size, maps=True):
         self.points = np.asarray(points, dtype=float)
         self.bends = list(bends)
         self.width = float(width)
@@ -51,10 +55,10 @@ class Track:
         self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)[:-1]])
         self.length = float(self.seg_len.sum())
         self._bend_ends = sorted(b.end for b in self.bends)
-        arc, dist = _truth_maps(self.points, self.s, self.length, size)
-        self._arc = [[None if v != v else v for v in row] for row in arc.tolist()]
-        self._dist = dist.tolist()
-        self._rows, self._cols = arc.shape
+        if maps:
+            self._arc, self._dist = truth_cache.load_or_build(
+                _truth_maps, self.points, self.s, self.length, size, (CELL_MM, BAND_MM))
+            self._rows, self._cols = self._arc.shape
 
     def heading_at(self, i):
         """Direction of the line at point ``i``, in radians."""
@@ -63,10 +67,11 @@ class Track:
 
     def locate(self, x, y):
         """(arc length of the nearest centerline position, distance to it), in mm, to
-        within a cell (``CELL_MM``); (None, inf) far from the line. Two list lookups."""
+        within a cell (``CELL_MM``); (None, inf) far from the line. Two array lookups."""
         cx = min(max(int(x / CELL_MM), 0), self._cols - 1)
         cy = min(max(int(y / CELL_MM), 0), self._rows - 1)
-        return self._arc[cy][cx], self._dist[cy][cx]
+        s = self._arc.item(cy, cx)
+        return (None if s != s else s), self._dist.item(cy, cx)
 
     def bends_before(self, progress, start):
         """Bends whose end lies within ``progress`` mm of travel forward from ``start``."""
@@ -114,9 +119,9 @@ def _truth_maps(points, s, length, size):
     return arc, dist
 
 
-def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
+def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM, maps=True):
     """Build a closed ``Track`` from (straight, turn, radius) steps, starting at ``start``
-    facing ``heading`` (radians)."""
+    facing ``heading`` (radians); ``maps``: see ``Track``."""
     x, y = start
     th = heading
     pts = [(x, y)]
@@ -160,4 +165,4 @@ def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM):
         change = [headings[j % len(steps)] - headings[(j - 1) % len(steps)] for j in range(first, last)]
         turn = math.degrees(sum((c + math.pi) % (2 * math.pi) - math.pi for c in change))
         bends.append(Bend(cum[first] * scale, cum[last] * scale, turn))
-    return Track(even, bends, width, size)
+    return Track(even, bends, width, size, maps)
