@@ -25,6 +25,7 @@ from brickrl.core.qlearning import QLearning
 from brickrl.core.soq import SOQ
 from brickrl.core.tasks.beacon import COMMANDS
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+from brickrl.sim.track import CELL_MM
 
 _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
@@ -104,7 +105,9 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     task, world, track = sim.task, sim.world, sim.track
     period = task.period_ms
     moves = [_motion(world, left, right, period) for left, right in task.commands]
+    arcs = [(dth, half, chord, dl, dr) for _, dl, dr, (dth, half, chord) in moves]
     powers = [(float(left), float(right)) for left, right in task.commands]
+    cos, sin, hypot, pi = math.cos, math.sin, math.hypot, math.pi
     # The light sensors, in pixels, and the mat as the sensors see it.
     px, rows_, n_rows, n_cols = world._px, world._rows, world._n_rows, world._n_cols
     fl, ll = world._lights["left"]
@@ -112,31 +115,32 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     noise = world._noise
     cal = task.calibration
     mid, span, clip = cal._mid, cal._span, cal.clip
-    # The truth point between the sensors and the track's lookup.
+    # The truth point between the sensors and the track's maps (``Track.locate``).
     (f1, l1), (f2, l2) = world.robot.light_sensors["left"], world.robot.light_sensors["right"]
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0
-    locate, width, length = track.locate, track.width, track.length
+    arc_map, dist_map = track._flat
+    cell, t_cols, t_cols1, t_rows1 = CELL_MM, track._cols, track._cols - 1, track._rows - 1
+    width, length = track.width, track.length
     half_width, half_length = width / 2, length / 2
     mat_w, mat_h = world.mat.width, world.mat.height
     reward_fn = task.reward
     builtin = 1 if reward_fn is on_track else (2 if reward_fn is forward_on_track else 0)
-    # The agent.
+    # The agent: raw readings, 3 actions, TD(0) and a constant step size are inlined
+    # whole; otherwise its own ``values`` and ``_update`` run, unchecked.
     raw = view.spec["kind"] == "raw"
     encode = view.encode
     approx = agent.table
-    weights = approx.weights
     n_actions = agent.n_actions
     gamma = agent.gamma
-    inline_update = raw and not agent.lam and not agent.step_size.counts and approx.n_features == 2
-    alpha = agent.step_size(1) if inline_update else None
-    update = agent._update
-    values_of = approx.values
+    fast = raw and not agent.lam and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
+    alpha = agent.step_size(1)
+    update, values_of = agent._update, approx.values
+    w_a, w_b, w_c = approx.weights if fast else (None, None, None)
     eps = 0 if greedy_mode else agent.epsilon
     rng = agent.rng
     randrange = rng.randrange
     wrand = world.rng.random
     learn = not greedy_mode
-    w_a, w_b, w_c = weights if raw and n_actions == 3 else (None, None, None)
     # The state carried between steps.
     x, y, th = world.x, world.y, world.theta
     c, s = world._cos, world._sin
@@ -145,6 +149,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     progress, best, on_line, lap = sim.progress, sim.best_progress, sim.on_track, sim.lap
     at_s, (at_x, at_y) = sim._s, sim._at
     prev = task.obs
+    f0, f1 = (obs[0], obs[1]) if raw else (None, None)
     feats = obs
     values = values_of(feats)
     if eps and rng.random() < eps:
@@ -157,24 +162,23 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     total = 0.0
     steps = 0
     terminated = False
-    updates = 0
-    last = None
+    o0 = o1 = None
+    q_next = 0.0
     try:
         while steps < max_steps:
             # LineFollowTask.step: drive, wait the period (one exact arc), read both sensors.
             last = action
-            dth, half, chord = moves[action][3]
-            a0 += moves[action][1]
-            a1 += moves[action][2]
+            dth, half, chord, dl, dr = arcs[action]
+            a0 += dl
+            a1 += dr
             if half is None:
-                x += chord * math.cos(th)
-                y += chord * math.sin(th)
+                x += chord * cos(th)
+                y += chord * sin(th)
             else:
-                x += chord * math.cos(th + half)
-                y += chord * math.sin(th + half)
-            th += dth
-            th = (th + math.pi) % _TWO_PI - math.pi
-            c, s = math.cos(th), math.sin(th)
+                x += chord * cos(th + half)
+                y += chord * sin(th + half)
+            th = (th + dth + pi) % _TWO_PI - pi
+            c, s = cos(th), sin(th)
             time_ms += period
             col = int(x * px + c * fl - s * ll)
             row = int(y * px + s * fl + c * ll)
@@ -191,23 +195,28 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             if clip:
                 o0 = -0.5 if o0 < -0.5 else (0.5 if o0 > 0.5 else o0)
                 o1 = -0.5 if o1 < -0.5 else (0.5 if o1 > 0.5 else o1)
-            next_obs = [o0, o1]
             if builtin == 2:
                 reward = 1.0 if action == 0 and o0 + o1 < ON_TRACK_THRESHOLD else 0.0
             elif builtin == 1:
                 reward = 1.0 if o0 + o1 < ON_TRACK_THRESHOLD else 0.0
             else:
+                next_obs = [o0, o1]
                 reward = reward_fn(prev, action, next_obs)
                 checks.number("reward", reward)
-            prev = next_obs
-            # LineFollowSim._update_truth, then episode_over.
+                prev = next_obs
+            # LineFollowSim._update_truth (Track.locate inline), then episode_over.
             px_ = x + c * tf - s * tl
             py_ = y + s * tf + c * tl
-            arc_s, d = locate(px_, py_)
+            cx = int(px_ / cell)
+            cy = int(py_ / cell)
+            k = (0 if cy < 0 else (t_rows1 if cy > t_rows1 else cy)) * t_cols \
+                + (0 if cx < 0 else (t_cols1 if cx > t_cols1 else cx))
+            d = dist_map[k]
             on_line = d <= half_width
             if d <= width:
+                arc_s = arc_map[k]
                 delta = (arc_s - at_s + half_length) % length - half_length
-                if delta <= 0 or delta <= _HALF_PI * math.hypot(px_ - at_x, py_ - at_y) + width:
+                if delta <= 0 or delta <= _HALF_PI * hypot(px_ - at_x, py_ - at_y) + width:
                     progress += delta
                 at_s, at_x, at_y = arc_s, px_, py_
                 if progress > best:
@@ -217,15 +226,11 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             steps += 1
             total += reward
             # The agent: act on the next features, then learn (the Sarsa order).
-            next_feats = [o0, o1] if raw else encode(next_obs)
+            if not raw:
+                next_feats = encode([o0, o1])
             if terminated:
                 next_action = None
             else:
-                if w_a is not None:
-                    next_values = [w_a[-1] + w_a[0] * o0 + w_a[1] * o1, w_b[-1] + w_b[0] * o0 + w_b[1] * o1,
-                                   w_c[-1] + w_c[0] * o0 + w_c[1] * o1]
-                else:
-                    next_values = values_of(next_feats)
                 explore = False
                 if eps:
                     r = (g1 * 5) & _M32
@@ -238,44 +243,65 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                     g2 ^= tt
                     g3 = ((g3 << 11) | (g3 >> 21)) & _M32
                     explore = r / 4294967296.0 < eps
-                top = max(next_values)
-                if not explore and top == top and next_values.count(top) == 1:
-                    next_action = next_values.index(top)
+                if fast:
+                    v0 = w_a[2] + w_a[0] * o0 + w_a[1] * o1
+                    v1 = w_b[2] + w_b[0] * o0 + w_b[1] * o1
+                    v2 = w_c[2] + w_c[0] * o0 + w_c[1] * o1
+                    if explore:
+                        next_action = -1
+                    elif v0 > v1 and v0 > v2:
+                        next_action, q_next = 0, v0
+                    elif v1 > v0 and v1 > v2:
+                        next_action, q_next = 1, v1
+                    elif v2 > v0 and v2 > v1:
+                        next_action, q_next = 2, v2
+                    else:
+                        next_action = -1
+                    if next_action < 0:  # explore, or a tie: the generator's other draws
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = randrange(3) if explore else greedy([v0, v1, v2], rng)
+                        g0, g1, g2, g3 = rng.getstate()
+                        q_next = (v0, v1, v2)[next_action]
                 else:
+                    next_values = values_of([o0, o1] if raw else next_feats)
                     rng.setstate([g0, g1, g2, g3])
                     next_action = randrange(n_actions) if explore else greedy(next_values, rng)
                     g0, g1, g2, g3 = rng.getstate()
             if learn:
-                if inline_update:
-                    w = weights[action]
+                if fast:
+                    w = w_a if action == 0 else (w_b if action == 1 else w_c)
                     target = reward
                     if not terminated:
-                        target += gamma * next_values[next_action]
-                    step = alpha * (target - (w[-1] + w[0] * feats[0] + w[1] * feats[1]))
-                    w[0] += step * feats[0]
-                    w[1] += step * feats[1]
-                    w[-1] += step
+                        target += gamma * q_next
+                    step = alpha * (target - (w[2] + w[0] * f0 + w[1] * f1))
+                    w[0] += step * f0
+                    w[1] += step * f1
+                    w[2] += step
+                elif raw:
+                    update([f0, f1], action, reward, [o0, o1], next_action, terminated)
                 else:
                     update(feats, action, reward, next_feats, next_action, terminated)
-                updates += 1
+                agent.updates += 1
             if terminated:
                 break
-            feats, action = next_feats, next_action
+            action = next_action
+            if raw:
+                f0, f1 = o0, o1
+            else:
+                feats = next_feats
     finally:
         rng.setstate([g0, g1, g2, g3])
-    # Leave the world, task and truth as the layered loop would.
-    agent.updates += updates
-    if last is not None:
-        world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
-        world.angles[0], world.angles[1] = a0, a1
-        world.time_ms = time_ms
-        world.powers = powers[last]
-        world._target = world._dps = moves[last][0]
-        task.obs = prev
-        view.raw_obs = prev
-        sim.progress, sim.best_progress, sim.on_track, sim.lap = progress, best, on_line, lap
-        sim._looked_ms = time_ms
-        sim._s, sim._at = at_s, (at_x, at_y)
+        if steps:
+            # Leave the world, task and truth as the layered loop would.
+            world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+            world.angles[0], world.angles[1] = a0, a1
+            world.time_ms = time_ms
+            world.powers = powers[last]
+            world._target = world._dps = moves[last][0]
+            task.obs = view.raw_obs = prev if builtin == 0 else [o0, o1]
+            sim.progress, sim.best_progress, sim.on_track, sim.lap = progress, best, on_line, lap
+            sim._looked_ms = time_ms
+            sim._s, sim._at = at_s, (at_x, at_y)
     return total, steps, terminated
 
 

@@ -1,20 +1,33 @@
 """Simulator speed against a reference, measured in one run (``brickrl bench``).
 
-The figures: line-follow steps/s with linear Sarsa learning, beacon steps/s with SOQ
-learning (both through the trainer's own loop, ``core.run_episode``, no Gymnasium
-wrappers), and Gymnasium ``CartPole-v1`` steps/s with a random policy as the
-reference. Machines here are shared and noisy, so compare the ratios, which are
-measured moments apart, not the absolute numbers across runs.
+The reference is Gymnasium's ``CartPole-v1`` (``gym.make``) stepped with a random
+policy. The figures, each as steps/s and as a ratio to the reference:
+
+- ``line_follow``: the line follower with linear Sarsa learning, ``beacon``: the
+  beacon search with SOQ learning, both as the trainer plays them (``Engine.play``,
+  whose fused loops give ``core.run_episode``'s episodes bit for bit);
+- ``train_line_follow``: a default ``brickrl train line-follow --agent linear-sarsa``
+  as a separate process, end to end (start, run directory, records, store), its
+  steps over its wall time;
+- ``first_step_s``: from starting a process to its first line-follow step, once the
+  truth maps are cached (a first process fills the cache).
+
+Machines here are shared and noisy, so every workload is measured ``rounds`` times,
+interleaved with the reference, and each figure is its fastest round (the one least
+disturbed); compare the ratios, not the absolute numbers across runs.
 """
 
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 
 import gymnasium as gym
 
-from brickrl.core import SOQ, LinearSarsa, Random, run_episode
-
-from .beacon import BeaconSim
-from .line_follow import LineFollowSim
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.trainer import Run
 
 
 def _rate(run, steps):
@@ -25,33 +38,86 @@ def _rate(run, steps):
     return done / (time.perf_counter() - start)
 
 
-def measure(steps=30000):
-    """A dict of steps/s for each workload and the ratios to CartPole."""
-    rng = Random(1)
-    line = LineFollowSim(seed=1)
-    sarsa = LinearSarsa(2, 3, alpha=0.1, gamma=0.9, epsilon=0.05, rng=rng)
-    beacon = BeaconSim(seed=1)
-    soq = SOQ(beacon.n_states, beacon.n_actions, alpha=0.1, gamma=0.9, epsilon=0.1, rng=rng)
-    cartpole = gym.make("CartPole-v1")
-    cartpole.reset(seed=1)
-    cartpole.action_space.seed(1)
+def _cartpole():
+    env = gym.make("CartPole-v1")
+    env.reset(seed=1)
+    env.action_space.seed(1)
 
-    def cartpole_episode():
+    def episode():
         n = 0
-        cartpole.reset()
+        env.reset()
         while True:
             n += 1
-            _, _, terminated, truncated, _ = cartpole.step(cartpole.action_space.sample())
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
             if terminated or truncated:
                 return n
 
-    figures = {
-        "cartpole_random_steps_per_s": _rate(cartpole_episode, steps),
-        "line_follow_linear_sarsa_steps_per_s": _rate(lambda: run_episode(line, sarsa, rng, 3000)["steps"], steps),
-        "beacon_soq_steps_per_s": _rate(lambda: run_episode(beacon, soq, rng, 500)["steps"], steps),
-    }
+    return episode
+
+
+def _trainer(task, agent):
+    run = Run(RunConfig(task=task, agent=agent, seed=1))
+    count = [0]
+
+    def episode():
+        count[0] += 1
+        return run.episode(count[0], "train")[0].steps
+
+    return episode
+
+
+FIRST_STEP = """
+from brickrl.core import Random
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.trainer import Run
+run = Run(RunConfig(task="line-follow", agent="linear-sarsa", seed=0))
+run.view.reset(Random(0))
+run.view.step(0)
+print("stepped", flush=True)
+"""
+
+
+def first_step_s():
+    """Seconds from starting a Python process to its first line-follow step (cache warm)."""
+    times = []
+    for _ in range(3):  # the first fills the cache if it is cold
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", FIRST_STEP], check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return min(times[1:])
+
+
+def train_rate():
+    """Steps/s of a default ``brickrl train line-follow --agent linear-sarsa``, end to end."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run")
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "brickrl", "train", "line-follow", "--agent", "linear-sarsa",
+                        "--out", out], check=True, capture_output=True)
+        seconds = time.perf_counter() - start
+        with open(os.path.join(out, "episodes.jsonl")) as f:
+            steps = sum(json.loads(line)["steps"] for line in f if line.strip())
+    return steps / seconds
+
+
+def measure(steps=30000, rounds=3, train=True):
+    """A dict of steps/s for each workload, the ratios to CartPole and ``first_step_s``."""
+    workloads = {"cartpole_random_steps_per_s": _cartpole(),
+                 "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
+                 "beacon_soq_steps_per_s": _trainer("beacon", "soq")}
+    figures = dict.fromkeys(workloads, 0.0)
+    for _ in range(rounds):
+        for key, run in workloads.items():
+            figures[key] = max(figures[key], _rate(run, steps))
     ref = figures["cartpole_random_steps_per_s"]
     figures["line_follow_vs_cartpole"] = figures["line_follow_linear_sarsa_steps_per_s"] / ref
     figures["beacon_vs_cartpole"] = figures["beacon_soq_steps_per_s"] / ref
+    if train:
+        figures["train_line_follow_steps_per_s"] = train_rate()
+        # The reference again, right after: the whole train run is one long measurement.
+        ref_after = _rate(workloads["cartpole_random_steps_per_s"], steps)
+        figures["train_line_follow_vs_cartpole"] = figures["train_line_follow_steps_per_s"] / max(ref, ref_after)
+        figures["first_step_s"] = first_step_s()
     figures["steps"] = steps
+    figures["rounds"] = rounds
     return figures

@@ -59,6 +59,8 @@ class Track:
             self._arc, self._dist = truth_cache.load_or_build(
                 _truth_maps, self.points, self.s, self.length, size, (CELL_MM, BAND_MM))
             self._rows, self._cols = self._arc.shape
+            # Flat views: indexing one gives a Python float as fast as a list does.
+            self._flat = (memoryview(self._arc.reshape(-1)), memoryview(self._dist.reshape(-1)))
 
     def heading_at(self, i):
         """Direction of the line at point ``i``, in radians."""
@@ -70,8 +72,9 @@ class Track:
         within a cell (``CELL_MM``); (None, inf) far from the line. Two array lookups."""
         cx = min(max(int(x / CELL_MM), 0), self._cols - 1)
         cy = min(max(int(y / CELL_MM), 0), self._rows - 1)
-        s = self._arc.item(cy, cx)
-        return (None if s != s else s), self._dist.item(cy, cx)
+        arc, dist = self._flat
+        s = arc[cy * self._cols + cx]
+        return (None if s != s else s), dist[cy * self._cols + cx]
 
     def bends_before(self, progress, start):
         """Bends whose end lies within ``progress`` mm of travel forward from ``start``."""
