@@ -23,6 +23,7 @@ from brickrl.core.linear_sarsa import LinearSarsa
 from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
 from brickrl.core.qlearning import QLearning
 from brickrl.core.soq import SOQ
+from brickrl.core.tables import NO_ACTION as _NO_ACTION
 from brickrl.core.tasks.beacon import COMMANDS
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
 from brickrl.sim.track import CELL_MM
@@ -42,6 +43,7 @@ def fused_loop(view, agent):
     """The fused loop for this task view and agent, or None when there is none."""
     from brickrl.sim.beacon import BeaconSim
     from brickrl.sim.line_follow import LineFollowSim
+    from brickrl.sim.sensors import InfraredModel
 
     task = view.task
     kind = view.spec.get("kind")
@@ -49,7 +51,8 @@ def fused_loop(view, agent):
             and not task.world.robot.slip:
         if type(agent) is LinearSarsa and type(agent.policy) in (EpsilonGreedy, Greedy) and kind in ("raw", "tiles"):
             return _line_follow_sarsa
-    if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity":
+    if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity" \
+            and type(task.world.infrared) is InfraredModel:
         if type(agent) is QLearning and type(agent.policy) in (EpsilonGreedy, Greedy):
             return _beacon_tabular
         if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
@@ -307,24 +310,28 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
 
 def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
-    ``SimBrick``, the slipping tracks' sub-steps, the arrival and crash tests)."""
+    ``SimBrick``, the slipping tracks' sub-steps, ``InfraredModel.read``, the arrival
+    and crash tests, the agent's ``act`` and ``learn``)."""
     sim = view.task
     task, world = sim.task, sim.world
     r = world.robot
     period = task.period_ms
     targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
     powers = [(float(left), float(right)) for left, right in COMMANDS]
+    cos, sin, hypot, atan2, degrees, pi = math.cos, math.sin, math.hypot, math.atan2, math.degrees, math.pi
     slip = r.slip
     n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
     dt = period / 1000.0 / n_sub
     mm = world._mm_per_deg
     axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
-    sub = [(t[0] * dt, t[1] * dt) for t in targets]
+    sub = [(t[0] * dt, t[1] * dt, t[0] * dt * mm, t[1] * dt * mm) for t in targets]
     wrand = world.rng.random
     ir_f, ir_l = r.ir_sensor
     bx, by = world.beacon_at
-    read = world.infrared.read
-    wrng = world.rng
+    ir = world.infrared
+    stick, max_range, fov, full_scale, per_unit = (ir.stick_after_ms, ir.max_range_cm, ir.fov_deg,
+                                                   ir.full_scale_cm, ir.degrees_per_unit)
+    near, d_noise, h_noise = ir.near_quirk_cm, ir.distance_noise, ir.heading_noise
     index = task.index
     n_seen = index.n_states
     (hpart, dpart) = index.parts
@@ -334,100 +341,180 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     walls, body = world.mat.walls, r.body_radius_mm
     mat_w, mat_h = world.mat.width, world.mat.height
     arrival, step_cost, crash_cost = task.arrival_reward, task.step_cost, task.crash_cost
-    # The agent.
+    # The agent (its own code for anything but a constant step size's update).
     table = agent.table
     soq = type(agent) is SOQ
+    n_actions = agent.n_actions
+    gamma = agent.gamma
+    inline_update = not agent.step_size.counts
+    alpha = agent.step_size(1)
     update = agent._update
-    policy = agent.policy
     eps = 0 if greedy_mode else agent.epsilon
     rng = agent.rng
+    randrange = rng.randrange
     learn = not greedy_mode
+    values = table.values
     if soq:
-        select_best = policy.select_best
-        action = select_best(table, state, eps, rng)
+        actions, tried, track_tried, mask_bytes = table.actions, table.tried, table.track_tried, table.mask_bytes
+        initial, one_step = table.initial, agent.challenger == "one-step"
+        action = agent.policy.select_best(table, state, eps, rng)
     else:
-        row, select = table.row, policy.select
-        action = select(row(state), eps, rng)
+        action = agent.policy.select(table.row(state), eps, rng)
     x, y, th = world.x, world.y, world.theta
+    c, s = world._cos, world._sin
     a0, a1 = world.angles
     time_ms = world.time_ms
     last_side = task.last_side
     reading = task.reading
+    g0, g1, g2, g3 = rng.getstate()
     total = 0.0
     steps = 0
     terminated = False
-    updates = 0
-    last = None
-    while steps < max_steps:
-        last = action
-        dl, dr = sub[action]
-        for _ in range(n_sub):
-            a0 += dl
-            a1 += dr
-            sl, sr = dl * mm, dr * mm
-            if slip:
-                sl *= 1.0 - slip * wrand()
-                sr *= 1.0 - slip * wrand()
-            ds = (sl + sr) / 2.0
-            if radius_skid and sr != sl:
-                loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
-                dth = (sr - sl) / axle * (1.0 - loss)
+    try:
+        while steps < max_steps:
+            last = action
+            dl, dr, dl_mm, dr_mm = sub[action]
+            for _ in range(n_sub):
+                a0 += dl
+                a1 += dr
+                if slip:
+                    sl = dl_mm * (1.0 - slip * wrand())
+                    sr = dr_mm * (1.0 - slip * wrand())
+                else:
+                    sl, sr = dl_mm, dr_mm
+                ds = (sl + sr) / 2.0
+                if radius_skid and sr != sl:
+                    loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+                    dth = (sr - sl) / axle * (1.0 - loss)
+                else:
+                    dth = (sr - sl) / axle * eff
+                if -1e-9 < dth < 1e-9:  # abs(dth) < 1e-9, without the call
+                    x += ds * cos(th)
+                    y += ds * sin(th)
+                else:
+                    h = dth / 2.0
+                    chord = 2.0 * ds / dth * sin(h)
+                    h += th
+                    x += chord * cos(h)
+                    y += chord * sin(h)
+                th += dth
+            th = (th + pi) % _TWO_PI - pi
+            c, s = cos(th), sin(th)
+            time_ms += period
+            # BeaconTask.observe: one IR reading (InfraredModel.read), into a state.
+            dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
+            if stick and time_ms >= stick:
+                distance, heading = 100, 0
             else:
-                dth = (sr - sl) / axle * eff
-            if abs(dth) < 1e-9:
-                x += ds * math.cos(th)
-                y += ds * math.sin(th)
+                d_cm = hypot(dx, dy) / 10.0
+                bearing = (degrees(atan2(dy, dx) - th) + 180.0) % 360.0 - 180.0
+                if d_cm > max_range or abs(bearing) > fov:
+                    distance = heading = None
+                else:
+                    dn, hn = d_noise, h_noise
+                    if near and d_cm < near:
+                        dn, hn = dn * 5, hn * 4
+                    distance = d_cm * 100.0 / full_scale + (wrand() - 0.5) * 2 * dn
+                    heading = -bearing / per_unit + (wrand() - 0.5) * 2 * hn
+                    distance = round(distance)  # an int; then clamped as min(100, max(0, .))
+                    distance = 0 if distance < 0 else (100 if distance > 100 else distance)
+                    heading = round(heading)
+                    heading = -25 if heading < -25 else (25 if heading > 25 else heading)
+            reading = (distance, heading)
+            if distance is None:
+                next_state = n_seen + last_side
+                arrived = False
             else:
-                chord = 2.0 * ds / dth * math.sin(dth / 2.0)
-                x += chord * math.cos(th + dth / 2.0)
-                y += chord * math.sin(th + dth / 2.0)
-            th += dth
-        th = (th + math.pi) % _TWO_PI - math.pi
-        c, s = math.cos(th), math.sin(th)
-        time_ms += period
-        # BeaconTask.observe: one IR reading, into a state.
-        sx, sy = x + c * ir_f - s * ir_l, y + s * ir_f + c * ir_l
-        reading = distance, heading = read(bx - sx, by - sy, th, time_ms, wrng)
-        if distance is None or heading is None:
-            next_state = n_seen + last_side
-        else:
-            last_side = 0 if heading < 0 else 1
-            i = int((heading - h_low) * h_scale)
-            i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
-            j = int((distance - d_low) * d_scale)
-            j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
-            next_state = i * d_size + j
-        arrived = distance is not None and heading is not None and distance <= arrive_d \
-            and abs(heading) <= arrive_h
-        crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
-        if arrived:
-            reward = arrival
-        elif crashed:
-            reward = -crash_cost
-        else:
-            reward = -step_cost
-        terminated = arrived or crashed
-        steps += 1
-        total += reward
-        if terminated:
-            next_action = None
-        elif soq:
-            next_action = select_best(table, next_state, eps, rng)
-        else:
-            next_action = select(row(next_state), eps, rng)
-        if learn:
-            update(state, action, reward, next_state, next_action, bool(terminated))
-            updates += 1
-        if terminated:
-            break
-        state, action = next_state, next_action
-    agent.updates += updates
-    if last is not None:
-        world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
-        world.angles[0], world.angles[1] = a0, a1
-        world.time_ms = time_ms
-        world.powers = powers[last]
-        world._target = world._dps = targets[last]
-        task.reading, task.last_side = reading, last_side
-        view.raw_obs = next_state
+                last_side = 0 if heading < 0 else 1
+                i = int((heading - h_low) * h_scale)
+                i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
+                j = int((distance - d_low) * d_scale)
+                j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
+                next_state = i * d_size + j
+                arrived = distance <= arrive_d and abs(heading) <= arrive_h
+            crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
+            if arrived:
+                reward = arrival
+            elif crashed:
+                reward = -crash_cost
+            else:
+                reward = -step_cost
+            terminated = arrived or crashed
+            steps += 1
+            total += reward
+            # The agent acts on the next state (UntriedFirst or EpsilonGreedy, inline).
+            if terminated:
+                next_action = None
+            else:
+                explore = False
+                best_a = actions[next_state] if soq else 0
+                if eps and not (soq and best_a == _NO_ACTION):
+                    q = (g1 * 5) & _M32
+                    q = (((q << 7) | (q >> 25)) & _M32) * 9 & _M32
+                    tt = (g1 << 9) & _M32
+                    g2 ^= g0
+                    g3 ^= g1
+                    g1 ^= g2
+                    g0 ^= g3
+                    g2 ^= tt
+                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    explore = q / 4294967296.0 < eps
+                if soq:
+                    if best_a != _NO_ACTION and not explore:
+                        next_action = best_a
+                    else:
+                        untried = table.untried(next_state)
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = rng.choice(untried) if untried else randrange(n_actions)
+                        g0, g1, g2, g3 = rng.getstate()
+                else:
+                    start = next_state * n_actions
+                    row = values[start:start + n_actions]
+                    top = max(row)
+                    if not explore and top == top and row.count(top) == 1:
+                        next_action = row.index(top)
+                    else:
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = randrange(n_actions) if explore else greedy(row, rng)
+                        g0, g1, g2, g3 = rng.getstate()
+            if learn:
+                if not inline_update:
+                    update(state, action, reward, next_state, next_action, bool(terminated))
+                elif soq:
+                    if track_tried:
+                        tried[state * mask_bytes + (action >> 3)] |= 1 << (action & 7)
+                    target = reward
+                    if not terminated:
+                        target += gamma * values[next_state]
+                    best_a = actions[state]
+                    if action == best_a:
+                        v = values[state]
+                        values[state] = v + alpha * (target - v)
+                    else:
+                        estimate = initial + alpha * (target - initial) if one_step else target
+                        if best_a == _NO_ACTION or estimate > values[state]:
+                            actions[state] = action
+                            values[state] = estimate
+                else:
+                    target = reward
+                    if not terminated:
+                        start = next_state * n_actions
+                        target += gamma * max(values[start:start + n_actions])
+                    k = state * n_actions + action
+                    v = values[k]
+                    values[k] = v + alpha * (target - v)
+                agent.updates += 1
+            if terminated:
+                break
+            state, action = next_state, next_action
+    finally:
+        rng.setstate([g0, g1, g2, g3])
+        if steps:
+            world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+            world.angles[0], world.angles[1] = a0, a1
+            world.time_ms = time_ms
+            world.powers = powers[last]
+            world._target = world._dps = targets[last]
+            task.reading, task.last_side = reading, last_side
+            view.raw_obs = next_state
     return total, steps, terminated
