@@ -104,3 +104,20 @@ def test_uncovered_cases_take_the_layered_loop():
     assert _run("line-follow", "heuristic", {}, {}, 0, False).engine.fused is None
     assert _run("walker", "linear-sarsa", {}, {}, 0, False).engine.fused is None
     assert _run("line-follow", "sarsa", {}, {}, 0, False).engine.fused is None
+
+
+@pytest.mark.parametrize("features", ["raw", "tiles"])
+def test_diverging_weights_stay_exact(features):
+    """Weights that overflow to inf and NaN: the loop hands over to the agent's own code."""
+    runs = []
+    for fused in (True, False):
+        run = _run("line-follow", "linear-sarsa", {"alpha": 1.0, "gamma": 1.0, "lam": 0.9},
+                   {"features": features, "max_steps": 200}, 2, fused)
+        run.task.task.reward = lambda obs, action, next_obs: 1e300
+        runs.append(run)
+    for episode in range(2):
+        rows = [run.episode(episode, "train")[0] for run in runs]
+        assert _same(rows[0], rows[1])
+        assert _same(runs[0].agent.to_dict(), runs[1].agent.to_dict())
+    weights = [w for row in runs[0].agent.table.weights for w in row]
+    assert any(not math.isfinite(w) for w in weights)

@@ -18,7 +18,10 @@ The reset (start pose, first readings) is the task's own code; only steps are fu
 
 import math
 
+import numpy as np
+
 from brickrl.core import checks
+from brickrl.core.features import TileCoder
 from brickrl.core.linear_sarsa import LinearSarsa
 from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
 from brickrl.core.qlearning import QLearning
@@ -68,7 +71,8 @@ def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
     agent.reset_episode()
     obs = view.reset(rng)
     try:
-        total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
+        with np.errstate(over="ignore", invalid="ignore"):  # Python floats overflow quietly too
+            total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
     finally:
         agent.greedy = False
     return {"return": total, "steps": steps, "terminated": terminated}
@@ -101,6 +105,99 @@ def _arc(world, sl, sr):
     return dth, dth / 2.0, 2.0 * ds / dth * math.sin(dth / 2.0)
 
 
+class _Learner:
+    """``LinearSarsa``'s values and update over NumPy copies of its weights and traces,
+    for the cases the loop does not inline whole (traces, tiles, counted step sizes).
+
+    Bit for bit the agent's own: elementwise NumPy operations round as Python's do,
+    and a value is summed in the agent's order over the nonzero features only, which
+    equals the dense sum while every weight is finite and none is -0.0 (a weight
+    trained from 0.0 or from ``init_scale`` never is: x + y is -0.0 only when both
+    are). Should a weight stop being finite, the learner hands the episode's rest to
+    the agent's own code (``sync`` first), so the episode stays exact.
+
+    A feature is (left, right, active tiles or None).
+    """
+
+    def __init__(self, agent, coder):
+        self.agent = agent
+        self.coder = coder
+        approx = agent.table
+        self.n, self.m, self.n_actions = approx.n_features, approx.n_features + 1, approx.n_actions
+        self.W = np.array(approx.weights, dtype=float)
+        self.flat = memoryview(self.W.reshape(-1))
+        self.Z = np.zeros_like(self.W) if agent.lam else None
+        self.decay = agent.gamma * agent.lam
+        self.accumulating = agent.trace == "accumulating"
+        self.own = not (np.isfinite(self.W).all() and not np.signbit(self.W[self.W == 0]).any())
+
+    def features(self, o0, o1):
+        return (o0, o1, self.coder.active([o0, o1]) if self.coder is not None else None)
+
+    def _dense(self, feat):
+        return self.coder.features([feat[0], feat[1]]) if self.coder is not None else [feat[0], feat[1]]
+
+    def values(self, feat):
+        if self.own:
+            return self.agent.table.values(self._dense(feat))
+        return [self._value(feat, b) for b in range(self.n_actions)]
+
+    def _value(self, feat, b):
+        w, k = self.flat, b * self.m
+        total = w[k + self.n]
+        active = feat[2]
+        if active is None:
+            return total + w[k] * feat[0] + w[k + 1] * feat[1]
+        for i in active:
+            total += w[k + i]
+        return total
+
+    def update(self, feat, action, reward, next_feat, next_action, terminated):
+        agent = self.agent
+        if self.own:
+            agent._update(self._dense(feat), action, reward, self._dense(next_feat), next_action, terminated)
+            return
+        target = reward
+        if not terminated:
+            target += agent.gamma * self._value(next_feat, next_action)
+        step = agent._alpha(0) * (target - self._value(feat, action))
+        W, Z, n, active = self.W, self.Z, self.n, feat[2]
+        if Z is None:
+            if active is None:
+                W[action, :n] += step * np.array(feat[:2])
+            else:
+                W[action, active] += step
+            W[action, n] += step
+        else:
+            Z *= self.decay
+            if active is None:
+                x = np.array(feat[:2])
+                if self.accumulating:
+                    Z[action, :n] += x
+                else:
+                    Z[action, :n][x != 0] = x[x != 0]
+            elif self.accumulating:
+                Z[action, active] += 1.0
+            else:
+                Z[action, active] = 1.0
+            Z[action, n] = Z[action, n] + 1.0 if self.accumulating else 1.0
+            W += step * Z
+            if terminated:
+                Z[:] = 0.0
+        if not np.isfinite(W).all():
+            self.sync()
+            self.own = True
+
+    def sync(self):
+        """Leave the agent's weights (and traces) as its own updates would."""
+        if self.own:
+            return
+        for row, values in zip(self.agent.table.weights, self.W.tolist()):
+            row[:] = values
+        if self.Z is not None:
+            self.agent.traces = self.Z.tolist()
+
+
 def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     """The line follower's steps with linear Sarsa (``LineFollowTask.step`` over
     ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``)."""
@@ -131,13 +228,12 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     # The agent: raw readings, 3 actions, TD(0) and a constant step size are inlined
     # whole; otherwise its own ``values`` and ``_update`` run, unchecked.
     raw = view.spec["kind"] == "raw"
-    encode = view.encode
     approx = agent.table
     n_actions = agent.n_actions
     gamma = agent.gamma
     fast = raw and not agent.lam and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
     alpha = agent.step_size(1)
-    update, values_of = agent._update, approx.values
+    learner = None if fast else _Learner(agent, TileCoder.from_dict(view.spec["coder"]) if not raw else None)
     w_a, w_b, w_c = approx.weights if fast else (None, None, None)
     eps = 0 if greedy_mode else agent.epsilon
     rng = agent.rng
@@ -153,8 +249,8 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     at_s, (at_x, at_y) = sim._s, sim._at
     prev = task.obs
     f0, f1 = (obs[0], obs[1]) if raw else (None, None)
-    feats = obs
-    values = values_of(feats)
+    feats = learner.features(prev[0], prev[1]) if learner else obs  # from the readings, not obs
+    values = learner.values(feats) if learner else approx.values(obs)
     if eps and rng.random() < eps:
         action = randrange(n_actions)
     else:
@@ -229,8 +325,8 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             steps += 1
             total += reward
             # The agent: act on the next features, then learn (the Sarsa order).
-            if not raw:
-                next_feats = encode([o0, o1])
+            if learner:
+                next_feats = learner.features(o0, o1)
             if terminated:
                 next_action = None
             else:
@@ -266,7 +362,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                         g0, g1, g2, g3 = rng.getstate()
                         q_next = (v0, v1, v2)[next_action]
                 else:
-                    next_values = values_of([o0, o1] if raw else next_feats)
+                    next_values = learner.values(next_feats)
                     rng.setstate([g0, g1, g2, g3])
                     next_action = randrange(n_actions) if explore else greedy(next_values, rng)
                     g0, g1, g2, g3 = rng.getstate()
@@ -280,20 +376,20 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                     w[0] += step * f0
                     w[1] += step * f1
                     w[2] += step
-                elif raw:
-                    update([f0, f1], action, reward, [o0, o1], next_action, terminated)
                 else:
-                    update(feats, action, reward, next_feats, next_action, terminated)
+                    learner.update(feats, action, reward, next_feats, next_action, terminated)
                 agent.updates += 1
             if terminated:
                 break
             action = next_action
-            if raw:
-                f0, f1 = o0, o1
-            else:
+            if learner:
                 feats = next_feats
+            else:
+                f0, f1 = o0, o1
     finally:
         rng.setstate([g0, g1, g2, g3])
+        if learner:
+            learner.sync()
         if steps:
             # Leave the world, task and truth as the layered loop would.
             world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
