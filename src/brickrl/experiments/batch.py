@@ -1,0 +1,337 @@
+"""The batched engine (``engine = "batch"``): many seeds of one configuration in lockstep.
+
+N simulated line followers and N independent linear Sarsa learners (one per seed)
+advance together, one NumPy operation per quantity for all of them; a robot whose
+episode ends is reset at once (its next episode, or its test) while the others go on.
+What it shares with the scalar engine, per seed: the task (its mat, its start pose,
+its calibration, measured by the scalar simulator of that seed), the agent's initial
+weights (built by the registry from the run's generator), the exploration schedule,
+the episode plan (a test after every ``test_every`` training episodes), the physics
+(the same exact arcs, the same blurred mat, the same truth maps and rules) and the
+learning rules (``LinearSarsa``'s TD(0) and traces, raw or tile-coded readings).
+
+What it does not reproduce bit for bit: the random numbers. Noise, start jitter,
+exploration and tie-breaking come from one NumPy generator seeded by the runs'
+seeds, not from each run's own ``Random`` and ``random.Random``, so a seed's episodes
+are other samples of the same process; statistics over seeds agree (tested, and
+``benchmarks/batch_vs_scalar.py`` compares 20 seeds), single episodes do not. Runs it
+makes are marked ``engine: "batch"`` in their configuration.
+
+Covered: the simulated line follower (ideal timing, a robot without slip, a built-in
+reward) with ``linear-sarsa`` under an epsilon-greedy policy; ``supports`` says so.
+"""
+
+import math
+
+import numpy as np
+
+from brickrl.core.linear_sarsa import LinearSarsa
+from brickrl.core.policies import EpsilonGreedy
+from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+from brickrl.sim.line_follow import LineFollowSim
+from brickrl.sim.track import CELL_MM
+
+from .rows import EpisodeRow
+from .trainer import Run
+
+
+def supports(config):
+    """Whether the batched engine can play runs of ``config`` (a ``RunConfig``)."""
+    if config.task != "line-follow" or config.agent != "linear-sarsa" or config.robot is not None:
+        return False
+    try:
+        run = Run(config)
+    except ValueError:
+        return False
+    return _why_not(run) is None
+
+
+def _why_not(run):
+    sim, agent = run.task, run.agent
+    if type(sim) is not LineFollowSim or sim.track is None:
+        return "not the simulated line follower"
+    t = sim.world.timing
+    if t.read_ms or t.drive_ms or t.ramp_dps2 or sim.world.robot.slip or sim.world._height_gain:
+        return "I/O time, ramps, slip or height"
+    if sim.task.reward not in (on_track, forward_on_track):
+        return "a reward of its own"
+    if type(agent) is not LinearSarsa or type(agent.policy) is not EpsilonGreedy or agent.step_size.counts:
+        return "not linear Sarsa with epsilon-greedy and a constant step size"
+    return None
+
+
+class BatchLineFollow:
+    """N seeds of one line-follow configuration, in lockstep.
+
+    Args:
+        configs: ``RunConfig`` s equal but for their seeds.
+    """
+
+    def __init__(self, configs):
+        if not configs:
+            raise ValueError("a batch needs at least one run")
+        base = dict(configs[0].to_dict(), seed=0)
+        for c in configs:
+            if dict(c.to_dict(), seed=0) != base:
+                raise ValueError("a batch's runs must differ only in their seeds")
+        self.configs = configs
+        runs = [Run(c) for c in configs]
+        for run in runs:
+            why = _why_not(run)
+            if why is not None:
+                raise ValueError("the batch engine cannot run this configuration: {}".format(why))
+        run = runs[0]
+        self.spec = run.spec
+        self.sim = sim = run.task
+        world, track = sim.world, sim.track
+        self.n = n = len(runs)
+        self.max_steps = run.options["max_steps"]
+        c0 = configs[0]
+        self.plan = [(e, m) for e in range(c0.episodes)
+                     for m in (["train"] + (["test"] if (e + 1) % c0.test_every == 0 else []))]
+        # The task: motion per action, the mat, the sensors, each seed's calibration.
+        period = sim.task.period_ms
+        dps = [world.robot.motors.speeds(l, r) for l, r in sim.task.commands]
+        mm = world._mm_per_deg
+        rob = world.robot
+        dth, half, chord = [], [], []
+        for left, right in dps:
+            sl, sr = left * (period / 1000.0) * mm, right * (period / 1000.0) * mm
+            ds = (sl + sr) / 2.0
+            d = (sr - sl) / rob.axle_mm * rob.turn_efficiency
+            if abs(d) < 1e-9:
+                dth.append(d), half.append(0.0), chord.append(ds)
+            else:
+                dth.append(d), half.append(d / 2.0), chord.append(2.0 * ds / d * math.sin(d / 2.0))
+        self.dth, self.half, self.chord = np.array(dth), np.array(half), np.array(chord)
+        self.mat = np.frombuffer(b"".join(world._rows), dtype=np.uint8).reshape(world._n_rows, world._n_cols)
+        self.px = world._px
+        self.lights = [world._lights["left"], world._lights["right"]]
+        self.noise = world._noise
+        self.mid = np.array([r.task.calibration._mid for r in runs])
+        self.span = np.array([r.task.calibration._span for r in runs])
+        self.clip = sim.task.calibration.clip
+        (f1, l1), (f2, l2) = rob.light_sensors["left"], rob.light_sensors["right"]
+        self.truth_at = ((f1 + f2) / 2.0, (l1 + l2) / 2.0)
+        self.arc = track._arc.reshape(-1)
+        self.dist = track._dist.reshape(-1)
+        self.t_rows, self.t_cols = track._rows, track._cols
+        self.width, self.length = track.width, track.length
+        self.mat_size = (world.mat.width, world.mat.height)
+        self.start = sim._start_pose()
+        self.jitter = sim.start_jitter
+        self.forward_only = sim.task.reward is forward_on_track
+        # The learners: each seed's initial weights, one schedule.
+        agent = run.agent
+        self.kind = run.view.spec["kind"]
+        if self.kind == "tiles":
+            from brickrl.core.features import TileCoder
+
+            self.coder = TileCoder.from_dict(run.view.spec["coder"])
+            self.shifts = np.array([[(t * (2 * d + 1)) % self.coder.tilings / float(self.coder.tilings)
+                                     for d in range(2)] for t in range(self.coder.tilings)])
+        self.n_features = agent.n_features
+        self.W = np.array([r.agent.table.weights for r in runs], dtype=float)  # (N, A, F + 1)
+        self.Z = np.zeros_like(self.W) if agent.lam else None
+        self.alpha, self.gamma, self.lam = agent.step_size(1), agent.gamma, agent.lam
+        self.accumulating = agent.trace == "accumulating"
+        self.policy = agent.policy
+        self.agents = [r.agent for r in runs]
+        self.rng = np.random.default_rng([c.seed for c in configs] + [0xBA7C4])
+
+    # -- the steps ----------------------------------------------------------------------
+
+    def _read(self, who, x, y, c, s):
+        """Both sensors' calibrated readings, (N, 2), as ``World.light`` and ``Calibration``."""
+        out = np.empty((len(x), 2))
+        rows, cols = self.mat.shape
+        for k, (f, l) in enumerate(self.lights):
+            col = (x * self.px + c * f - s * l).astype(np.int64)
+            row = (y * self.px + s * f + c * l).astype(np.int64)
+            inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
+            value = np.where(inside, self.mat[np.where(inside, row, 0), np.where(inside, col, 0)], 0).astype(float)
+            value += (self.rng.random(len(x)) - 0.5) * self.noise
+            value = np.where(value < 0, 0.0, np.where(value > 100, 100.0, np.floor(value + 0.5)))
+            out[:, k] = value
+        obs = (out - self.mid[who, None]) / self.span[who, None]
+        return np.clip(obs, -0.5, 0.5) if self.clip else obs
+
+    def _locate(self, x, y, c, s):
+        f, l = self.truth_at
+        px = x + c * f - s * l
+        py = y + s * f + c * l
+        cx = np.clip((px / CELL_MM).astype(np.int64), 0, self.t_cols - 1)
+        cy = np.clip((py / CELL_MM).astype(np.int64), 0, self.t_rows - 1)
+        k = cy * self.t_cols + cx
+        return px, py, self.arc[k], self.dist[k]
+
+    def _features(self, obs):
+        """(N, F + 1) inputs with the bias last (raw), or (N, tilings) active tiles (tiles)."""
+        if self.kind == "raw":
+            return np.concatenate([obs, np.ones((len(obs), 1))], axis=1)
+        coder = self.coder
+        cells = np.clip((obs - np.array(coder.lows)) * np.array(coder._scales), 0.0, float(coder.tiles))
+        idx = (cells[:, None, :] + self.shifts[None, :, :]).astype(np.int64)  # (N, tilings, 2)
+        return np.arange(coder.tilings)[None, :] * coder.per_tiling + idx[:, :, 0] * (coder.tiles + 1) + idx[:, :, 1]
+
+    def _values(self, feats, who):
+        W = self.W[who]
+        if self.kind == "raw":
+            return np.einsum("naf,nf->na", W, feats)
+        gathered = np.take_along_axis(W, np.broadcast_to(feats[:, None, :], (len(who), W.shape[1], feats.shape[1])),
+                                      axis=2)
+        return gathered.sum(axis=2) + W[:, :, -1]
+
+    def _choose(self, values, eps):
+        n, a = values.shape
+        top = values.max(axis=1, keepdims=True)
+        tie_break = np.where(values == top, self.rng.random((n, a)), -1.0)
+        greedy = tie_break.argmax(axis=1)
+        explore = self.rng.random(n) < eps
+        return np.where(explore, self.rng.integers(0, a, n), greedy)
+
+    def run(self):
+        """Play every seed's plan; returns one list of ``EpisodeRow`` per seed."""
+        n, plan = self.n, self.plan
+        rows = [[] for _ in range(n)]
+        pos = np.zeros(n, dtype=np.int64)  # index into the plan
+        trained = np.zeros(n, dtype=np.int64)
+        x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
+        progress, best, at_s, at_x, at_y, start_s = (np.zeros(n) for _ in range(6))
+        on_line, lap = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
+        steps, ret = np.zeros(n, dtype=np.int64), np.zeros(n)
+        eps, learning = np.zeros(n), np.zeros(n, dtype=bool)
+        feats = None
+        action = np.zeros(n, dtype=np.int64)
+        L, width = self.length, self.width
+
+        def reset(who):
+            nonlocal feats
+            for i in who:
+                episode, mode = plan[pos[i]]
+                learning[i] = mode == "train"
+                if learning[i]:
+                    eps[i] = self.policy.epsilon_at(trained[i])
+                    trained[i] += 1
+                else:
+                    eps[i] = 0.0
+            x0, y0, th0 = self.start
+            mm, deg = self.jitter
+            u = self.rng.random((len(who), 3))
+            x[who] = x0 + (u[:, 0] - 0.5) * 2 * mm
+            y[who] = y0 + (u[:, 1] - 0.5) * 2 * mm
+            th[who] = th0 + np.radians((u[:, 2] - 0.5) * 2 * deg)
+            c, s = np.cos(th[who]), np.sin(th[who])
+            px, py, arc, _ = self._locate(x[who], y[who], c, s)
+            progress[who] = best[who] = 0.0
+            on_line[who], lap[who] = True, False
+            at_s[who], at_x[who], at_y[who], start_s[who] = arc, px, py, arc
+            steps[who], ret[who] = 0, 0.0
+            if self.Z is not None:
+                self.Z[who] = 0.0
+            f = self._features(self._read(who, x[who], y[who], c, s))
+            if feats is None:
+                feats = np.zeros((n,) + f.shape[1:], dtype=f.dtype)
+            feats[who] = f
+            action[who] = self._choose(self._values(f, who), eps[who])
+
+        reset(np.arange(n))
+        live = np.arange(n)
+        while len(live):
+            a = action[live]
+            x[live] += self.chord[a] * np.cos(th[live] + self.half[a])
+            y[live] += self.chord[a] * np.sin(th[live] + self.half[a])
+            th[live] = (th[live] + self.dth[a] + math.pi) % (2 * math.pi) - math.pi
+            xl, yl = x[live], y[live]
+            c, s = np.cos(th[live]), np.sin(th[live])
+            obs = self._read(live, xl, yl, c, s)
+            on = obs.sum(axis=1) < ON_TRACK_THRESHOLD
+            reward = (on & (a == 0) if self.forward_only else on).astype(float)
+            # The truth (LineFollowSim._update_truth), for every robot at once.
+            px, py, arc, d = self._locate(xl, yl, c, s)
+            on_line[live] = d <= width / 2
+            near = d <= width
+            delta = np.where(near, (np.where(near, arc, 0.0) - at_s[live] + L / 2) % L - L / 2, 0.0)
+            counts = near & ((delta <= 0) | (delta <= math.pi / 2 * np.hypot(px - at_x[live], py - at_y[live]) + width))
+            progress[live] += np.where(counts, delta, 0.0)
+            at_s[live] = np.where(near, arc, at_s[live])
+            at_x[live] = np.where(near, px, at_x[live])
+            at_y[live] = np.where(near, py, at_y[live])
+            best[live] = np.maximum(best[live], progress[live])
+            lap[live] = np.where(near, progress[live] >= L, lap[live])
+            w_, h_ = self.mat_size
+            terminated = ~((xl >= 0) & (xl <= w_) & (yl >= 0) & (yl <= h_)) | lap[live]
+            steps[live] += 1
+            ret[live] += reward
+            truncated = ~terminated & (steps[live] >= self.max_steps)
+            # The learners: act on the next features, then learn (the Sarsa order).
+            nf = self._features(obs)
+            q_next = self._values(nf, live)
+            next_action = self._choose(q_next, eps[live])
+            self._learn(live[learning[live]], learning[live], feats[live], a, reward,
+                        q_next[np.arange(len(live)), next_action], terminated)
+            feats[live] = nf
+            action[live] = next_action
+            ended = live[terminated | truncated]
+            if len(ended):
+                term = dict(zip(live.tolist(), terminated.tolist()))
+                for i in ended:
+                    episode, mode = plan[pos[i]]
+                    info = {"progress": progress[i] / L, "best_progress": best[i] / L,
+                            "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])),
+                            "lap": bool(lap[i])}
+                    metrics = self.spec.metrics(info)
+                    metrics["truncated"] = not term[i]
+                    rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
+                    pos[i] += 1
+                again = np.array([i for i in ended if pos[i] < len(plan)], dtype=np.int64)
+                if len(again):
+                    reset(again)
+                live = live[pos[live] < len(plan)]
+        self._finish(trained)
+        return rows
+
+    def _learn(self, who, learn, feats, a, reward, q_next, terminated):
+        """One update of each learning robot ``who`` (``learn``: which of the live ones)."""
+        if not len(who):
+            return
+        feats, a, reward, q_next, terminated = feats[learn], a[learn], reward[learn], q_next[learn], terminated[learn]
+        W = self.W
+        q = self._values(feats, who)[np.arange(len(who)), a]
+        target = reward + np.where(terminated, 0.0, self.gamma * q_next)
+        step = self.alpha * (target - q)
+        if self.Z is None:
+            if self.kind == "raw":
+                W[who, a] += step[:, None] * feats
+            else:
+                rows = np.repeat(who, feats.shape[1])
+                W[rows, np.repeat(a, feats.shape[1]), feats.reshape(-1)] += np.repeat(step, feats.shape[1])
+                W[who, a, -1] += step
+            return
+        Z = self.Z
+        Z[who] *= self.gamma * self.lam
+        if self.kind == "raw":
+            x = feats
+            if self.accumulating:
+                Z[who, a] += x
+            else:
+                Z[who, a] = np.where(x != 0, x, Z[who, a])
+        else:
+            k = feats.shape[1]
+            rows, acts, cols = np.repeat(who, k), np.repeat(a, k), feats.reshape(-1)
+            if self.accumulating:
+                np.add.at(Z, (rows, acts, cols), 1.0)
+                Z[who, a, -1] += 1.0
+            else:
+                Z[rows, acts, cols] = 1.0
+                Z[who, a, -1] = 1.0
+        W[who] += step[:, None, None] * Z[who]
+        Z[who[terminated]] = 0.0
+
+    def _finish(self, trained):
+        """Leave each seed's agent with its learned weights and counters."""
+        for i, agent in enumerate(self.agents):
+            for row, values in zip(agent.table.weights, self.W[i].tolist()):
+                row[:] = values
+            agent.episodes = int(trained[i])
+            agent.epsilon = agent.policy.epsilon_at(max(0, agent.episodes - 1))
