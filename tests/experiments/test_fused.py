@@ -12,6 +12,7 @@ CASES = [
     ("line-follow", "linear-sarsa", {}, {"max_steps": 700}),
     ("line-follow", "linear-sarsa", {"epsilon": 0.3, "alpha": 0.3, "init_scale": 0.1}, {"max_steps": 500}),
     ("line-follow", "linear-sarsa", {"lam": 0.7}, {"max_steps": 400}),
+    ("line-follow", "linear-sarsa", {"lam": 0.8, "trace": "replacing", "init_scale": 0.01}, {"max_steps": 400}),
     ("line-follow", "linear-sarsa", {"lam": 0.9, "trace": "replacing"},
      {"features": "tiles", "tiles": 3, "tilings": 2, "max_steps": 300}),
     ("line-follow", "linear-sarsa", {}, {"features": "tiles", "max_steps": 300, "robot": "rcx"}),
@@ -34,7 +35,8 @@ def _run(task, agent, params, task_params, seed, fused):
 def _state(run):
     world = run.task.world
     return (world.x, world.y, world.theta, list(world.angles), world.time_ms, world.powers, world._dps,
-            run.agent.updates, run.agent.episodes, run.agent.epsilon, run.rng.getstate(), run.task.info())
+            run.agent.updates, run.agent.episodes, run.agent.epsilon, run.rng.getstate(), run.task.info(),
+            getattr(run.agent, "traces", None))
 
 
 def _same(a, b):

@@ -231,7 +231,8 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     approx = agent.table
     n_actions = agent.n_actions
     gamma = agent.gamma
-    fast = raw and not agent.lam and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
+    fast = raw and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
+    lam, decay, accumulating = agent.lam, agent.gamma * agent.lam, agent.trace == "accumulating"
     alpha = agent.step_size(1)
     learner = None if fast else _Learner(agent, TileCoder.from_dict(view.spec["coder"]) if not raw else None)
     w_a, w_b, w_c = approx.weights if fast else (None, None, None)
@@ -373,9 +374,34 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                     if not terminated:
                         target += gamma * q_next
                     step = alpha * (target - (w[2] + w[0] * f0 + w[1] * f1))
-                    w[0] += step * f0
-                    w[1] += step * f1
-                    w[2] += step
+                    if not lam:
+                        w[0] += step * f0
+                        w[1] += step * f1
+                        w[2] += step
+                    else:
+                        # LinearSarsa._update's traces, on the agent's own lists.
+                        traces = agent.traces
+                        for z in traces:
+                            z[0] *= decay
+                            z[1] *= decay
+                            z[2] *= decay
+                        z = traces[action]
+                        if accumulating:
+                            z[0] += f0
+                            z[1] += f1
+                            z[2] = z[2] + 1.0
+                        else:
+                            if f0:
+                                z[0] = f0
+                            if f1:
+                                z[1] = f1
+                            z[2] = 1.0
+                        for w, z in ((w_a, traces[0]), (w_b, traces[1]), (w_c, traces[2])):
+                            w[0] += step * z[0]
+                            w[1] += step * z[1]
+                            w[2] += step * z[2]
+                        if terminated:
+                            agent._clear_traces()
                 else:
                     learner.update(feats, action, reward, next_feats, next_action, terminated)
                 agent.updates += 1
