@@ -105,6 +105,7 @@ class BatchLineFollow:
                 dth.append(d), half.append(d / 2.0), chord.append(2.0 * ds / d * math.sin(d / 2.0))
         self.dth, self.half, self.chord = np.array(dth), np.array(half), np.array(chord)
         self.mat = np.frombuffer(b"".join(world._rows), dtype=np.uint8).reshape(world._n_rows, world._n_cols)
+        self.flat_mat = self.mat.reshape(-1)
         self.px = world._px
         self.lights = [world._lights["left"], world._lights["right"]]
         self.noise = world._noise
@@ -145,14 +146,15 @@ class BatchLineFollow:
         """Both sensors' calibrated readings, (N, 2), as ``World.light`` and ``Calibration``."""
         out = np.empty((len(x), 2))
         rows, cols = self.mat.shape
+        noise = (self.rng.random((2, len(x))) - 0.5) * self.noise
         for k, (f, l) in enumerate(self.lights):
             col = (x * self.px + c * f - s * l).astype(np.int64)
             row = (y * self.px + s * f + c * l).astype(np.int64)
             inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
-            value = np.where(inside, self.mat[np.where(inside, row, 0), np.where(inside, col, 0)], 0).astype(float)
-            value += (self.rng.random(len(x)) - 0.5) * self.noise
-            value = np.where(value < 0, 0.0, np.where(value > 100, 100.0, np.floor(value + 0.5)))
-            out[:, k] = value
+            at = np.clip(row, 0, rows - 1) * cols + np.clip(col, 0, cols - 1)
+            value = self.flat_mat.take(at) * inside + noise[k]  # off the mat: nothing reflects
+            # 0 below 0, 100 above 100, else rounded half up: int(value + 0.5)
+            out[:, k] = np.floor(np.clip(value, 0.0, 100.0) + 0.5)
         obs = (out - self.mid[who, None]) / self.span[who, None]
         return np.clip(obs, -0.5, 0.5) if self.clip else obs
 
@@ -190,8 +192,9 @@ class BatchLineFollow:
         explore = self.rng.random(n) < eps
         return np.where(explore, self.rng.integers(0, a, n), greedy)
 
-    def run(self):
-        """Play every seed's plan; returns one list of ``EpisodeRow`` per seed."""
+    def run(self, limit=None):
+        """Play every seed's plan (or only ``limit`` lockstep steps, for a benchmark);
+        returns one list of ``EpisodeRow`` per seed (its finished episodes)."""
         n, plan = self.n, self.plan
         rows = [[] for _ in range(n)]
         pos = np.zeros(n, dtype=np.int64)  # index into the plan
@@ -236,66 +239,71 @@ class BatchLineFollow:
             action[who] = self._choose(self._values(f, who), eps[who])
 
         reset(np.arange(n))
-        live = np.arange(n)
-        while len(live):
-            a = action[live]
-            x[live] += self.chord[a] * np.cos(th[live] + self.half[a])
-            y[live] += self.chord[a] * np.sin(th[live] + self.half[a])
-            th[live] = (th[live] + self.dth[a] + math.pi) % (2 * math.pi) - math.pi
-            xl, yl = x[live], y[live]
-            c, s = np.cos(th[live]), np.sin(th[live])
-            obs = self._read(live, xl, yl, c, s)
+        # Every robot steps every time (whole arrays, no gathers); one whose plan is
+        # done is no longer recorded and no longer learns.
+        live = np.ones(n, dtype=bool)
+        every = np.arange(n)
+        w_, h_ = self.mat_size
+        self.steps_played = 0
+        while live.any() and (limit is None or limit > 0):
+            if limit is not None:
+                limit -= 1
+            self.steps_played += int(live.sum())
+            a = action
+            x += self.chord[a] * np.cos(th + self.half[a])
+            y += self.chord[a] * np.sin(th + self.half[a])
+            th[:] = (th + self.dth[a] + math.pi) % (2 * math.pi) - math.pi
+            c, s = np.cos(th), np.sin(th)
+            obs = self._read(every, x, y, c, s)
             on = obs.sum(axis=1) < ON_TRACK_THRESHOLD
             reward = (on & (a == 0) if self.forward_only else on).astype(float)
             # The truth (LineFollowSim._update_truth), for every robot at once.
-            px, py, arc, d = self._locate(xl, yl, c, s)
-            on_line[live] = d <= width / 2
+            px, py, arc, d = self._locate(x, y, c, s)
+            on_line[:] = d <= width / 2
             near = d <= width
-            delta = np.where(near, (np.where(near, arc, 0.0) - at_s[live] + L / 2) % L - L / 2, 0.0)
-            counts = near & ((delta <= 0) | (delta <= math.pi / 2 * np.hypot(px - at_x[live], py - at_y[live]) + width))
-            progress[live] += np.where(counts, delta, 0.0)
-            at_s[live] = np.where(near, arc, at_s[live])
-            at_x[live] = np.where(near, px, at_x[live])
-            at_y[live] = np.where(near, py, at_y[live])
-            best[live] = np.maximum(best[live], progress[live])
-            lap[live] = np.where(near, progress[live] >= L, lap[live])
-            w_, h_ = self.mat_size
-            terminated = ~((xl >= 0) & (xl <= w_) & (yl >= 0) & (yl <= h_)) | lap[live]
-            steps[live] += 1
-            ret[live] += reward
-            truncated = ~terminated & (steps[live] >= self.max_steps)
+            delta = np.where(near, (np.where(near, arc, 0.0) - at_s + L / 2) % L - L / 2, 0.0)
+            counts = near & ((delta <= 0) | (delta <= math.pi / 2 * np.hypot(px - at_x, py - at_y) + width))
+            progress += np.where(counts, delta, 0.0)
+            np.copyto(at_s, arc, where=near)
+            np.copyto(at_x, px, where=near)
+            np.copyto(at_y, py, where=near)
+            np.maximum(best, progress, out=best)
+            np.copyto(lap, progress >= L, where=near)
+            terminated = ~((x >= 0) & (x <= w_) & (y >= 0) & (y <= h_)) | lap
+            steps += 1
+            ret += reward
+            truncated = ~terminated & (steps >= self.max_steps)
             # The learners: act on the next features, then learn (the Sarsa order).
             nf = self._features(obs)
-            q_next = self._values(nf, live)
-            next_action = self._choose(q_next, eps[live])
-            self._learn(live[learning[live]], learning[live], feats[live], a, reward,
-                        q_next[np.arange(len(live)), next_action], terminated)
-            feats[live] = nf
-            action[live] = next_action
-            ended = live[terminated | truncated]
+            q_next = self._values(nf, every)
+            next_action = self._choose(q_next, eps)
+            self._learn(learning & live, feats, a, reward, q_next[every, next_action], terminated)
+            feats[:] = nf
+            action = next_action
+            ended = np.flatnonzero((terminated | truncated) & live)
             if len(ended):
-                term = dict(zip(live.tolist(), terminated.tolist()))
                 for i in ended:
                     episode, mode = plan[pos[i]]
                     info = {"progress": progress[i] / L, "best_progress": best[i] / L,
                             "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])),
                             "lap": bool(lap[i])}
                     metrics = self.spec.metrics(info)
-                    metrics["truncated"] = not term[i]
+                    metrics["truncated"] = not terminated[i]
                     rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
                     pos[i] += 1
-                again = np.array([i for i in ended if pos[i] < len(plan)], dtype=np.int64)
+                live = pos < len(plan)
+                again = ended[live[ended]]
                 if len(again):
                     reset(again)
-                live = live[pos[live] < len(plan)]
         self._finish(trained)
         return rows
 
-    def _learn(self, who, learn, feats, a, reward, q_next, terminated):
-        """One update of each learning robot ``who`` (``learn``: which of the live ones)."""
+    def _learn(self, learn, feats, a, reward, q_next, terminated):
+        """One update of each robot where ``learn``."""
+        who = np.flatnonzero(learn)
         if not len(who):
             return
-        feats, a, reward, q_next, terminated = feats[learn], a[learn], reward[learn], q_next[learn], terminated[learn]
+        feats, a, reward, q_next, terminated = feats[who], a[who], reward[who], q_next[who], terminated[who]
         W = self.W
         q = self._values(feats, who)[np.arange(len(who)), a]
         target = reward + np.where(terminated, 0.0, self.gamma * q_next)
