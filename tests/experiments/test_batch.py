@@ -1,0 +1,99 @@
+"""The batched engine: its learners are the scalar agents' rules; its statistics the scalar engine's."""
+
+import numpy as np
+import pytest
+
+from brickrl.core.features import TileCoder
+from brickrl.core import Random
+from brickrl.experiments.batch import BatchLineFollow, supports
+from brickrl.experiments.rows import split
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.stats import describe
+from brickrl.experiments.tasks import task_spec
+from brickrl.experiments.trainer import Run
+
+LEARNERS = [
+    ({"init_scale": 0.1}, {}),
+    ({"lam": 0.8, "init_scale": 0.1}, {}),
+    ({"lam": 0.6, "trace": "replacing", "init_scale": 0.1}, {}),
+    ({"lam": 0.8, "trace": "replacing"}, {"features": "tiles"}),
+    ({"lam": 0.5, "init_scale": 0.05}, {"features": "tiles", "tiles": 3, "tilings": 2}),
+    ({"alpha": 0.3}, {"features": "tiles"}),
+]
+
+
+def _configs(n, params, task_params, episodes=2, **kw):
+    return [RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=params,
+                      task_params=task_params, **kw) for s in range(n)]
+
+
+@pytest.mark.parametrize("params, task_params", LEARNERS)
+def test_batch_learners_follow_the_scalar_agents_rules(params, task_params):
+    """The same transition stream into both: the same weights, to float tolerance."""
+    batch = BatchLineFollow(_configs(3, params, task_params))
+    agents = batch.agents
+    for agent in agents:
+        agent.reset_episode()
+    encode = (TileCoder.from_dict(Run(batch.configs[0]).view.spec["coder"]).features
+              if task_params.get("features") == "tiles" else list)
+    stream = Random(5)
+    obs = np.array([[stream.random() - 0.5, stream.random() - 0.5] for _ in range(3)])
+    for step in range(60):
+        nxt = np.array([[stream.random() - 0.5, stream.random() - 0.5] for _ in range(3)])
+        a = np.array([stream.randrange(3) for _ in range(3)])
+        a2 = np.array([stream.randrange(3) for _ in range(3)])
+        reward = np.array([float(stream.randrange(2)) for _ in range(3)])
+        terminated = np.array([stream.random() < 0.08 for _ in range(3)])
+        learn = np.array([True, True, step % 3 != 0])  # the third learns only some steps
+        feats, nf = batch._features(obs), batch._features(nxt)
+        q_next = batch._values(nf, np.arange(3))[np.arange(3), a2]
+        batch._learn(learn, feats, a, reward, q_next, terminated)
+        for i, agent in enumerate(agents):
+            if learn[i]:
+                agent.learn(encode(list(obs[i])), int(a[i]), reward[i], encode(list(nxt[i])),
+                            None if terminated[i] else int(a2[i]), bool(terminated[i]))
+                if terminated[i]:
+                    agent.reset_episode()
+        obs = nxt
+    for i, agent in enumerate(agents):
+        np.testing.assert_allclose(batch.W[i], np.array(agent.table.weights), rtol=1e-9, atol=1e-12)
+        if batch.Z is not None:
+            np.testing.assert_allclose(batch.Z[i], np.array(agent.traces), rtol=1e-9, atol=1e-12)
+
+
+def test_batch_statistics_match_the_scalar_engine():
+    """Over seeds, the batch's figures lie within the scalar engine's bootstrap CIs (small
+    size here; benchmarks/batch_vs_scalar.py compares 20 seeds of the default run)."""
+    params = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
+    configs = _configs(10, params, {"max_steps": 2500}, episodes=4)
+    batch_rows = BatchLineFollow(configs).run()
+    scalar_rows = []
+    for config in configs:
+        run = Run(config)
+        rows = []
+        for e in range(config.episodes):
+            rows += [run.episode(e, "train")[0], run.episode(e, "test")[0]]
+        scalar_rows.append(rows)
+    spec = task_spec("line-follow")
+    for key in ("mean_train_progress", "final_test_progress"):
+        b = describe([spec.summarize(*split(rows))[key] for rows in batch_rows])
+        s = describe([spec.summarize(*split(rows))[key] for rows in scalar_rows])
+        assert b["ci_low"] <= s["ci_high"] and s["ci_low"] <= b["ci_high"], (key, b, s)
+    for rows, srows in zip(batch_rows, scalar_rows):
+        assert [(r.episode, r.mode) for r in rows] == [(r.episode, r.mode) for r in srows]
+        assert all(r.steps <= 2500 for r in rows)
+        assert set(rows[0].metrics) == set(srows[0].metrics)
+
+
+def test_what_the_batch_refuses():
+    params = {"epsilon": 0.05}
+    assert supports(_configs(1, params, {})[0])
+    assert not supports(_configs(1, params, {"timing": "ev3dev"})[0])
+    assert not supports(RunConfig("beacon", "soq"))
+    assert not supports(RunConfig("line-follow", "heuristic"))
+    assert supports(RunConfig("line-follow", "linear-sarsa", reward="on-track"))
+    mixed = _configs(2, params, {}) + _configs(1, {"epsilon": 0.2}, {})
+    with pytest.raises(ValueError, match="only in their seeds"):
+        BatchLineFollow(mixed)
+    with pytest.raises(ValueError, match="cannot run"):
+        BatchLineFollow(_configs(2, params, {"timing": "pybricks"}))
