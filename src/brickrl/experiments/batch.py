@@ -21,7 +21,10 @@ Covered: the simulated line follower (ideal timing, a robot without slip, a buil
 reward) with ``linear-sarsa`` under an epsilon-greedy policy; ``supports`` says so.
 """
 
+import dataclasses
 import math
+import os
+import time
 
 import numpy as np
 
@@ -32,11 +35,13 @@ from brickrl.sim.line_follow import LineFollowSim
 from brickrl.sim.track import CELL_MM
 
 from .rows import EpisodeRow
-from .trainer import Run
+from .rundir import atomic_json, check_dir, prepare_dir, write_rows
+from .trainer import Run, summarize
 
 
 def supports(config):
     """Whether the batched engine can play runs of ``config`` (a ``RunConfig``)."""
+    config = dataclasses.replace(config, engine="scalar")
     if config.task != "line-follow" or config.agent != "linear-sarsa" or config.robot is not None:
         return False
     try:
@@ -75,11 +80,12 @@ class BatchLineFollow:
             if dict(c.to_dict(), seed=0) != base:
                 raise ValueError("a batch's runs must differ only in their seeds")
         self.configs = configs
-        runs = [Run(c) for c in configs]
+        runs = [Run(dataclasses.replace(c, engine="scalar")) for c in configs]
         for run in runs:
             why = _why_not(run)
             if why is not None:
-                raise ValueError("the batch engine cannot run this configuration: {}".format(why))
+                raise ValueError("the batch engine cannot run this configuration ({}): it runs the simulated "
+                                 "line-follow with linear-sarsa; use --engine scalar".format(why))
         run = runs[0]
         self.spec = run.spec
         self.sim = sim = run.task
@@ -343,3 +349,49 @@ class BatchLineFollow:
                 row[:] = values
             agent.episodes = int(trained[i])
             agent.epsilon = agent.policy.epsilon_at(max(0, agent.episodes - 1))
+
+
+def train_batch(configs, run_dirs=None, db=None, resume=False):
+    """Train runs of one configuration (differing in seeds) on the batched engine and
+    keep them as the trainer does: each run's directory (``config.json``,
+    ``episodes.jsonl``, ``agent.store``, ``summary.json``, ``status.json``) and its
+    database rows, by the run-directory and database functions the trainer uses.
+    Returns the summaries, marked ``"engine": "batch"``.
+
+    Raises:
+        ValueError: a configuration the batch cannot run, runs differing in more than
+            their seeds, ``resume`` (a batch run is played whole), a run directory that
+            holds a run.
+    """
+    from brickrl.core.store import Store
+
+    if resume:
+        raise ValueError("a batch run cannot be resumed: run it again, or use --engine scalar")
+    configs = [dataclasses.replace(c, engine="batch").check() for c in configs]
+    run_dirs = list(run_dirs) if run_dirs is not None else [None] * len(configs)
+    for config, run_dir in zip(configs, run_dirs):
+        if run_dir is not None:
+            check_dir(run_dir, config, False)
+    start = time.time()
+    batch = BatchLineFollow(configs)
+    rows_per_seed = batch.run()
+    seconds = (time.time() - start) / len(configs)
+    summaries = []
+    for config, run_dir, rows, agent in zip(configs, run_dirs, rows_per_seed, batch.agents):
+        summary = summarize(config, rows)
+        summary["seconds"] = round(seconds, 3)
+        summary["engine"] = "batch"
+        if run_dir is not None:
+            prepare_dir(run_dir, config, False)
+            write_rows(run_dir, rows)
+            store = Store(os.path.join(run_dir, "agent.store"), agent, agent.rng, strategy=config.store)
+            store.open()
+            store.save()
+            atomic_json(os.path.join(run_dir, "summary.json"), summary)
+            atomic_json(os.path.join(run_dir, "status.json"), {"status": "complete"})
+        if db:
+            run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir)
+            db.add_episodes(run_id, rows)
+            db.finish_run(run_id, summary)
+        summaries.append(summary)
+    return summaries

@@ -5,10 +5,11 @@ records every run in ``OUT/results.db``, draws the report plots in ``OUT``, and
 returns a JSON-ready dict whose fields the README documents.
 """
 
+import dataclasses
 import json
 import os
 
-from . import registry
+from . import batch, registry
 from .report import report
 from .results import ResultsDB
 from .rows import EpisodeRow, split
@@ -33,14 +34,54 @@ BEACON_AGENTS = (
 )
 
 
-def run_all(jobs, out_dir, workers, runs_dir=None):
+BATCH_SEEDS = 256
+"""From this many seeds of one configuration, ``engine="auto"`` plays them on the batched
+engine: on the 2-core build machine the lockstep loop passes two workers of the fused
+scalar loop (about 4 us per step each) at a few hundred robots (README, Simulator speed)."""
+
+
+def _batched(jobs, engine):
+    """The jobs with each group of seeds the batched engine is to play marked
+    ``engine="batch"``; and those groups, as lists of configs."""
+    if engine == "scalar":
+        return jobs, []
+    groups = {}
+    for _, config in jobs:
+        groups.setdefault(json.dumps(dict(config.to_dict(), seed=0), sort_keys=True), []).append(config)
+    chosen = {key for key, configs in groups.items()
+              if (engine == "batch" or len(configs) >= BATCH_SEEDS) and batch.supports(configs[0])}
+    marked = []
+    for name, config in jobs:
+        key = json.dumps(dict(config.to_dict(), seed=0), sort_keys=True)
+        marked.append((name, dataclasses.replace(config, engine="batch") if key in chosen else config))
+    by_key = {}
+    for _, config in marked:
+        if config.engine == "batch":
+            by_key.setdefault(json.dumps(dict(config.to_dict(), seed=0), sort_keys=True), []).append(config)
+    return marked, list(by_key.values())
+
+
+def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
     """Run (name, RunConfig) jobs; returns {name: [(config, EpisodeRows), ...]} in seed
-    order. With ``runs_dir``, each run's directory is kept there."""
+    order. With ``runs_dir``, each run's directory is kept there. ``engine``: "scalar",
+    "batch" (every group the batched engine supports) or "auto" (groups of at least
+    ``BATCH_SEEDS`` seeds)."""
     os.makedirs(out_dir, exist_ok=True)
     db_path = os.path.join(out_dir, "results.db")
     if os.path.exists(db_path):
         raise ValueError("{} already holds results; choose another --out".format(db_path))
-    results = run_local([c.to_dict() for _, c in jobs], db_path, workers, runs_dir)
+    jobs, groups = _batched(jobs, engine)
+    scalar = [c.to_dict() for _, c in jobs if c.engine != "batch"]
+    results = run_local(scalar, db_path, workers, runs_dir) if scalar else []
+    if groups:
+        db = ResultsDB(db_path)
+        try:
+            for configs in groups:
+                dirs = [os.path.join(runs_dir, "{}-{}-batch-s{}".format(c.task, c.agent, c.seed)) if runs_dir
+                        else None for c in configs]
+                batch.train_batch(configs, dirs, db)
+        finally:
+            db.close()
     failed = [r["error"] for r in results if "error" in r]
     if failed:
         raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
@@ -64,7 +105,7 @@ def line_seed(rows, heuristic_steps):
     return out
 
 
-def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None):
+def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None, engine="auto"):
     """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
 
     Fields: ``heuristic_lap_steps`` (mean over seeds); per variant, ``per_seed`` (first
@@ -73,14 +114,15 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     progress of training episodes; training episodes that ended going backwards), and
     ``stats`` of each figure (median, quartiles, bootstrap 95% CI of the median, n),
     ``success_rate`` (seeds with a greedy lap within the budget) and ``paper`` (Table
-    1's figures for comparison).
+    1's figures for comparison). ``engine``: see ``run_all``; batched variants say so in
+    their ``config``.
     """
     jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s))
             for s in range(seeds)]
     for name, agent, params, task_params, reward in LINE_VARIANTS:
         jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
                                   task_params=task_params, reward=reward)) for s in range(seeds)]
-    grouped = run_all(jobs, out_dir, workers)
+    grouped = run_all(jobs, out_dir, workers, engine=engine)
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
     out = {"seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic_steps,

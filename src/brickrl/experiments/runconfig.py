@@ -12,6 +12,10 @@ from brickrl.core.store import STRATEGIES
 
 from . import registry
 
+ENGINES = ("scalar", "batch")
+"""How episodes are played: one at a time (``engine.Engine``, fused loops where they
+apply), or many seeds of one configuration in lockstep (``batch.py``)."""
+
 RECORD = ("none", "test", "all")
 """Which episodes' step-by-step traces a run directory keeps (``traces.py``)."""
 
@@ -47,6 +51,9 @@ class RunConfig:
                          option="--store")
     record: str = setting("test", "Which episodes keep step-by-step traces (for replay and reward-lab).",
                           choices=RECORD, option="--record")
+    engine: str = setting("scalar", "scalar: episodes one at a time, as on the brick (bit for bit); batch: "
+                          "many seeds in lockstep with NumPy (line-follow with linear-sarsa; other random "
+                          "numbers, the same statistics).", choices=ENGINES, option="--engine")
     robot: str = setting(None, "A real robot instead of the simulator: remote:HOST:PORT (brickrl serve), or a "
                          "stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.",
                          option="--robot", sweep=False)

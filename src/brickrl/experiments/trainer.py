@@ -172,6 +172,10 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True):
         ValueError: bad configuration, a reward function that fails, a run directory
             that holds another run (or none, with ``resume``).
     """
+    if config.engine == "batch":  # many seeds in lockstep: batch.py (one here)
+        from .batch import train_batch
+
+        return train_batch([config], [run_dir], db, resume)[0]
     run = Run(config)
     if run_dir is not None:
         check_dir(run_dir, config, resume)
