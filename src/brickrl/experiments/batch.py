@@ -42,8 +42,8 @@ from .trainer import Run, summarize
 def supports(config):
     """Whether the batched engine can play runs of ``config`` (a ``RunConfig``)."""
     config = dataclasses.replace(config, engine="scalar")
-    if config.task != "line-follow" or config.agent != "linear-sarsa" or config.robot is not None:
-        return False
+    if config.agent != "linear-sarsa" or config.robot is not None:
+        return False  # (the task is checked on what it builds: the simulated line follower)
     try:
         run = Run(config)
     except ValueError:
@@ -198,11 +198,17 @@ class BatchLineFollow:
         explore = self.rng.random(n) < eps
         return np.where(explore, self.rng.integers(0, a, n), greedy)
 
-    def run(self, limit=None):
-        """Play every seed's plan (or only ``limit`` lockstep steps, for a benchmark);
-        returns one list of ``EpisodeRow`` per seed (its finished episodes)."""
+    def run(self):
+        """Play every seed's plan; returns one list of ``EpisodeRow`` per seed."""
+        for _ in self.stepper():
+            pass
+        return self.rows
+
+    def stepper(self):
+        """Play the plans one lockstep step per ``next``, which returns the robots that
+        stepped; the rows so far are ``self.rows``."""
         n, plan = self.n, self.plan
-        rows = [[] for _ in range(n)]
+        rows = self.rows = [[] for _ in range(n)]
         pos = np.zeros(n, dtype=np.int64)  # index into the plan
         trained = np.zeros(n, dtype=np.int64)
         x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -250,11 +256,9 @@ class BatchLineFollow:
         live = np.ones(n, dtype=bool)
         every = np.arange(n)
         w_, h_ = self.mat_size
-        self.steps_played = 0
-        while live.any() and (limit is None or limit > 0):
-            if limit is not None:
-                limit -= 1
-            self.steps_played += int(live.sum())
+        n_live = n
+        while live.any():
+            stepped = n_live
             a = action
             x += self.chord[a] * np.cos(th + self.half[a])
             y += self.chord[a] * np.sin(th + self.half[a])
@@ -301,8 +305,9 @@ class BatchLineFollow:
                 again = ended[live[ended]]
                 if len(again):
                     reset(again)
+                n_live = int(live.sum())
+            yield stepped
         self._finish(trained)
-        return rows
 
     def _learn(self, learn, feats, a, reward, q_next, terminated):
         """One update of each robot where ``learn``."""

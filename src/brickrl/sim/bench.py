@@ -6,15 +6,18 @@ policy. The figures, each as steps/s and as a ratio to the reference:
 - ``line_follow``: the line follower with linear Sarsa learning, ``beacon``: the
   beacon search with SOQ learning, both as the trainer plays them (``Engine.play``,
   whose fused loops give ``core.run_episode``'s episodes bit for bit);
+- ``batch_line_follow``: the batched engine (``experiments.batch``) with ``batch_n``
+  line followers and their linear Sarsa learners in lockstep (robot-steps/s);
 - ``train_line_follow``: a default ``brickrl train line-follow --agent linear-sarsa``
   as a separate process, end to end (start, run directory, records, store), its
   steps over its wall time;
 - ``first_step_s``: from starting a process to its first line-follow step, once the
   truth maps are cached (a first process fills the cache).
 
-Machines here are shared and noisy, so every workload is measured ``rounds`` times,
-interleaved with the reference, and each figure is its fastest round (the one least
-disturbed); compare the ratios, not the absolute numbers across runs.
+Machines here are shared and noisy, so the workloads are measured in ``rounds``
+rounds, each round the reference then every workload moments apart; a ratio is the
+median over rounds of the round's ratio, a rate the median of its rounds. Compare the
+ratios, not the absolute numbers across runs.
 """
 
 import json
@@ -28,6 +31,12 @@ import gymnasium as gym
 
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.trainer import Run
+
+
+def _median(values):
+    values = sorted(values)
+    mid = len(values) // 2
+    return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2.0
 
 
 def _rate(run, steps):
@@ -100,18 +109,42 @@ def train_rate():
     return steps / seconds
 
 
-def measure(steps=30000, rounds=3, train=True):
+def _batch(n):
+    """The batched line follower (``experiments.batch``) at ``n`` seeds: lockstep steps
+    of all robots, as robot-steps per call."""
+    from brickrl.experiments.batch import BatchLineFollow
+
+    configs = [RunConfig(task="line-follow", agent="linear-sarsa", seed=s, episodes=1000) for s in range(n)]
+    batch = BatchLineFollow(configs)
+    state = {}
+
+    def play():
+        if "run" not in state:
+            state["run"] = batch.stepper()
+        return next(state["run"])
+
+    return play
+
+
+def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     """A dict of steps/s for each workload, the ratios to CartPole and ``first_step_s``."""
     workloads = {"cartpole_random_steps_per_s": _cartpole(),
                  "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
                  "beacon_soq_steps_per_s": _trainer("beacon", "soq")}
-    figures = dict.fromkeys(workloads, 0.0)
+    if batch_n:
+        workloads["batch_line_follow_steps_per_s"] = _batch(batch_n)
+    per_round = []
     for _ in range(rounds):
-        for key, run in workloads.items():
-            figures[key] = max(figures[key], _rate(run, steps))
+        per_round.append({key: _rate(run, steps) for key, run in workloads.items()})
+    figures = {key: _median([r[key] for r in per_round]) for key in workloads}
     ref = figures["cartpole_random_steps_per_s"]
-    figures["line_follow_vs_cartpole"] = figures["line_follow_linear_sarsa_steps_per_s"] / ref
-    figures["beacon_vs_cartpole"] = figures["beacon_soq_steps_per_s"] / ref
+    for ratio, key in (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
+                       ("beacon_vs_cartpole", "beacon_soq_steps_per_s"),
+                       ("batch_line_follow_vs_cartpole", "batch_line_follow_steps_per_s")):
+        if key in workloads:
+            figures[ratio] = _median([r[key] / r["cartpole_random_steps_per_s"] for r in per_round])
+    if batch_n:
+        figures["batch_n"] = batch_n
     if train:
         figures["train_line_follow_steps_per_s"] = train_rate()
         # The reference again, right after: the whole train run is one long measurement.
