@@ -89,7 +89,10 @@ def test_what_the_batch_refuses():
     params = {"epsilon": 0.05}
     assert supports(_configs(1, params, {})[0])
     assert not supports(_configs(1, params, {"timing": "ev3dev"})[0])
-    assert not supports(RunConfig("beacon", "soq"))
+    assert supports(RunConfig("beacon", "soq")) and supports(RunConfig("beacon", "q-learning"))
+    assert not supports(RunConfig("beacon", "soq", task_params={"timing": "pybricks"}))
+    assert not supports(RunConfig("beacon", "sarsa"))
+    assert not supports(RunConfig("walker", "linear-sarsa"))
     assert not supports(RunConfig("line-follow", "heuristic"))
     assert supports(RunConfig("line-follow", "linear-sarsa", reward="on-track"))
     mixed = _configs(2, params, {}) + _configs(1, {"epsilon": 0.2}, {})
@@ -97,3 +100,94 @@ def test_what_the_batch_refuses():
         BatchLineFollow(mixed)
     with pytest.raises(ValueError, match="cannot run"):
         BatchLineFollow(_configs(2, params, {"timing": "pybricks"}))
+
+
+@pytest.mark.parametrize("agent, params", [("q-learning", {"alpha": 0.3}), ("soq", {"alpha": 0.3}),
+                                           ("soq", {"explore": "random", "challenger": "target"})])
+def test_batch_tables_follow_the_scalar_agents_rules(agent, params):
+    from brickrl.experiments.batch import make_batch
+
+    configs = [RunConfig("beacon", agent, episodes=1, seed=s, params=params) for s in range(3)]
+    batch = make_batch(configs)
+    agents = batch.agents
+    stream = Random(9)
+    n_states = agents[0].n_states
+    for step in range(400):
+        s = np.array([stream.randrange(40) for _ in range(3)])  # few states: many revisits
+        s2 = np.array([stream.randrange(40) for _ in range(3)])
+        a = np.array([stream.randrange(8) for _ in range(3)])
+        r = np.array([stream.random() - 0.5 for _ in range(3)])
+        done = np.array([stream.random() < 0.1 for _ in range(3)])
+        who = np.array([0, 1] + ([2] if step % 2 else []))
+        batch._learn(who, s[who], a[who], r[who], s2[who], done[who])
+        for i in who:
+            agents[i].learn(int(s[i]), int(a[i]), r[i], int(s2[i]), None, bool(done[i]))
+    for i in range(3):
+        if batch.soq:
+            np.testing.assert_allclose(batch.V[i], np.array(agents[i].table.values), rtol=1e-12)
+            assert list(batch.B[i]) == list(agents[i].table.actions)
+            if batch.track_tried:
+                assert [bool(agents[i].table.is_tried(st, ac)) for st in range(n_states) for ac in range(8)] == \
+                    batch.T[i].reshape(-1).tolist()
+        else:
+            np.testing.assert_allclose(batch.Q[i].reshape(-1), np.array(agents[i].table.values), rtol=1e-12)
+
+
+def test_batch_beacon_statistics_match_the_scalar_engine():
+    from brickrl.experiments.batch import make_batch
+
+    params = {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}
+    configs = [RunConfig("beacon", "q-learning", episodes=40, seed=s, test_every=4, params=params)
+               for s in range(10)]
+    batch_rows = make_batch(configs).run()
+    scalar_rows = []
+    for config in configs:
+        run = Run(config)
+        rows = []
+        for e in range(config.episodes):
+            rows.append(run.episode(e, "train")[0])
+            if (e + 1) % config.test_every == 0:
+                rows.append(run.episode(e, "test")[0])
+        scalar_rows.append(rows)
+
+    def figures(rows):
+        train = split(rows)[0]
+        return (sum(r.metrics["arrived"] for r in train) / len(train), sum(r.steps for r in train) / len(train))
+
+    for k in range(2):
+        b = describe([figures(rows)[k] for rows in batch_rows])
+        s = describe([figures(rows)[k] for rows in scalar_rows])
+        assert b["ci_low"] <= s["ci_high"] and s["ci_low"] <= b["ci_high"], (k, b, s)
+    for rows, srows in zip(batch_rows, scalar_rows):
+        assert [(r.episode, r.mode) for r in rows] == [(r.episode, r.mode) for r in srows]
+
+
+@pytest.mark.parametrize("task, agent", [("line-follow", "linear-sarsa"), ("beacon", "soq")])
+def test_train_batch_keeps_runs_as_the_trainer_does(tmp_path, task, agent):
+    import json
+    import os
+
+    from brickrl.experiments.batch import train_batch
+    from brickrl.experiments.results import ResultsDB
+    from brickrl.experiments.trainer import evaluate, load_trained
+
+    configs = [RunConfig(task, agent, episodes=2, seed=s, task_params={"max_steps": 300}) for s in range(2)]
+    dirs = [str(tmp_path / "s{}".format(s)) for s in range(2)]
+    db = ResultsDB(str(tmp_path / "results.db"))
+    summaries = train_batch(configs, dirs, db)
+    assert [s["engine"] for s in summaries] == ["batch", "batch"]
+    runs = db.runs(status="complete")
+    assert sorted(r["seed"] for r in runs) == [0, 1] and all(r["config"]["engine"] == "batch" for r in runs)
+    assert [len(db.episodes(r["id"])) for r in runs] == [4, 4]
+    db.close()
+    for d in dirs:
+        assert sorted(os.listdir(d)) == ["agent.store", "config.json", "episodes.jsonl", "status.json", "summary.json"]
+        with open(os.path.join(d, "config.json")) as f:
+            assert json.load(f)["engine"] == "batch"
+    loaded = load_trained(dirs[1])
+    assert loaded.agent.episodes == 2
+    assert evaluate(dirs[1], episodes=1)["episodes"] == 1
+    with pytest.raises(ValueError, match="already holds a run"):
+        train_batch(configs, dirs, None)
+    with pytest.raises(ValueError, match="cannot be resumed"):
+        train_batch(configs, dirs, None, resume=True)

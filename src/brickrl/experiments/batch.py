@@ -41,14 +41,36 @@ from .trainer import Run, summarize
 
 def supports(config):
     """Whether the batched engine can play runs of ``config`` (a ``RunConfig``)."""
-    config = dataclasses.replace(config, engine="scalar")
-    if config.agent != "linear-sarsa" or config.robot is not None:
-        return False  # (the task is checked on what it builds: the simulated line follower)
+    from .batch_beacon import why_not
+
+    if config.robot is not None:
+        return False
     try:
-        run = Run(config)
+        run = Run(dataclasses.replace(config, engine="scalar"))
     except ValueError:
         return False
-    return _why_not(run) is None
+    return _why_not(run) is None or why_not(run) is None
+
+
+def _runs(configs):
+    """The scalar runs of a batch's configs (equal but for their seeds)."""
+    if not configs:
+        raise ValueError("a batch needs at least one run")
+    base = dict(configs[0].to_dict(), seed=0)
+    for c in configs:
+        if dict(c.to_dict(), seed=0) != base:
+            raise ValueError("a batch's runs must differ only in their seeds")
+    return [Run(dataclasses.replace(c, engine="scalar")) for c in configs]
+
+
+def make_batch(configs):
+    """The batched engine for these runs: ``BatchLineFollow`` or ``batch_beacon.BatchBeacon``."""
+    from .batch_beacon import BatchBeacon, why_not
+
+    runs = _runs(configs)
+    if why_not(runs[0]) is None:
+        return BatchBeacon(configs, runs)
+    return BatchLineFollow(configs, runs)
 
 
 def _why_not(run):
@@ -72,20 +94,15 @@ class BatchLineFollow:
         configs: ``RunConfig`` s equal but for their seeds.
     """
 
-    def __init__(self, configs):
-        if not configs:
-            raise ValueError("a batch needs at least one run")
-        base = dict(configs[0].to_dict(), seed=0)
-        for c in configs:
-            if dict(c.to_dict(), seed=0) != base:
-                raise ValueError("a batch's runs must differ only in their seeds")
+    def __init__(self, configs, runs=None):
+        runs = runs or _runs(configs)
         self.configs = configs
-        runs = [Run(dataclasses.replace(c, engine="scalar")) for c in configs]
         for run in runs:
             why = _why_not(run)
             if why is not None:
                 raise ValueError("the batch engine cannot run this configuration ({}): it runs the simulated "
-                                 "line-follow with linear-sarsa; use --engine scalar".format(why))
+                                 "line-follow with linear-sarsa and beacon with q-learning or soq; use --engine "
+                                 "scalar".format(why))
         run = runs[0]
         self.spec = run.spec
         self.sim = sim = run.task
@@ -378,7 +395,7 @@ def train_batch(configs, run_dirs=None, db=None, resume=False):
         if run_dir is not None:
             check_dir(run_dir, config, False)
     start = time.time()
-    batch = BatchLineFollow(configs)
+    batch = make_batch(configs)
     rows_per_seed = batch.run()
     seconds = (time.time() - start) / len(configs)
     summaries = []

@@ -6,8 +6,9 @@ policy. The figures, each as steps/s and as a ratio to the reference:
 - ``line_follow``: the line follower with linear Sarsa learning, ``beacon``: the
   beacon search with SOQ learning, both as the trainer plays them (``Engine.play``,
   whose fused loops give ``core.run_episode``'s episodes bit for bit);
-- ``batch_line_follow``: the batched engine (``experiments.batch``) with ``batch_n``
-  line followers and their linear Sarsa learners in lockstep (robot-steps/s);
+- ``batch_line_follow``, ``batch_beacon``: the batched engine (``experiments.batch``)
+  with ``batch_n`` robots and their learners (linear Sarsa, SOQ) in lockstep
+  (robot-steps/s);
 - ``train_line_follow``: a default ``brickrl train line-follow --agent linear-sarsa``
   as a separate process, end to end (start, run directory, records, store), its
   steps over its wall time;
@@ -15,9 +16,9 @@ policy. The figures, each as steps/s and as a ratio to the reference:
   truth maps are cached (a first process fills the cache).
 
 Machines here are shared and noisy, so the workloads are measured in ``rounds``
-rounds, each round the reference then every workload moments apart; a ratio is the
-median over rounds of the round's ratio, a rate the median of its rounds. Compare the
-ratios, not the absolute numbers across runs.
+rounds, each round the reference then every workload moments apart; a rate is the
+median of its rounds and a ratio the ratio of medians. Compare the ratios, not the
+absolute numbers across runs.
 """
 
 import json
@@ -109,13 +110,18 @@ def train_rate():
     return steps / seconds
 
 
-def _batch(n):
-    """The batched line follower (``experiments.batch``) at ``n`` seeds: lockstep steps
-    of all robots, as robot-steps per call."""
-    from brickrl.experiments.batch import BatchLineFollow
+RATIOS = (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
+          ("beacon_vs_cartpole", "beacon_soq_steps_per_s"),
+          ("batch_line_follow_vs_cartpole", "batch_line_follow_steps_per_s"),
+          ("batch_beacon_vs_cartpole", "batch_beacon_steps_per_s"))
 
-    configs = [RunConfig(task="line-follow", agent="linear-sarsa", seed=s, episodes=1000) for s in range(n)]
-    batch = BatchLineFollow(configs)
+
+def _batch(task, agent, n):
+    """The batched engine (``experiments.batch``) at ``n`` seeds: lockstep steps of all
+    robots, as robot-steps per call."""
+    from brickrl.experiments.batch import make_batch
+
+    batch = make_batch([RunConfig(task=task, agent=agent, seed=s, episodes=1000) for s in range(n)])
     state = {}
 
     def play():
@@ -132,17 +138,16 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
                  "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
                  "beacon_soq_steps_per_s": _trainer("beacon", "soq")}
     if batch_n:
-        workloads["batch_line_follow_steps_per_s"] = _batch(batch_n)
+        workloads["batch_line_follow_steps_per_s"] = _batch("line-follow", "linear-sarsa", batch_n)
+        workloads["batch_beacon_steps_per_s"] = _batch("beacon", "soq", batch_n)
     per_round = []
     for _ in range(rounds):
         per_round.append({key: _rate(run, steps) for key, run in workloads.items()})
     figures = {key: _median([r[key] for r in per_round]) for key in workloads}
     ref = figures["cartpole_random_steps_per_s"]
-    for ratio, key in (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
-                       ("beacon_vs_cartpole", "beacon_soq_steps_per_s"),
-                       ("batch_line_follow_vs_cartpole", "batch_line_follow_steps_per_s")):
+    for ratio, key in RATIOS:
         if key in workloads:
-            figures[ratio] = _median([r[key] / r["cartpole_random_steps_per_s"] for r in per_round])
+            figures[ratio] = figures[key] / ref
     if batch_n:
         figures["batch_n"] = batch_n
     if train:
