@@ -94,3 +94,22 @@ def test_the_cache_follows_xdg(tmp_path, monkeypatch):
     monkeypatch.delenv("BRICKRL_CACHE_DIR", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     assert truth_cache.cache_dir() == str(tmp_path / "brickrl")
+
+
+def test_built_in_mats_and_their_blur_are_cached_the_same(cache):
+    from brickrl.sim import mats
+
+    fresh = mats._vamplew()
+    assert {p.split("-")[0] for p in _files(cache)} == {"truth", "mat"}
+    rows = fresh.blurred_rows(4.0)
+    assert {p.split("-")[0] for p in _files(cache)} == {"truth", "mat", "blur"}
+    again = mats._vamplew()
+    np.testing.assert_array_equal(again.reflectance, fresh.reflectance)
+    assert again.blurred_rows(4.0) == rows
+    assert [bytes(r) for r in fresh._blurred(4.0)] == rows  # the cache holds what PIL computes
+    for name in _files(cache):  # damage every file: each is rebuilt, the same
+        (cache / name).write_bytes(b"\x00" * 64)
+    third = mats._vamplew()
+    np.testing.assert_array_equal(third.reflectance, fresh.reflectance)
+    assert third.blurred_rows(4.0) == rows
+    assert third.blurred_rows(2.0) != rows  # another footprint, another image

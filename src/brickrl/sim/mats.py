@@ -20,9 +20,12 @@ import math
 import os
 
 import numpy as np
-from PIL import Image, ImageDraw, UnidentifiedImageError
 
+from . import truth_cache
 from .track import VAMPLEW_LAYOUT, turtle_track
+
+MAT_VERSION = 1
+"""Bump when a built-in mat's drawing or a sensor's blur changes: cached images then miss."""
 
 WHITE = 75
 BLACK = 8
@@ -55,6 +58,7 @@ class Mat:
         self.name = name
         self.track = track
         self.walls = walls
+        self.cache_key = None  # a built-in mat's digest: its blurred images are cached on disk
 
     def contains(self, x, y, margin=0.0):
         """Whether (x, y) in mm lies on the mat, at least ``margin`` mm inside its edges."""
@@ -64,17 +68,27 @@ class Mat:
     def blurred_rows(self, footprint_mm):
         """The mat as a light sensor of spot radius ``footprint_mm`` sees it, one
         ``bytes`` row per pixel row (fast to index from Python)."""
+        if self.cache_key is None:
+            data = self._blurred(footprint_mm)
+        else:
+            data = truth_cache.cached("blur", truth_cache.digest_of(self.cache_key, float(footprint_mm)),
+                                      {"image": (self.reflectance.shape, np.uint8)},
+                                      lambda: {"image": self._blurred(footprint_mm)})["image"]
+        return [bytes(row) for row in data]
+
+    def _blurred(self, footprint_mm):
+        from PIL import Image, ImageFilter
+
         image = Image.fromarray(self.reflectance)
         if footprint_mm > 0:
-            from PIL import ImageFilter
-
             # A Gaussian of sigma r/2 puts most of the weight inside the spot.
             image = image.filter(ImageFilter.GaussianBlur(footprint_mm / 2.0 / self.mm_per_px))
-        data = np.asarray(image, dtype=np.uint8)
-        return [bytes(row) for row in data]
+        return np.asarray(image, dtype=np.uint8)
 
     def to_png(self, path):
         """Save the mat as a greyscale PNG (white paper = 255), top edge up, to a path or file."""
+        from PIL import Image
+
         grey = (self.reflectance.astype(float) - BLACK) / (WHITE - BLACK) * 255
         Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path, format="PNG")
 
@@ -98,21 +112,35 @@ def _vamplew(margin=220.0):
     size = (float(math.ceil(high[0] - low[0] + 2 * margin)), float(math.ceil(high[1] - low[1] + 2 * margin)))
     start = (margin - low[0], margin - low[1])
     track = turtle_track(VAMPLEW_LAYOUT, start, 0.0, LINE_WIDTH_MM, size)
-    image = Image.new("L", (int(size[0]), int(size[1])), WHITE)
-    draw = ImageDraw.Draw(image)
-    r = LINE_WIDTH_MM / 2
-    for x, y in track.points:
-        draw.ellipse([x - r, y - r, x + r, y + r], fill=BLACK)
-    return Mat(np.asarray(image), 1.0, "vamplew", track=track)
+    key = truth_cache.digest_of("vamplew", MAT_VERSION, track.points, LINE_WIDTH_MM, WHITE, BLACK, size)
+
+    def draw():
+        from PIL import Image, ImageDraw
+
+        image = Image.new("L", (int(size[0]), int(size[1])), WHITE)
+        pen = ImageDraw.Draw(image)
+        r = LINE_WIDTH_MM / 2
+        for x, y in track.points:
+            pen.ellipse([x - r, y - r, x + r, y + r], fill=BLACK)
+        return {"image": np.asarray(image, dtype=np.uint8)}
+
+    image = truth_cache.cached("mat", key, {"image": ((int(size[1]), int(size[0])), np.uint8)}, draw)["image"]
+    mat = Mat(image, 1.0, "vamplew", track=track)
+    mat.cache_key = key
+    return mat
 
 
 def _gradient(width=2000, height=600):
     row = np.linspace(BLACK, WHITE, width)
-    return Mat(np.tile(row, (height, 1)), 1.0, "gradient")
+    mat = Mat(np.tile(row, (height, 1)), 1.0, "gradient")
+    mat.cache_key = truth_cache.digest_of("gradient", MAT_VERSION, mat.reflectance)
+    return mat
 
 
 def _arena(width=2000, height=1600, floor=50):
-    return Mat(np.full((height, width), floor), 1.0, "arena", walls=True)
+    mat = Mat(np.full((height, width), floor), 1.0, "arena", walls=True)
+    mat.cache_key = truth_cache.digest_of("arena", MAT_VERSION, width, height, floor)
+    return mat
 
 
 def load_mat(path, width_cm, height_cm, mm_per_px=1.0):
@@ -124,6 +152,8 @@ def load_mat(path, width_cm, height_cm, mm_per_px=1.0):
     for name, value in (("width_cm", width_cm), ("height_cm", height_cm), ("mm_per_px", mm_per_px)):
         if not isinstance(value, (int, float)) or not value > 0 or not math.isfinite(value):
             raise ValueError("{} must be a positive number, got {!r}".format(name, value))
+    from PIL import Image, UnidentifiedImageError
+
     if not os.path.isfile(path):
         raise ValueError("mat file not found: {}".format(path))
     try:

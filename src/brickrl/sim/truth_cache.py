@@ -72,6 +72,50 @@ def _write(path, digest, arc, dist):
         pass
 
 
+def cached(kind, digest, shapes, build):
+    """Arrays named as in ``shapes`` (name -> (shape, dtype)), from the cache file of
+    ``kind`` and ``digest`` when it holds them as expected, else ``build()`` (a dict of
+    them), saved for the next process."""
+    path = os.path.join(cache_dir(), "{}-{}.npz".format(kind, digest[:24]))
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if sorted(data.files) == sorted(list(shapes) + ["digest"]) and str(data["digest"]) == digest:
+                arrays = {name: data[name] for name in shapes}
+                if all(arrays[k].shape == shape and arrays[k].dtype == dtype for k, (shape, dtype) in shapes.items()):
+                    return arrays
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        pass
+    arrays = build()
+    _save(path, dict(arrays, digest=np.array(digest)))
+    return arrays
+
+
+def digest_of(*parts):
+    """A digest of ``parts`` (text is encoded, arrays hashed by their bytes)."""
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            h.update(repr(part).encode())
+    return h.hexdigest()
+
+
+def _save(path, arrays):
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    except OSError:
+        pass
+
+
 def load_or_build(build, points, s, length, size, params):
     """The maps ``build(points, s, length, size)`` returns, from the cache when it holds
     them; ``params`` are the builder's other constants (part of the digest)."""
