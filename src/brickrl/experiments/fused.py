@@ -12,8 +12,12 @@ exactly (motor ramps, I/O time, height terms, other agents or policies, a real
 robot, recording a trace) is played by ``core.run_episode`` instead.
 
 Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
-tile-coded readings), the simulated beacon search with ``QLearning`` or ``SOQ``.
-The reset (start pose, first readings) is the task's own code; only steps are fused.
+tile-coded readings; raw readings with a constant step size wholly inline, the rest
+through ``_Learner``), the simulated beacon search with ``QLearning`` or ``SOQ``; a
+user's reward callable is called as the task calls it. The agent's generator
+(``core.rng.Random``) is stepped inline on whole 32-bit words, the same stream as its
+16-bit halves. The reset (start pose, first readings) is the task's own code; only
+steps are fused. The walker, the heuristic and a real robot keep the layered loop.
 """
 
 import math
