@@ -68,9 +68,13 @@ def test_a_damaged_file_is_rebuilt(cache, damage):
     path.write_bytes(bytes(data))
     t = _track()
     _same_maps(t)
-    assert truth_cache._read(str(path), truth_cache._digest(t.points, t.s, t.length, SIZE,
-                                                             (track_module.CELL_MM, track_module.BAND_MM)),
-                             t._arc.shape) is not None  # repaired
+    digest = truth_cache._digest(t.points, t.s, t.length, SIZE, (track_module.CELL_MM, track_module.BAND_MM))
+    shape = (t._arc.shape, np.float64)
+
+    def fail():
+        raise AssertionError("the repaired file should have been read")
+
+    truth_cache.cached("truth", digest, {"arc": shape, "dist": shape}, fail)  # repaired
 
 
 def test_a_foreign_file_is_not_taken(cache):

@@ -100,9 +100,9 @@ class BatchLineFollow:
         for run in runs:
             why = _why_not(run)
             if why is not None:
-                raise ValueError("the batch engine cannot run this configuration ({}): it runs the simulated "
-                                 "line-follow with linear-sarsa and beacon with q-learning or soq; use --engine "
-                                 "scalar".format(why))
+                raise ValueError("the batch engine cannot run this configuration ({}): it runs the "
+                                 "simulated line-follow with linear-sarsa and beacon with q-learning or soq; "
+                                 "use --engine scalar".format(why))
         run = runs[0]
         self.spec = run.spec
         self.sim = sim = run.task
@@ -197,14 +197,15 @@ class BatchLineFollow:
         coder = self.coder
         cells = np.clip((obs - np.array(coder.lows)) * np.array(coder._scales), 0.0, float(coder.tiles))
         idx = (cells[:, None, :] + self.shifts[None, :, :]).astype(np.int64)  # (N, tilings, 2)
-        return np.arange(coder.tilings)[None, :] * coder.per_tiling + idx[:, :, 0] * (coder.tiles + 1) + idx[:, :, 1]
+        first = np.arange(coder.tilings)[None, :] * coder.per_tiling
+        return first + idx[:, :, 0] * (coder.tiles + 1) + idx[:, :, 1]
 
     def _values(self, feats, who):
         W = self.W[who]
         if self.kind == "raw":
             return np.einsum("naf,nf->na", W, feats)
-        gathered = np.take_along_axis(W, np.broadcast_to(feats[:, None, :], (len(who), W.shape[1], feats.shape[1])),
-                                      axis=2)
+        tiles = np.broadcast_to(feats[:, None, :], (len(who), W.shape[1], feats.shape[1]))
+        gathered = np.take_along_axis(W, tiles, axis=2)
         return gathered.sum(axis=2) + W[:, :, -1]
 
     def _choose(self, values, eps):

@@ -92,7 +92,8 @@ class BatchBeacon:
             self.T = np.zeros((self.n, n_states, n_actions), dtype=bool)
             self.initial, self.one_step = agent.table.initial, agent.challenger == "one-step"
         else:
-            self.Q = np.array([r.agent.table.values for r in runs], dtype=float).reshape(self.n, n_states, n_actions)
+            self.Q = np.array([r.agent.table.values for r in runs], dtype=float)
+            self.Q = self.Q.reshape(self.n, n_states, n_actions)
         self.rng = np.random.default_rng([c.seed for c in configs] + [0xBEAC0])
 
     def _observe(self, who, x, y, th, last_side):

@@ -56,7 +56,8 @@ def fused_loop(view, agent):
     kind = view.spec.get("kind")
     if type(task) is LineFollowSim and task.track is not None and _ideal_world(task.world) \
             and not task.world.robot.slip:
-        if type(agent) is LinearSarsa and type(agent.policy) in (EpsilonGreedy, Greedy) and kind in ("raw", "tiles"):
+        if type(agent) is LinearSarsa and type(agent.policy) in (EpsilonGreedy, Greedy) \
+                and kind in ("raw", "tiles"):
             return _line_follow_sarsa
     if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity" \
             and type(task.world.infrared) is InfraredModel:
@@ -481,7 +482,8 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     learn = not greedy_mode
     values = table.values
     if soq:
-        actions, tried, track_tried, mask_bytes = table.actions, table.tried, table.track_tried, table.mask_bytes
+        actions, tried = table.actions, table.tried
+        track_tried, mask_bytes = table.track_tried, table.mask_bytes
         initial, one_step = table.initial, agent.challenger == "one-step"
         action = agent.policy.select_best(table, state, eps, rng)
     else:

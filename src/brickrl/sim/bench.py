@@ -154,7 +154,8 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
         figures["train_line_follow_steps_per_s"] = train_rate()
         # The reference again, right after: the whole train run is one long measurement.
         ref_after = _rate(workloads["cartpole_random_steps_per_s"], steps)
-        figures["train_line_follow_vs_cartpole"] = figures["train_line_follow_steps_per_s"] / max(ref, ref_after)
+        figures["train_line_follow_vs_cartpole"] = (figures["train_line_follow_steps_per_s"]
+                                                    / max(ref, ref_after))
         figures["first_step_s"] = first_step_s()
     figures["steps"] = steps
     figures["rounds"] = rounds
