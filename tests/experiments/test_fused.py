@@ -123,3 +123,18 @@ def test_diverging_weights_stay_exact(features):
         assert _same(runs[0].agent.to_dict(), runs[1].agent.to_dict())
     weights = [w for row in runs[0].agent.table.weights for w in row]
     assert any(not math.isfinite(w) for w in weights)
+
+
+def test_the_loop_is_chosen_again_each_episode():
+    """An agent whose policy changes after the run is built is not played by a loop
+    that inlines epsilon-greedy."""
+    from brickrl.core.policies import UntriedFirst
+
+    runs = []
+    for fused in (True, False):
+        run = _run("line-follow", "linear-sarsa", {}, {"max_steps": 200}, 4, fused)
+        run.agent.policy = type("Other", (UntriedFirst,), {"select": lambda self, values, eps, rng: 1})(0.1)
+        runs.append(run)
+    rows = [run.episode(0, "train")[0] for run in runs]
+    assert _same(rows[0], rows[1])
+    assert _same(_state(runs[0]), _state(runs[1]))

@@ -32,7 +32,8 @@ class Engine:
         max_steps: an episode is cut short after this many decisions.
         seed: the run's seed.
         simulated: reseed the task each episode (a real robot's noise is its own).
-        fused: play unrecorded episodes by the fused loop where there is one.
+        fused: play unrecorded episodes by a fused loop where there is one (``fused``
+            is then the loop found at construction, None when there is none).
     """
 
     def __init__(self, spec, view, agent, max_steps, seed, simulated=True, fused=True):
@@ -51,8 +52,11 @@ class Engine:
         if self.simulated:
             self.view.task.reseed(seed)
         self.view.trace = [] if record else None
-        if self.fused is not None and not record:
-            result = play_fused(self.fused, self.view, self.agent, Random(seed), self.max_steps, mode == "test")
+        # The loop is chosen again each episode: the checks of the fused loop's cases are
+        # the episode boundary's (an agent's policy or a task's settings may have changed).
+        loop = fused_loop(self.view, self.agent) if self.fused is not None and not record else None
+        if loop is not None:
+            result = play_fused(loop, self.view, self.agent, Random(seed), self.max_steps, mode == "test")
         else:
             result = run_episode(self.view, self.agent, Random(seed), self.max_steps, greedy=(mode == "test"))
         metrics = self.spec.metrics(self.view.info())
