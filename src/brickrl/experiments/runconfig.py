@@ -12,6 +12,10 @@ from brickrl.core.store import STRATEGIES
 
 from . import registry
 
+ENGINES = ("scalar", "batch")
+"""How episodes are played: one at a time (``engine.Engine``, fused loops where they
+apply), or many seeds of one configuration in lockstep (``batch.py``)."""
+
 RECORD = ("none", "last", "test", "all")
 """Which episodes' step-by-step traces a run directory keeps (``traces.py``): none, the
 last greedy test (what the replay shows), every greedy test, or every episode (what the
@@ -50,6 +54,9 @@ class RunConfig:
     record: str = setting("last", "Which episodes keep step-by-step traces: the last greedy test (for replay), "
                           "every test, or all (for reward-lab).",
                           choices=RECORD, option="--record")
+    engine: str = setting("scalar", "scalar: episodes one at a time, as on the brick (bit for bit); batch: "
+                          "many seeds in lockstep with NumPy (line-follow with linear-sarsa; other random "
+                          "numbers, the same statistics).", choices=ENGINES, option="--engine")
     robot: str = setting(None, "A real robot instead of the simulator: remote:HOST:PORT (brickrl serve), or a "
                          "stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.",
                          option="--robot", sweep=False)

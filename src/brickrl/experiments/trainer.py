@@ -305,6 +305,10 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
             that holds another run (or none, with ``resume``), a store that is not the
             run's, a run directory another writer holds.
     """
+    if config.engine == "batch":  # many seeds in lockstep: batch.py (one here)
+        from .batch import train_batch
+
+        return train_batch([config], [run_dir], db, resume)[0]
     if run_dir is None:
         return _train(Run(config, reward_code), None, db, False, show_progress, None, {}, say)
     if resume:

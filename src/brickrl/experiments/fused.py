@@ -1,0 +1,648 @@
+"""Fused episode loops: ``core.run_episode`` over a simulated task, with the glue inlined.
+
+The trainer's episodes go through five layers per step (the loop, ``TaskView``, the
+core task, ``SimBrick``, ``World``), and every layer checks its arguments; on the
+PC's simulator those checks and calls cost about as much as the physics and the
+learning together (issue 15's profile). Here each supported (task, agent) pair has
+one loop that does, in the same order and with the same floating-point operations,
+what those layers do: the same draws from the same generators, the same world and
+truth, the same agent updates. The arguments are checked once, at the episode
+boundary, by choosing the loop (``fused_loop``): anything a loop does not cover
+exactly (motor ramps, I/O time, height terms, other agents or policies, a real
+robot, recording a trace) is played by ``core.run_episode`` instead.
+
+Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
+tile-coded readings; raw readings with a constant step size wholly inline, the rest
+through ``_Learner``), the simulated beacon search with ``QLearning`` or ``SOQ``; a
+user's reward callable is called as the task calls it. The agent's generator
+(``core.rng.Random``) is stepped inline on whole 32-bit words, the same stream as its
+16-bit halves. The reset (start pose, first readings) is the task's own code; only
+steps are fused. The walker, the heuristic and a real robot keep the layered loop.
+"""
+
+import math
+
+import numpy as np
+
+from brickrl.core import checks
+from brickrl.core.features import TileCoder
+from brickrl.core.linear_sarsa import LinearSarsa
+from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
+from brickrl.core.qlearning import QLearning
+from brickrl.core.soq import SOQ
+from brickrl.core.tables import NO_ACTION as _NO_ACTION
+from brickrl.core.tasks.beacon import COMMANDS
+from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+from brickrl.sim.track import CELL_MM
+
+_M32 = 0xFFFFFFFF
+_TWO_PI = 2 * math.pi
+_HALF_PI = math.pi / 2
+
+
+def _ideal_world(world):
+    """Whether the world's steps are what the loops inline: no I/O time, no ramp, no height."""
+    t = world.timing
+    return not (t.read_ms or t.drive_ms or t.ramp_dps2) and not world._height_gain
+
+
+def fused_loop(view, agent):
+    """The fused loop for this task view and agent, or None when there is none."""
+    from brickrl.sim.beacon import BeaconSim
+    from brickrl.sim.line_follow import LineFollowSim
+    from brickrl.sim.sensors import InfraredModel
+
+    task = view.task
+    kind = view.spec.get("kind")
+    if type(task) is LineFollowSim and task.track is not None and _ideal_world(task.world) \
+            and not task.world.robot.slip:
+        if type(agent) is LinearSarsa and type(agent.policy) in (EpsilonGreedy, Greedy) \
+                and kind in ("raw", "tiles"):
+            return _line_follow_sarsa
+    if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity" \
+            and type(task.world.infrared) is InfraredModel:
+        if type(agent) is QLearning and type(agent.policy) in (EpsilonGreedy, Greedy):
+            return _beacon_tabular
+        if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
+            return _beacon_tabular
+    return None
+
+
+def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
+    """``core.run_episode(view, agent, rng, max_steps, greedy_mode)`` by ``loop``; the
+    same result dict, and the task, world and agent left in the same state."""
+    max_steps = checks.count("max_steps", max_steps)
+    agent.greedy = greedy_mode
+    agent.reset_episode()
+    obs = view.reset(rng)
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # Python floats overflow quietly too
+            total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
+    finally:
+        agent.greedy = False
+    return {"return": total, "steps": steps, "terminated": terminated}
+
+
+def _motion(world, left, right, ms):
+    """What ``World.drive(left, right)`` then ``World.advance(ms)`` do to the wheels,
+    per decision, when there is no slip (one exact arc): (target speeds, wheel angle
+    changes dl and dr, and the arc: (dth, half, chord) or (0, None, ds) when straight)."""
+    r = world.robot
+    target = r.motors.speeds(left, right)
+    dt = ms / 1000.0 / 1
+    dl, dr = target[0] * dt, target[1] * dt
+    sl, sr = dl * world._mm_per_deg, dr * world._mm_per_deg
+    return target, dl, dr, _arc(world, sl, sr)
+
+
+def _arc(world, sl, sr):
+    """``World.advance``'s turn of one sub-step of sides' travel sl, sr: (dth, half, chord),
+    or (dth, None, ds) when it is straight."""
+    r = world.robot
+    ds = (sl + sr) / 2.0
+    if world.radius_skid and sr != sl:
+        loss = (1.0 - r.turn_efficiency) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+        dth = (sr - sl) / r.axle_mm * (1.0 - loss)
+    else:
+        dth = (sr - sl) / r.axle_mm * r.turn_efficiency
+    if abs(dth) < 1e-9:
+        return dth, None, ds
+    return dth, dth / 2.0, 2.0 * ds / dth * math.sin(dth / 2.0)
+
+
+class _Learner:
+    """``LinearSarsa``'s values and update over NumPy copies of its weights and traces,
+    for the cases the loop does not inline whole (traces, tiles, counted step sizes).
+
+    Bit for bit the agent's own: elementwise NumPy operations round as Python's do,
+    and a value is summed in the agent's order over the nonzero features only, which
+    equals the dense sum while every weight is finite and none is -0.0 (a weight
+    trained from 0.0 or from ``init_scale`` never is: x + y is -0.0 only when both
+    are). Should a weight stop being finite, the learner hands the episode's rest to
+    the agent's own code (``sync`` first), so the episode stays exact.
+
+    A feature is (left, right, active tiles or None).
+    """
+
+    def __init__(self, agent, coder):
+        self.agent = agent
+        self.coder = coder
+        approx = agent.table
+        self.n, self.m, self.n_actions = approx.n_features, approx.n_features + 1, approx.n_actions
+        self.W = np.array(approx.weights, dtype=float)
+        self.flat = memoryview(self.W.reshape(-1))
+        self.Z = np.zeros_like(self.W) if agent.lam else None
+        self.decay = agent.gamma * agent.lam
+        self.accumulating = agent.trace == "accumulating"
+        self.own = not (np.isfinite(self.W).all() and not np.signbit(self.W[self.W == 0]).any())
+
+    def features(self, o0, o1):
+        return (o0, o1, self.coder.active([o0, o1]) if self.coder is not None else None)
+
+    def _dense(self, feat):
+        return self.coder.features([feat[0], feat[1]]) if self.coder is not None else [feat[0], feat[1]]
+
+    def values(self, feat):
+        if self.own:
+            return self.agent.table.values(self._dense(feat))
+        return [self._value(feat, b) for b in range(self.n_actions)]
+
+    def _value(self, feat, b):
+        w, k = self.flat, b * self.m
+        total = w[k + self.n]
+        active = feat[2]
+        if active is None:
+            return total + w[k] * feat[0] + w[k + 1] * feat[1]
+        for i in active:
+            total += w[k + i]
+        return total
+
+    def update(self, feat, action, reward, next_feat, next_action, terminated):
+        agent = self.agent
+        if self.own:
+            agent._update(self._dense(feat), action, reward, self._dense(next_feat), next_action, terminated)
+            return
+        target = reward
+        if not terminated:
+            target += agent.gamma * self._value(next_feat, next_action)
+        step = agent._alpha(0) * (target - self._value(feat, action))
+        W, Z, n, active = self.W, self.Z, self.n, feat[2]
+        if Z is None:
+            if active is None:
+                W[action, :n] += step * np.array(feat[:2])
+            else:
+                W[action, active] += step
+            W[action, n] += step
+        else:
+            Z *= self.decay
+            if active is None:
+                x = np.array(feat[:2])
+                if self.accumulating:
+                    Z[action, :n] += x
+                else:
+                    Z[action, :n][x != 0] = x[x != 0]
+            elif self.accumulating:
+                Z[action, active] += 1.0
+            else:
+                Z[action, active] = 1.0
+            Z[action, n] = Z[action, n] + 1.0 if self.accumulating else 1.0
+            W += step * Z
+            if terminated:
+                Z[:] = 0.0
+        if not np.isfinite(W).all():
+            self.sync()
+            self.own = True
+
+    def sync(self):
+        """Leave the agent's weights (and traces) as its own updates would."""
+        if self.own:
+            return
+        for row, values in zip(self.agent.table.weights, self.W.tolist()):
+            row[:] = values
+        if self.Z is not None:
+            self.agent.traces = self.Z.tolist()
+
+
+def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
+    """The line follower's steps with linear Sarsa (``LineFollowTask.step`` over
+    ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``)."""
+    sim = view.task
+    task, world, track = sim.task, sim.world, sim.track
+    period = task.period_ms
+    moves = [_motion(world, left, right, period) for left, right in task.commands]
+    arcs = [(dth, half, chord, dl, dr) for _, dl, dr, (dth, half, chord) in moves]
+    powers = [(float(left), float(right)) for left, right in task.commands]
+    cos, sin, hypot, pi = math.cos, math.sin, math.hypot, math.pi
+    # The light sensors, in pixels, and the mat as the sensors see it.
+    px, rows_, n_rows, n_cols = world._px, world._rows, world._n_rows, world._n_cols
+    fl, ll = world._lights["left"]
+    fr, lr = world._lights["right"]
+    noise = world._noise
+    cal = task.calibration
+    mid, span, clip = cal._mid, cal._span, cal.clip
+    # The truth point between the sensors and the track's maps (``Track.locate``).
+    (f1, l1), (f2, l2) = world.robot.light_sensors["left"], world.robot.light_sensors["right"]
+    tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0
+    arc_map, dist_map = track._flat
+    cell, t_cols, t_cols1, t_rows1 = CELL_MM, track._cols, track._cols - 1, track._rows - 1
+    width, length = track.width, track.length
+    half_width, half_length = width / 2, length / 2
+    mat_w, mat_h = world.mat.width, world.mat.height
+    reward_fn = task.reward
+    builtin = 1 if reward_fn is on_track else (2 if reward_fn is forward_on_track else 0)
+    # The agent: raw readings, 3 actions, TD(0) and a constant step size are inlined
+    # whole; otherwise its own ``values`` and ``_update`` run, unchecked.
+    raw = view.spec["kind"] == "raw"
+    approx = agent.table
+    n_actions = agent.n_actions
+    gamma = agent.gamma
+    fast = raw and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
+    lam, decay, accumulating = agent.lam, agent.gamma * agent.lam, agent.trace == "accumulating"
+    alpha = agent.step_size(1)
+    learner = None if fast else _Learner(agent, TileCoder.from_dict(view.spec["coder"]) if not raw else None)
+    w_a, w_b, w_c = approx.weights if fast else (None, None, None)
+    eps = 0 if greedy_mode else agent.epsilon
+    rng = agent.rng
+    randrange = rng.randrange
+    wrand = world.rng.random
+    learn = not greedy_mode
+    # The state carried between steps.
+    x, y, th = world.x, world.y, world.theta
+    c, s = world._cos, world._sin
+    a0, a1 = world.angles
+    time_ms = world.time_ms
+    progress, best, on_line, lap = sim.progress, sim.best_progress, sim.on_track, sim.lap
+    at_s, (at_x, at_y) = sim._s, sim._at
+    prev = task.obs
+    f0, f1 = (obs[0], obs[1]) if raw else (None, None)
+    feats = learner.features(prev[0], prev[1]) if learner else obs  # from the readings, not obs
+    values = learner.values(feats) if learner else approx.values(obs)
+    if eps and rng.random() < eps:
+        action = randrange(n_actions)
+    else:
+        action = greedy(values, rng)
+    # The agent's generator inline (``rng.Random``'s stream on whole words), written
+    # back before any other draw (randrange, ties) and at the end.
+    g0, g1, g2, g3 = rng.getstate()
+    total = 0.0
+    steps = 0
+    terminated = False
+    o0 = o1 = None
+    q_next = 0.0
+    try:
+        while steps < max_steps:
+            # LineFollowTask.step: drive, wait the period (one exact arc), read both sensors.
+            last = action
+            dth, half, chord, dl, dr = arcs[action]
+            a0 += dl
+            a1 += dr
+            if half is None:
+                x += chord * cos(th)
+                y += chord * sin(th)
+            else:
+                x += chord * cos(th + half)
+                y += chord * sin(th + half)
+            th = (th + dth + pi) % _TWO_PI - pi
+            c, s = cos(th), sin(th)
+            time_ms += period
+            col = int(x * px + c * fl - s * ll)
+            row = int(y * px + s * fl + c * ll)
+            value = rows_[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
+            value += (wrand() - 0.5) * noise
+            left = 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+            col = int(x * px + c * fr - s * lr)
+            row = int(y * px + s * fr + c * lr)
+            value = rows_[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
+            value += (wrand() - 0.5) * noise
+            right = 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+            o0 = (left - mid) / span
+            o1 = (right - mid) / span
+            if clip:
+                o0 = -0.5 if o0 < -0.5 else (0.5 if o0 > 0.5 else o0)
+                o1 = -0.5 if o1 < -0.5 else (0.5 if o1 > 0.5 else o1)
+            if builtin == 2:
+                reward = 1.0 if action == 0 and o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+            elif builtin == 1:
+                reward = 1.0 if o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+            else:
+                next_obs = [o0, o1]
+                reward = reward_fn(prev, action, next_obs)
+                checks.number("reward", reward)
+                prev = next_obs
+            # LineFollowSim._update_truth (Track.locate inline), then episode_over.
+            px_ = x + c * tf - s * tl
+            py_ = y + s * tf + c * tl
+            cx = int(px_ / cell)
+            cy = int(py_ / cell)
+            k = (0 if cy < 0 else (t_rows1 if cy > t_rows1 else cy)) * t_cols \
+                + (0 if cx < 0 else (t_cols1 if cx > t_cols1 else cx))
+            d = dist_map[k]
+            on_line = d <= half_width
+            if d <= width:
+                arc_s = arc_map[k]
+                delta = (arc_s - at_s + half_length) % length - half_length
+                if delta <= 0 or delta <= _HALF_PI * hypot(px_ - at_x, py_ - at_y) + width:
+                    progress += delta
+                at_s, at_x, at_y = arc_s, px_, py_
+                if progress > best:
+                    best = progress
+                lap = progress >= length
+            terminated = not (0.0 <= x <= mat_w and 0.0 <= y <= mat_h) or lap
+            steps += 1
+            total += reward
+            # The agent: act on the next features, then learn (the Sarsa order).
+            if learner:
+                next_feats = learner.features(o0, o1)
+            if terminated:
+                next_action = None
+            else:
+                explore = False
+                if eps:
+                    r = (g1 * 5) & _M32
+                    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+                    tt = (g1 << 9) & _M32
+                    g2 ^= g0
+                    g3 ^= g1
+                    g1 ^= g2
+                    g0 ^= g3
+                    g2 ^= tt
+                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    explore = r / 4294967296.0 < eps
+                if fast:
+                    v0 = w_a[2] + w_a[0] * o0 + w_a[1] * o1
+                    v1 = w_b[2] + w_b[0] * o0 + w_b[1] * o1
+                    v2 = w_c[2] + w_c[0] * o0 + w_c[1] * o1
+                    if explore:
+                        next_action = -1
+                    elif v0 > v1 and v0 > v2:
+                        next_action, q_next = 0, v0
+                    elif v1 > v0 and v1 > v2:
+                        next_action, q_next = 1, v1
+                    elif v2 > v0 and v2 > v1:
+                        next_action, q_next = 2, v2
+                    else:
+                        next_action = -1
+                    if next_action < 0:  # explore, or a tie: the generator's other draws
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = randrange(3) if explore else greedy([v0, v1, v2], rng)
+                        g0, g1, g2, g3 = rng.getstate()
+                        q_next = (v0, v1, v2)[next_action]
+                else:
+                    next_values = learner.values(next_feats)
+                    rng.setstate([g0, g1, g2, g3])
+                    next_action = randrange(n_actions) if explore else greedy(next_values, rng)
+                    g0, g1, g2, g3 = rng.getstate()
+            if learn:
+                if fast:
+                    w = w_a if action == 0 else (w_b if action == 1 else w_c)
+                    target = reward
+                    if not terminated:
+                        target += gamma * q_next
+                    step = alpha * (target - (w[2] + w[0] * f0 + w[1] * f1))
+                    if not lam:
+                        w[0] += step * f0
+                        w[1] += step * f1
+                        w[2] += step
+                    else:
+                        # LinearSarsa._update's traces, on the agent's own lists.
+                        traces = agent.traces
+                        for z in traces:
+                            z[0] *= decay
+                            z[1] *= decay
+                            z[2] *= decay
+                        z = traces[action]
+                        if accumulating:
+                            z[0] += f0
+                            z[1] += f1
+                            z[2] = z[2] + 1.0
+                        else:
+                            if f0:
+                                z[0] = f0
+                            if f1:
+                                z[1] = f1
+                            z[2] = 1.0
+                        for w, z in ((w_a, traces[0]), (w_b, traces[1]), (w_c, traces[2])):
+                            w[0] += step * z[0]
+                            w[1] += step * z[1]
+                            w[2] += step * z[2]
+                        if terminated:
+                            agent._clear_traces()
+                else:
+                    learner.update(feats, action, reward, next_feats, next_action, terminated)
+                agent.updates += 1
+            if terminated:
+                break
+            action = next_action
+            if learner:
+                feats = next_feats
+            else:
+                f0, f1 = o0, o1
+    finally:
+        rng.setstate([g0, g1, g2, g3])
+        if learner:
+            learner.sync()
+        if steps:
+            # Leave the world, task and truth as the layered loop would.
+            world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+            world.angles[0], world.angles[1] = a0, a1
+            world.time_ms = time_ms
+            world.powers = powers[last]
+            world._target = world._dps = moves[last][0]
+            task.obs = view.raw_obs = prev if builtin == 0 else [o0, o1]
+            sim.progress, sim.best_progress, sim.on_track, sim.lap = progress, best, on_line, lap
+            sim._looked_ms = time_ms
+            sim._s, sim._at = at_s, (at_x, at_y)
+    return total, steps, terminated
+
+
+def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
+    """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
+    ``SimBrick``, the slipping tracks' sub-steps, ``InfraredModel.read``, the arrival
+    and crash tests, the agent's ``act`` and ``learn``)."""
+    sim = view.task
+    task, world = sim.task, sim.world
+    r = world.robot
+    period = task.period_ms
+    targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
+    powers = [(float(left), float(right)) for left, right in COMMANDS]
+    cos, sin, hypot, atan2, degrees, pi = math.cos, math.sin, math.hypot, math.atan2, math.degrees, math.pi
+    slip = r.slip
+    n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
+    dt = period / 1000.0 / n_sub
+    mm = world._mm_per_deg
+    axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
+    sub = [(t[0] * dt, t[1] * dt, t[0] * dt * mm, t[1] * dt * mm) for t in targets]
+    wrand = world.rng.random
+    ir_f, ir_l = r.ir_sensor
+    bx, by = world.beacon_at
+    ir = world.infrared
+    stick, max_range, fov, full_scale, per_unit = (ir.stick_after_ms, ir.max_range_cm, ir.fov_deg,
+                                                   ir.full_scale_cm, ir.degrees_per_unit)
+    near, d_noise, h_noise = ir.near_quirk_cm, ir.distance_noise, ir.heading_noise
+    index = task.index
+    n_seen = index.n_states
+    (hpart, dpart) = index.parts
+    h_low, h_scale, h_bins = hpart.low, hpart._scale, hpart.bins
+    d_low, d_scale, d_bins, d_size = dpart.low, dpart._scale, dpart.bins, dpart.size
+    arrive_d, arrive_h = sim.arrive_distance, sim.arrive_heading
+    walls, body = world.mat.walls, r.body_radius_mm
+    mat_w, mat_h = world.mat.width, world.mat.height
+    arrival, step_cost, crash_cost = task.arrival_reward, task.step_cost, task.crash_cost
+    # The agent (its own code for anything but a constant step size's update).
+    table = agent.table
+    soq = type(agent) is SOQ
+    n_actions = agent.n_actions
+    gamma = agent.gamma
+    inline_update = not agent.step_size.counts
+    alpha = agent.step_size(1)
+    update = agent._update
+    eps = 0 if greedy_mode else agent.epsilon
+    rng = agent.rng
+    randrange = rng.randrange
+    learn = not greedy_mode
+    values = table.values
+    if soq:
+        actions, tried = table.actions, table.tried
+        track_tried, mask_bytes = table.track_tried, table.mask_bytes
+        initial, one_step = table.initial, agent.challenger == "one-step"
+        action = agent.policy.select_best(table, state, eps, rng)
+    else:
+        action = agent.policy.select(table.row(state), eps, rng)
+    x, y, th = world.x, world.y, world.theta
+    c, s = world._cos, world._sin
+    a0, a1 = world.angles
+    time_ms = world.time_ms
+    last_side = task.last_side
+    reading = task.reading
+    g0, g1, g2, g3 = rng.getstate()
+    total = 0.0
+    steps = 0
+    terminated = False
+    try:
+        while steps < max_steps:
+            last = action
+            dl, dr, dl_mm, dr_mm = sub[action]
+            for _ in range(n_sub):
+                a0 += dl
+                a1 += dr
+                if slip:
+                    sl = dl_mm * (1.0 - slip * wrand())
+                    sr = dr_mm * (1.0 - slip * wrand())
+                else:
+                    sl, sr = dl_mm, dr_mm
+                ds = (sl + sr) / 2.0
+                if radius_skid and sr != sl:
+                    loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
+                    dth = (sr - sl) / axle * (1.0 - loss)
+                else:
+                    dth = (sr - sl) / axle * eff
+                if -1e-9 < dth < 1e-9:  # abs(dth) < 1e-9, without the call
+                    x += ds * cos(th)
+                    y += ds * sin(th)
+                else:
+                    h = dth / 2.0
+                    chord = 2.0 * ds / dth * sin(h)
+                    h += th
+                    x += chord * cos(h)
+                    y += chord * sin(h)
+                th += dth
+            th = (th + pi) % _TWO_PI - pi
+            c, s = cos(th), sin(th)
+            time_ms += period
+            # BeaconTask.observe: one IR reading (InfraredModel.read), into a state.
+            dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
+            if stick and time_ms >= stick:
+                distance, heading = 100, 0
+            else:
+                d_cm = hypot(dx, dy) / 10.0
+                bearing = (degrees(atan2(dy, dx) - th) + 180.0) % 360.0 - 180.0
+                if d_cm > max_range or abs(bearing) > fov:
+                    distance = heading = None
+                else:
+                    dn, hn = d_noise, h_noise
+                    if near and d_cm < near:
+                        dn, hn = dn * 5, hn * 4
+                    distance = d_cm * 100.0 / full_scale + (wrand() - 0.5) * 2 * dn
+                    heading = -bearing / per_unit + (wrand() - 0.5) * 2 * hn
+                    distance = round(distance)  # an int; then clamped as min(100, max(0, .))
+                    distance = 0 if distance < 0 else (100 if distance > 100 else distance)
+                    heading = round(heading)
+                    heading = -25 if heading < -25 else (25 if heading > 25 else heading)
+            reading = (distance, heading)
+            if distance is None:
+                next_state = n_seen + last_side
+                arrived = False
+            else:
+                last_side = 0 if heading < 0 else 1
+                i = int((heading - h_low) * h_scale)
+                i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
+                j = int((distance - d_low) * d_scale)
+                j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
+                next_state = i * d_size + j
+                arrived = distance <= arrive_d and abs(heading) <= arrive_h
+            crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
+            if arrived:
+                reward = arrival
+            elif crashed:
+                reward = -crash_cost
+            else:
+                reward = -step_cost
+            terminated = arrived or crashed
+            steps += 1
+            total += reward
+            # The agent acts on the next state (UntriedFirst or EpsilonGreedy, inline).
+            if terminated:
+                next_action = None
+            else:
+                explore = False
+                best_a = actions[next_state] if soq else 0
+                if eps and not (soq and best_a == _NO_ACTION):
+                    q = (g1 * 5) & _M32
+                    q = (((q << 7) | (q >> 25)) & _M32) * 9 & _M32
+                    tt = (g1 << 9) & _M32
+                    g2 ^= g0
+                    g3 ^= g1
+                    g1 ^= g2
+                    g0 ^= g3
+                    g2 ^= tt
+                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    explore = q / 4294967296.0 < eps
+                if soq:
+                    if best_a != _NO_ACTION and not explore:
+                        next_action = best_a
+                    else:
+                        untried = table.untried(next_state)
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = rng.choice(untried) if untried else randrange(n_actions)
+                        g0, g1, g2, g3 = rng.getstate()
+                else:
+                    start = next_state * n_actions
+                    row = values[start:start + n_actions]
+                    top = max(row)
+                    if not explore and top == top and row.count(top) == 1:
+                        next_action = row.index(top)
+                    else:
+                        rng.setstate([g0, g1, g2, g3])
+                        next_action = randrange(n_actions) if explore else greedy(row, rng)
+                        g0, g1, g2, g3 = rng.getstate()
+            if learn:
+                if not inline_update:
+                    update(state, action, reward, next_state, next_action, bool(terminated))
+                elif soq:
+                    if track_tried:
+                        tried[state * mask_bytes + (action >> 3)] |= 1 << (action & 7)
+                    target = reward
+                    if not terminated:
+                        target += gamma * values[next_state]
+                    best_a = actions[state]
+                    if action == best_a:
+                        v = values[state]
+                        values[state] = v + alpha * (target - v)
+                    else:
+                        estimate = initial + alpha * (target - initial) if one_step else target
+                        if best_a == _NO_ACTION or estimate > values[state]:
+                            actions[state] = action
+                            values[state] = estimate
+                else:
+                    target = reward
+                    if not terminated:
+                        start = next_state * n_actions
+                        target += gamma * max(values[start:start + n_actions])
+                    k = state * n_actions + action
+                    v = values[k]
+                    values[k] = v + alpha * (target - v)
+                agent.updates += 1
+            if terminated:
+                break
+            state, action = next_state, next_action
+    finally:
+        rng.setstate([g0, g1, g2, g3])
+        if steps:
+            world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
+            world.angles[0], world.angles[1] = a0, a1
+            world.time_ms = time_ms
+            world.powers = powers[last]
+            world._target = world._dps = targets[last]
+            task.reading, task.last_side = reading, last_side
+            view.raw_obs = next_state
+    return total, steps, terminated
