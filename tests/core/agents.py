@@ -4,7 +4,8 @@ from brickrl.core import SOQ, LinearSarsa, QLearning, Sarsa, SarsaLambda
 
 
 def tabular(n_states, n_actions, **kw):
-    """A factory for every tabular agent (and trace variant), same hyperparameters."""
+    """A factory for every tabular agent (and trace and exploration variant), same
+    hyperparameters."""
     args = dict(alpha=0.5, gamma=0.9, epsilon=0.2)
     args.update(kw)
     return [
@@ -13,6 +14,7 @@ def tabular(n_states, n_actions, **kw):
         lambda rng: SarsaLambda(n_states, n_actions, lam=0.8, trace="replacing", rng=rng, **args),
         lambda rng: SarsaLambda(n_states, n_actions, lam=0.8, trace="accumulating", rng=rng, **args),
         lambda rng: SOQ(n_states, n_actions, rng=rng, **args),
+        lambda rng: QLearning(n_states, n_actions, rng=rng, explore="untried", **args),
     ]
 
 
@@ -28,7 +30,7 @@ def linear(n_features, n_actions, **kw):
 
 
 def every(n_states, n_actions):
-    """(factory, feature_fn) for all eight agents; feature_fn maps a state to an obs."""
+    """(factory, feature_fn) for all nine agents; feature_fn maps a state to an obs."""
     one_hot = lambda s: [1.0 if i == s else 0.0 for i in range(n_states)]
     return ([(f, lambda s: s) for f in tabular(n_states, n_actions)]
             + [(f, one_hot) for f in linear(n_states, n_actions)])

@@ -1,7 +1,7 @@
-"""Helpers for the store's tests: a file system that crashes on cue, the three table
+"""Helpers for the store's tests: a file system that crashes on cue, the table
 kinds behind small agents, and state fingerprints. Plain Python, for both interpreters."""
 
-from brickrl.core import SOQ, Decaying, EpsilonGreedy, LinearSarsa, QLearning, Random, run_episode
+from brickrl.core import SOQ, Decaying, EpsilonGreedy, LinearSarsa, QLearning, Random, UntriedFirst, run_episode
 from brickrl.core.compat import os
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store
@@ -51,7 +51,7 @@ class CrashFS(MemoryFS):
         return dict(self.durable if drop else self.files)
 
 
-KINDS = ("q-table", "best-action", "linear")
+KINDS = ("q-table", "q-table-tried", "best-action", "linear")
 
 
 def make(kind, seed=3):
@@ -60,6 +60,10 @@ def make(kind, seed=3):
     policy = EpsilonGreedy(0.4, decay=0.9, minimum=0.05)
     if kind == "q-table":
         agent = QLearning(4, 2, alpha=Decaying(0.6, 0.2, 0.05), epsilon=policy, rng=rng)
+        return agent, rng, Chain(4)
+    if kind == "q-table-tried":
+        agent = QLearning(4, 2, alpha=Decaying(0.6, 0.2, 0.05), epsilon=UntriedFirst(0.4, 0.9, 0.05),
+                          explore="untried", rng=rng)
         return agent, rng, Chain(4)
     if kind == "best-action":
         agent = SOQ(4, 2, alpha=0.5, epsilon=0.4, rng=rng)

@@ -14,6 +14,10 @@ TABULAR = [
     [-2.3090703125, -1.736015625, -0.96875, 0.0],
 ]
 SOQ_ACTIONS = [1, 1, 1, 255]
+# Q-learning with untried-first exploration (the last tabular factory) at epsilon 0.9,
+# where it parts from uniform exploration: its values and tried masks.
+Q_UNTRIED = [-2.6975859375, -2.445854296875, -2.77379984375, -1.760140625, -1.617628125, -0.96875, 0.0, 0.0]
+Q_UNTRIED_TRIED = [3, 3, 3, 0]
 LINEAR = [
     [[-1.061094469856, -0.616982118838, -0.523723328104, -0.093125817319, -2.27817774708],
      [-1.311389455539, -0.626073994095, 0.418844072929, 0.029050769145, -1.463066844088]],
@@ -36,6 +40,15 @@ def test_tabular_agents_golden_values():
         agent = _run(tabular(4, 2)[i](rng), Chain(4), rng)
         assert close(agent.table.values, expected, 1e-11), type(agent).__name__
     assert list(agent.table.actions) == SOQ_ACTIONS
+
+
+def test_untried_first_q_learning_golden_values():
+    rng = Random(7)
+    agent = _run(tabular(4, 2, epsilon=0.9)[5](rng), Chain(4), rng)
+    assert close(agent.table.values, Q_UNTRIED, 1e-11) and list(agent.table.tried) == Q_UNTRIED_TRIED
+    rng = Random(7)
+    uniform = _run(tabular(4, 2, epsilon=0.9)[0](rng), Chain(4), rng)
+    assert not close(uniform.table.values, Q_UNTRIED, 1e-3)
 
 
 def test_linear_sarsa_golden_weights():

@@ -1,4 +1,4 @@
-from brickrl.core import BestActionTable, EpsilonGreedy, Greedy, Random, UntriedFirst, from_dict
+from brickrl.core import BestActionTable, EpsilonGreedy, Greedy, QTable, Random, UntriedFirst, from_dict
 from brickrl.core.policies import greedy
 from support import raises
 
@@ -38,6 +38,26 @@ def test_untried_first_prefers_untried_actions():
     for a in (2, 3):
         table.mark_tried(0, a)
     assert set(policy.select_best(table, 0, 1.0, rng) for _ in range(100)) == {0, 1, 2, 3}
+
+
+def test_untried_first_on_a_qtable_explores_untried_actions_and_exploits_the_row():
+    rng = Random(4)
+    policy = UntriedFirst(1.0)
+    table = QTable(2, 4, track_tried=True)
+    table.set(0, 1, 2.0)
+    table.mark_tried(0, 0)
+    table.mark_tried(0, 1)
+    assert set(policy.select_row(table, 0, 1.0, rng) for _ in range(60)) == {2, 3}
+    assert policy.select_row(table, 0, 0.0, rng) == 1
+    for a in (2, 3):
+        table.mark_tried(0, a)
+    assert set(policy.select_row(table, 0, 1.0, rng) for _ in range(100)) == {0, 1, 2, 3}
+    # Without a mask it draws exactly as epsilon-greedy does.
+    bare = QTable(2, 4)
+    bare.set(1, 3, 1.0)
+    r1, r2 = Random(9), Random(9)
+    picks = [policy.select_row(bare, 1, 0.5, r1) for _ in range(40)]
+    assert picks == [EpsilonGreedy.select(policy, bare.row(1), 0.5, r2) for _ in range(40)]
 
 
 def test_bad_rates_are_refused_and_round_trips():

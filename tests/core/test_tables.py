@@ -58,3 +58,33 @@ def test_bad_sizes_and_dicts_are_refused():
     assert "version" in raises(ValueError, from_dict, data)
     assert "type" in raises(ValueError, from_dict, {"values": []})
     assert "unknown" in raises(ValueError, from_dict, {"type": "Pickle"})
+
+
+def test_qtable_tried_mask_is_optional_and_part_of_the_packed_form():
+    t = QTable(2, 10, track_tried=True)
+    t.mark_tried(1, 9)
+    t.mark_tried(1, 0)
+    assert t.is_tried(1, 9) and not t.is_tried(0, 9)
+    assert t.untried(1) == [1, 2, 3, 4, 5, 6, 7, 8]
+    assert (t.codes(), t.layout()["track_tried"], len(t.columns())) == ("fB", True, 2)
+    assert QTable(1000, 8, track_tried=True).nbytes() == 33000
+    bare = QTable(2, 10)
+    bare.mark_tried(1, 9)
+    assert bare.untried(1) == list(range(10)) and len(bare.tried) == 0
+    # Without the mask the layout, packing and dict are those of stores made before it.
+    assert bare.layout() == {"type": "QTable", "n_states": 2, "n_actions": 10}
+    assert (bare.codes(), len(bare.columns())) == ("f", 1)
+    assert sorted(bare.to_dict()) == ["initial", "n_actions", "n_states", "type", "values", "version"]
+    c = from_dict(t.to_dict())
+    assert c.track_tried and list(c.tried) == list(t.tried) and c.values == t.values
+
+
+def test_qtable_tried_mask_dicts_are_checked():
+    data = QTable(2, 3, track_tried=True).to_dict()
+    data["tried"] = [0]
+    assert "tried" in raises(ValueError, from_dict, data)
+    del data["tried"]
+    assert "tried" in raises(ValueError, from_dict, data)
+    data = QTable(2, 3).to_dict()
+    data["track_tried"] = "yes"
+    assert "track_tried" in raises(ValueError, from_dict, data)

@@ -80,9 +80,22 @@ class Greedy(EpsilonGreedy):
 
 
 class UntriedFirst(EpsilonGreedy):
-    """SOQ's exploration (Xu, Wu, Zhao, Section II.B): on an exploring step, an action
-    not yet tried in this state, else a random one; otherwise the stored best action.
+    """SOQ's exploration (Xu, Wu, Zhao, Section II.A, used by both of their agents): on
+    an exploring step, an action not yet tried in this state, else a random one;
+    otherwise the best action (``select_best`` for SOQ's table, ``select_row`` for a
+    dense ``QTable`` with a tried mask); ``select``, on bare values, is epsilon-greedy.
     """
+
+    def select_row(self, table, state, epsilon, rng):
+        """An action for ``state`` from a ``QTable`` that tracks tried actions: greedy
+        over its row, or on an exploring step an untried action, else a random one."""
+        if not (epsilon and rng.random() < epsilon):
+            return greedy(table.row(state), rng)
+        untried = table.untried(state)
+        if 0 < len(untried) < table.n_actions:
+            return rng.choice(untried)
+        # None tried (or no mask) or all tried: uniform, drawn as EpsilonGreedy draws it.
+        return rng.randrange(table.n_actions)
 
     def select_best(self, table, state, epsilon, rng):
         """An action for ``state`` from a ``BestActionTable``; the tried mask is only

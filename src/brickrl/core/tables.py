@@ -22,18 +22,25 @@ class QTable:
         n_states: number of discrete states.
         n_actions: number of actions.
         initial: the value every entry starts from.
+        track_tried: keep a tried-actions bitmask per state, as ``BestActionTable``
+            does, for the untried-first exploration the SOQ paper writes into its
+            Q-learning section (II.A). Off by default, and then the layout is the one
+            stores had before the mask existed.
     """
 
     VERSION = 1
 
-    def __init__(self, n_states, n_actions, initial=0.0):
+    def __init__(self, n_states, n_actions, initial=0.0, track_tried=False):
         n_states = checks.count("n_states", n_states)
         n_actions = checks.count("n_actions", n_actions)
         checks.number("initial", initial)
         self.n_states = n_states
         self.n_actions = n_actions
         self.initial = float(initial)
+        self.track_tried = bool(track_tried)
+        self.mask_bytes = (n_actions + 7) // 8
         self.values = [self.initial] * (n_states * n_actions)
+        self.tried = bytearray(n_states * self.mask_bytes if track_tried else 0)
 
     def get(self, state, action):
         """Q(state, action)."""
@@ -53,35 +60,64 @@ class QTable:
         start = state * self.n_actions
         return max(self.values[start:start + self.n_actions])
 
+    def mark_tried(self, state, action):
+        """Record that ``action`` was taken in ``state`` (nothing without the mask)."""
+        if self.track_tried:
+            self.tried[state * self.mask_bytes + (action >> 3)] |= 1 << (action & 7)
+
+    def is_tried(self, state, action):
+        """Whether ``action`` was taken in ``state`` (always False without the mask)."""
+        if not self.track_tried:
+            return False
+        return bool(self.tried[state * self.mask_bytes + (action >> 3)] & (1 << (action & 7)))
+
+    def untried(self, state):
+        """The actions not yet taken in ``state``, in index order."""
+        return [a for a in range(self.n_actions) if not self.is_tried(state, a)]
+
     def nbytes(self):
-        """Packed size: one float32 per entry."""
-        return 4 * self.n_states * self.n_actions
+        """Packed size: one float32 per entry, plus the mask when it is kept."""
+        return self.n_states * (4 * self.n_actions + (self.mask_bytes if self.track_tried else 0))
 
     # How a store keeps the table (``core.store``): the fields that fix its layout,
-    # its live sequences, and their packing codes ("f" float32, "B" byte).
-    PACKED = ("values",)
+    # its live sequences, and their packing codes ("f" float32, "B" byte). Without the
+    # mask they are those of the first QTable stores, which therefore keep loading.
+    PACKED = ("values", "tried")
 
     def codes(self):
-        return "f"
+        return "fB" if self.track_tried else "f"
 
     def layout(self):
-        return {"type": "QTable", "n_states": self.n_states, "n_actions": self.n_actions}
+        layout = {"type": "QTable", "n_states": self.n_states, "n_actions": self.n_actions}
+        if self.track_tried:
+            layout["track_tried"] = True
+        return layout
 
     def columns(self):
-        return [self.values]
+        return [self.values, self.tried] if self.track_tried else [self.values]
 
     def to_dict(self):
         data = header(self, self.VERSION)
         data.update(n_states=self.n_states, n_actions=self.n_actions,
                     initial=self.initial, values=list(self.values))
+        if self.track_tried:
+            data.update(track_tried=True, tried=list(self.tried))
         return data
 
     @classmethod
     def from_dict(cls, data):
         expect(data, "QTable", cls.VERSION, "n_states", "n_actions", "initial", "values")
-        table = cls(data["n_states"], data["n_actions"], data["initial"])
+        track_tried = data.get("track_tried", False)
+        if track_tried not in (True, False):
+            raise ValueError("track_tried must be true or false, got {!r}".format(track_tried))
+        if track_tried:
+            expect(data, "QTable", cls.VERSION, "tried")
+        table = cls(data["n_states"], data["n_actions"], data["initial"], track_tried)
         checks.length("values", data["values"], len(table.values))
         table.values = [float(v) for v in data["values"]]
+        if track_tried:
+            checks.length("tried", data["tried"], len(table.tried))
+            table.tried = bytearray(data["tried"])
         return table
 
 
