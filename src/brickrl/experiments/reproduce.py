@@ -27,10 +27,6 @@ LINE_VARIANTS = (
     ("tiles", "linear-sarsa", dict(PAPER_AGENT, alpha=0.05, lam=0.8, trace="replacing"),
      {"features": "tiles"}, "forward-on-track"),
 )
-BEACON_AGENTS = (
-    ("q-learning", {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}),
-    ("soq", {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}),
-)
 
 
 def run_all(jobs, out_dir, workers, runs_dir=None):
@@ -99,54 +95,13 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     return out
 
 
-def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=10):
-    """Q-learning against SOQ and the heuristic on the beacon task (SOQ paper, Section IV).
+def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=10, window=10):
+    """Q-learning (uniform and untried-first exploration) against SOQ and the heuristic
+    on the beacon task, per episode and on the robot's clock: see ``soq_beacon``."""
+    from .soq_beacon import soq_beacon as run
 
-    Fields: per agent, ``greedy_steps_to_beacon`` and ``greedy_arrival_rate`` over the
-    last five greedy tests of each seed (stats over seeds), ``learning_curve`` (mean
-    greedy arrival rate per test, over seeds), ``table_bytes``, and
-    ``flash_minutes_per_episode`` under the ``lejos-paper`` cost for rewriting the
-    whole table after each episode (the paper's setting).
-    """
-    from brickrl.core.cost import preset
-
-    if episodes < test_every:
-        raise ValueError("episodes must be at least {} (a greedy test every {}), got {}".format(
-            test_every, test_every, episodes))
-    jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
-    for name, params in BEACON_AGENTS:
-        jobs += [(name, RunConfig("beacon", name, episodes=episodes, seed=s, params=params,
-                                  test_every=test_every, store="full"))
-                 for s in range(seeds)]
-    grouped = run_all(jobs, out_dir, workers)
-    lejos = preset("lejos-paper")
-    out = {"seeds": seeds, "episodes": episodes, "agents": {}}
-    for name, runs in grouped.items():
-        steps, rates, curves = [], [], []
-        for config, rows in runs:
-            test = split(rows)[1]
-            recent = test[-5:]
-            rates.append(sum(r.metrics["arrived"] for r in recent) / len(recent))
-            arrived = [r.steps for r in recent if r.metrics["arrived"]]
-            steps.append(sum(arrived) / len(arrived) if arrived else None)
-            curves.append([float(r.metrics["arrived"]) for r in test])
-        entry = {"greedy_steps_to_beacon": describe(steps), "greedy_arrival_rate": describe(rates)}
-        if name != "heuristic":
-            n = min(len(c) for c in curves)
-            entry["learning_curve"] = [sum(c[i] for c in curves) / len(curves) for i in range(n)]
-            table_bytes = _table_bytes(name)
-            entry["table_bytes"] = table_bytes
-            entry["flash_minutes_per_episode"] = lejos.seconds(table_bytes, 1) / 60.0
-        out["agents"][name] = entry
-    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
-    return out
-
-
-def _table_bytes(agent):
-    from brickrl.core import Random
-
-    task, _ = make_task("beacon", 0)
-    return registry.make_agent(agent, task.n_states, task.n_actions, Random(0)).table.nbytes()
+    return run(seeds=seeds, episodes=episodes, out_dir=out_dir, workers=workers, test_every=test_every,
+               window=window)
 
 
 def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
@@ -210,16 +165,9 @@ def format_line(result):
 
 def format_beacon(result):
     """soq-beacon as a short text table."""
-    lines = ["soq-beacon: {} seeds x {} episodes (last five greedy tests per seed)".format(
-        result["seeds"], result["episodes"])]
-    lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
-        "agent", "arrival rate", "steps to beacon", "table bytes", "flash min/ep"))
-    for agent, a in result["agents"].items():
-        lines.append("{:<12} {:>20} {:>20} {:>12} {:>16}".format(
-            agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
-            a.get("table_bytes", "-"), "{:.2f}".format(a["flash_minutes_per_episode"])
-            if "flash_minutes_per_episode" in a else "-"))
-    return "\n".join(lines)
+    from .soq_beacon import format_beacon as text
+
+    return text(result)
 
 
 def format_storage(result):
