@@ -1,0 +1,56 @@
+"""reproduce soq-beacon on the robot's clock: a small seeded run and the clock by hand."""
+
+import json
+
+import pytest
+
+from brickrl.experiments.reproduce import format_beacon, soq_beacon
+from brickrl.experiments.rows import EpisodeRow
+from brickrl.experiments.soq_beacon import PLOT, seed_clock
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _row(episode, mode, steps, arrived=False):
+    return EpisodeRow(episode, mode, 0.0, steps, {"arrived": float(arrived), "crashed": 0.0})
+
+
+def test_the_clock_adds_decisions_and_one_save_per_training_episode():
+    rows = [_row(0, "train", 600), _row(1, "train", 300), _row(1, "test", 40, True),
+            _row(2, "train", 1200), _row(3, "train", 0), _row(3, "test", 500)]
+    episodes, minutes, rates, per_episode, decisions = seed_clock(rows, 0.1, 2.0, window=2)
+    # Two tests, a window of two: one point, after four training episodes.
+    assert episodes == [4] and rates == [0.5]
+    assert minutes == [pytest.approx(2100 * 0.1 / 60 + 4 * 2.0)]
+    assert per_episode == pytest.approx(minutes[0] / 4) and decisions == pytest.approx(2100 * 0.1 / 60 / 4)
+    assert seed_clock(rows, 0.1, 2.0, window=1)[2] == [1.0, 0.0]
+
+
+def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
+    result = soq_beacon(seeds=2, episodes=40, out_dir=str(tmp_path / "b"), workers=2, test_every=5, window=2)
+    agents = result["agents"]
+    assert list(agents) == ["heuristic", "q-learning", "q-learning-untried", "soq"]
+    assert agents["q-learning-untried"]["params"]["explore"] == "untried"
+    assert agents["q-learning-untried"]["table_bytes"] == 1002 * (8 * 4 + 1)
+    for name in ("q-learning", "q-learning-untried", "soq"):
+        a = agents[name]
+        assert a["flash_minutes_per_episode"] == pytest.approx(a["table_bytes"] / (20 * 1024 / 60.0) / 60)
+        per_ep = a["robot_minutes_per_episode"]["median"]
+        assert per_ep == pytest.approx(a["decision_minutes_per_episode"]["median"] + a["flash_minutes_per_episode"])
+        curve = a["curve"]
+        assert curve["episodes"] == list(range(10, 41, 5)) and len(curve["median"]) == 7
+        assert all(b > x for x, b in zip(curve["robot_minutes"], curve["robot_minutes"][1:]))
+        assert curve["robot_minutes"][-1] >= 40 * a["flash_minutes_per_episode"]
+        assert all(q1 <= m <= q3 for q1, m, q3 in zip(curve["q1"], curve["median"], curve["q3"]))
+        grid = a["curve_minutes"]["minutes"]
+        assert grid[0] == 0.0 and all(b > x for x, b in zip(grid, grid[1:]))
+        assert a["curve_minutes"]["median"][0] is None  # no full window at minute 0
+        reached = a["to_half"]
+        assert reached["episodes"]["n"] == 2 and reached["robot_minutes"]["n_value"] == reached["episodes"]["n_value"]
+    # Q-learning's saves cost more than five times SOQ's, so its robot minutes run ahead.
+    assert (agents["q-learning"]["robot_minutes"]["median"]
+            > 2 * agents["soq"]["robot_minutes"]["median"])
+    json.dumps(result)
+    text = format_beacon(result)
+    assert "q-learning-untried" in text and "robot min to 0.5" in text
+    assert result["plot"] == PLOT and (tmp_path / "b" / PLOT).read_bytes()[:8] == PNG
