@@ -6,7 +6,7 @@ import pytest
 
 from brickrl.experiments.reproduce import format_beacon, soq_beacon
 from brickrl.experiments.rows import EpisodeRow
-from brickrl.experiments.soq_beacon import PLOT, seed_clock
+from brickrl.experiments.soq_beacon import PLOT, rate_at, seed_clock
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -24,6 +24,8 @@ def test_the_clock_adds_decisions_and_one_save_per_training_episode():
     assert minutes == [pytest.approx(2100 * 0.1 / 60 + 4 * 2.0)]
     assert per_episode == pytest.approx(minutes[0] / 4) and decisions == pytest.approx(2100 * 0.1 / 60 / 4)
     assert seed_clock(rows, 0.1, 2.0, window=1)[2] == [1.0, 0.0]
+    assert (rate_at([5.0, 9.0], [0.2, 0.7], 4.9), rate_at([5.0, 9.0], [0.2, 0.7], 5.0),
+            rate_at([5.0, 9.0], [0.2, 0.7], 30.0)) == (None, 0.2, 0.7)
 
 
 def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
@@ -50,6 +52,10 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
     # Q-learning's saves cost more than five times SOQ's, so its robot minutes run ahead.
     assert (agents["q-learning"]["robot_minutes"]["median"]
             > 2 * agents["soq"]["robot_minutes"]["median"])
+    t = result["equal_time_minutes"]
+    # The shortest training of all: no longer than any agent's median, at least 40 of SOQ's saves.
+    assert 40 * agents["soq"]["flash_minutes_per_episode"] <= t <= agents["soq"]["robot_minutes"]["median"]
+    assert all(agents[n]["arrival_at_equal_time"]["n"] == 2 for n in ("q-learning", "q-learning-untried", "soq"))
     json.dumps(result)
     text = format_beacon(result)
     assert "q-learning-untried" in text and "robot min to 0.5" in text

@@ -56,7 +56,9 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     ``robot_minutes`` (median over seeds), and ``median``, ``q1``, ``q3`` over seeds),
     ``curve_minutes`` (the same on a common robot-minutes grid); ``to_half``: the
     training ``episodes`` and ``robot_minutes`` at which a seed's windowed rate first
-    reaches ``THRESHOLD`` (stats; a seed that never does is counted in ``n_missing``).
+    reaches ``THRESHOLD`` (stats; a seed that never does is counted in ``n_missing``);
+    ``arrival_at_equal_time``: each seed's windowed rate at ``equal_time_minutes`` (top
+    level), the robot time at which the shortest training of any seed and agent ends.
     """
     from brickrl.core.cost import preset
 
@@ -74,6 +76,7 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window,
            "threshold": THRESHOLD, "period_ms": period_s * 1000, "cost": COST, "store": STORE,
            "agents": {}}
+    seeds_clock = {}
     for name, runs in grouped.items():
         entry = _final(runs)
         if name != "heuristic":
@@ -81,8 +84,10 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
             table_bytes = _table_bytes(agent, params)
             save_min = cost.seconds(table_bytes, 1) / 60.0
             entry.update(agent=agent, params=params, table_bytes=table_bytes, flash_minutes_per_episode=save_min)
-            entry.update(_clock(runs, period_s, save_min, window))
+            clock, seeds_clock[name] = _clock(runs, period_s, save_min, window)
+            entry.update(clock)
         out["agents"][name] = entry
+    _equal_time(out, seeds_clock)
     from .report import report
 
     out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
@@ -154,7 +159,26 @@ def _clock(runs, period_s, save_min, window):
             at = np.searchsorted(minutes[k], grid, side="right") - 1
             sampled[k] = np.where(at >= 0, rates[k][np.maximum(at, 0)], np.nan)
         out["curve_minutes"] = dict(minutes=[float(x) for x in grid], **_bands(sampled))
-    return out
+    return out, seeds
+
+
+def rate_at(minutes, rates, t):
+    """A seed's windowed arrival rate at robot minute ``t``: that of its last test
+    taken by then (None before its first full window)."""
+    at = int(np.searchsorted(np.asarray(minutes), t, side="right")) - 1
+    return rates[at] if at >= 0 else None
+
+
+def _equal_time(out, seeds_clock):
+    """Each agent's windowed arrival rate at the same robot time: the end of the
+    shortest seed's training among all agents (SOQ's, whose saves are shortest)."""
+    ends = [s[1][-1] for seeds in seeds_clock.values() for s in seeds if s[1]]
+    if not ends:
+        return
+    t = min(ends)
+    out["equal_time_minutes"] = t
+    for name, seeds in seeds_clock.items():
+        out["agents"][name]["arrival_at_equal_time"] = describe([rate_at(s[1], s[2], t) for s in seeds])
 
 
 def _column(fn, a):
@@ -231,6 +255,11 @@ def format_beacon(result):
             _fmt(a["to_half"]["robot_minutes"]) if clock else "-",
             "{:.2f}".format(a["flash_minutes_per_episode"]) if clock else "-",
             "{:.2f}".format(a["robot_minutes_per_episode"]["median"]) if clock else "-"))
+    if "equal_time_minutes" in result:
+        lines.append("arrival rate at {:.0f} robot minutes (the shortest training): {}".format(
+            result["equal_time_minutes"], ", ".join("{} {}".format(n, _fmt(a["arrival_at_equal_time"], 2))
+                                                    for n, a in result["agents"].items()
+                                                    if "arrival_at_equal_time" in a)))
     lines.append("(greedy arrival over each seed's last five tests; 'to {:g}': the first test whose rate over "
                  "the last {} tests reaches it; minutes per episode)".format(result["threshold"], result["window"]))
     return "\n".join(lines)
