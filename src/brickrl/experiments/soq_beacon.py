@@ -230,7 +230,11 @@ def plot_curves(result, path):
     by_minute.set_xlabel("robot minutes (decisions x {:g} ms + a {} whole-table save per episode)".format(
         result["period_ms"], result["cost"]))
     by_episode.set_ylabel("greedy arrival rate, last {} tests".format(result["window"]))
-    by_episode.legend(loc="lower right")
+    if by_episode.get_legend_handles_labels()[0]:
+        by_episode.legend(loc="lower right")
+    else:
+        by_episode.text(0.5, 0.5, "fewer than {} greedy tests per seed".format(result["window"]),
+                        ha="center", transform=by_episode.transAxes)
     fig.suptitle("soq-beacon: {} seeds x {} episodes (median, band: quartiles over seeds)".format(
         result["seeds"], result["episodes"]))
     fig.tight_layout()
