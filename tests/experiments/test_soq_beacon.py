@@ -47,8 +47,11 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
         grid = a["curve_minutes"]["minutes"]
         assert grid[0] == 0.0 and all(b > x for x, b in zip(grid, grid[1:]))
         assert a["curve_minutes"]["median"][0] is None  # no full window at minute 0
-        reached = a["to_half"]
-        assert reached["episodes"]["n"] == 2 and reached["robot_minutes"]["n_value"] == reached["episodes"]["n_value"]
+        for reached in (a["reach"]["0.5"], a["reach"]["0.8"]):
+            assert reached["episodes"]["n"] == 2
+            assert reached["robot_minutes"]["n_value"] == reached["episodes"]["n_value"]
+        if a["reach"]["0.8"]["episodes"]["n_value"] == 2:
+            assert a["reach"]["0.8"]["episodes"]["median"] >= a["reach"]["0.5"]["episodes"]["median"]
     # Q-learning's saves cost more than five times SOQ's, so its robot minutes run ahead.
     assert (agents["q-learning"]["robot_minutes"]["median"]
             > 2 * agents["soq"]["robot_minutes"]["median"])
@@ -58,5 +61,5 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
     assert all(agents[n]["arrival_at_equal_time"]["n"] == 2 for n in ("q-learning", "q-learning-untried", "soq"))
     json.dumps(result)
     text = format_beacon(result)
-    assert "q-learning-untried" in text and "robot min to 0.5" in text
+    assert "q-learning-untried" in text and "robot min to 0.5" in text and "episodes to 0.8" in text
     assert result["plot"] == PLOT and (tmp_path / "b" / PLOT).read_bytes()[:8] == PNG

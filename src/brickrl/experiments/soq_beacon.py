@@ -36,14 +36,16 @@ AGENTS = (
 )
 COST = "lejos-paper"
 STORE = "whole table rewritten after each training episode (the paper's; store=full)"
-THRESHOLD = 0.5
-"""The greedy arrival rate whose first crossing the reproduction times."""
+THRESHOLDS = (0.5, 0.8)
+"""The greedy arrival rates whose first crossing the reproduction times: 0.5, which
+near-random greedy policies already touch by chance over a window of ten tests, and
+0.8, which chance alone rarely reaches."""
 GRID = 200
 """Points of the robot-minutes axis the seeds' curves are sampled on."""
 PLOT = "soq_beacon_curves.png"
 
 
-def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=10,
+def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
                window=10):
     """Every agent of ``AGENTS`` and the heuristic over ``seeds``; fields are the README's.
 
@@ -54,9 +56,10 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     seeds of each seed's mean), ``robot_minutes`` (a seed's whole training);
     ``curve`` (greedy arrival over the last ``window`` tests, per test: ``episodes``,
     ``robot_minutes`` (median over seeds), and ``median``, ``q1``, ``q3`` over seeds),
-    ``curve_minutes`` (the same on a common robot-minutes grid); ``to_half``: the
-    training ``episodes`` and ``robot_minutes`` at which a seed's windowed rate first
-    reaches ``THRESHOLD`` (stats; a seed that never does is counted in ``n_missing``);
+    ``curve_minutes`` (the same on a common robot-minutes grid); ``reach``: per
+    threshold of ``THRESHOLDS`` (keyed "0.5", "0.8"), the training ``episodes`` and
+    ``robot_minutes`` at which a seed's windowed rate first reaches it (stats; a seed
+    that never does is counted in ``n_missing``);
     ``arrival_at_equal_time``: each seed's windowed rate at ``equal_time_minutes`` (top
     level), the robot time at which the shortest training of any seed and agent ends.
     """
@@ -74,7 +77,7 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     period_s = task_spec("beacon").defaults()["period_ms"] / 1000.0
     cost = preset(COST)
     out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window,
-           "threshold": THRESHOLD, "period_ms": period_s * 1000, "cost": COST, "store": STORE,
+           "thresholds": list(THRESHOLDS), "period_ms": period_s * 1000, "cost": COST, "store": STORE,
            "agents": {}}
     seeds_clock = {}
     for name, runs in grouped.items():
@@ -139,15 +142,18 @@ def _clock(runs, period_s, save_min, window):
     n = min(len(s[0]) for s in seeds)
     rates = np.array([s[2][:n] for s in seeds]).reshape(len(seeds), n)
     minutes = np.array([s[1][:n] for s in seeds]).reshape(len(seeds), n)
-    reach_ep, reach_min = [], []
-    for episodes, mins, rate, _, _ in seeds:
-        first = next((i for i, r in enumerate(rate) if r >= THRESHOLD), None)
-        reach_ep.append(None if first is None else episodes[first])
-        reach_min.append(None if first is None else mins[first])
+    reach = {}
+    for threshold in THRESHOLDS:
+        reach_ep, reach_min = [], []
+        for episodes, mins, rate, _, _ in seeds:
+            first = next((i for i, r in enumerate(rate) if r >= threshold), None)
+            reach_ep.append(None if first is None else episodes[first])
+            reach_min.append(None if first is None else mins[first])
+        reach["{:g}".format(threshold)] = {"episodes": describe(reach_ep), "robot_minutes": describe(reach_min)}
     out = {"decision_minutes_per_episode": describe([s[4] for s in seeds]),
            "robot_minutes_per_episode": describe([s[3] for s in seeds]),
            "robot_minutes": describe([s[1][-1] if s[1] else None for s in seeds]),
-           "to_half": {"episodes": describe(reach_ep), "robot_minutes": describe(reach_min)},
+           "reach": reach,
            "curve": dict(episodes=seeds[0][0][:n], robot_minutes=_column(np.median, minutes), **_bands(rates)),
            "curve_minutes": {"minutes": [], "median": [], "q1": [], "q3": []}}
     if n:
@@ -224,7 +230,8 @@ def plot_curves(result, path):
             line, = ax.plot(x, nan(c["median"]), label=name)
             ax.fill_between(x, nan(c["q1"]), nan(c["q3"]), color=line.get_color(), alpha=0.2, linewidth=0)
     for ax in (by_episode, by_minute):
-        ax.axhline(result["threshold"], color="grey", linestyle=":", linewidth=1)
+        for threshold in result["thresholds"]:
+            ax.axhline(threshold, color="grey", linestyle=":", linewidth=1)
         ax.grid(alpha=0.3)
     by_episode.set_xlabel("training episodes")
     by_minute.set_xlabel("robot minutes (decisions x {:g} ms + a {} whole-table save per episode)".format(
@@ -245,25 +252,30 @@ def plot_curves(result, path):
 
 def format_beacon(result):
     """soq-beacon as a short text table (medians [quartiles] over seeds)."""
-    lines = ["soq-beacon: {} seeds x {} episodes; robot clock: decisions x {:g} ms + one {} save of the "
-             "whole table per episode".format(result["seeds"], result["episodes"], result["period_ms"],
-                                              result["cost"])]
-    lines.append("{:<19} {:>17} {:>22} {:>7} {:>19} {:>21} {:>9} {:>9}".format(
-        "agent", "arrival rate", "steps to beacon", "bytes", "episodes to {:g}".format(result["threshold"]),
-        "robot min to {:g}".format(result["threshold"]), "flash/ep", "robot/ep"))
+    lines = ["soq-beacon: {} seeds x {} episodes, a greedy test every {}; robot clock: decisions x {:g} ms + "
+             "one {} save of the whole table per episode".format(
+                 result["seeds"], result["episodes"], result["test_every"], result["period_ms"], result["cost"])]
+    keys = ["{:g}".format(t) for t in result["thresholds"]]
+    row = "{:<19} {:>17} {:>22} {:>7} {:>9} {:>9}" + " {:>16} {:>18}" * len(keys)
+    head = ["agent", "arrival rate", "steps to beacon", "bytes", "flash/ep", "robot/ep"]
+    for k in keys:
+        head += ["episodes to " + k, "robot min to " + k]
+    lines.append(row.format(*head))
     for agent, a in result["agents"].items():
-        clock = "to_half" in a
-        lines.append("{:<19} {:>17} {:>22} {:>7} {:>19} {:>21} {:>9} {:>9}".format(
-            agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
-            a.get("table_bytes", "-"), _fmt(a["to_half"]["episodes"]) if clock else "-",
-            _fmt(a["to_half"]["robot_minutes"]) if clock else "-",
-            "{:.2f}".format(a["flash_minutes_per_episode"]) if clock else "-",
-            "{:.2f}".format(a["robot_minutes_per_episode"]["median"]) if clock else "-"))
+        cells = [agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]), a.get("table_bytes", "-")]
+        if "reach" in a:
+            cells += ["{:.2f}".format(a["flash_minutes_per_episode"]),
+                      "{:.2f}".format(a["robot_minutes_per_episode"]["median"])]
+            for k in keys:
+                cells += [_fmt(a["reach"][k]["episodes"]), _fmt(a["reach"][k]["robot_minutes"])]
+        else:
+            cells += ["-"] * (2 + 2 * len(keys))
+        lines.append(row.format(*cells))
     if "equal_time_minutes" in result:
         lines.append("arrival rate at {:.0f} robot minutes (the shortest training): {}".format(
             result["equal_time_minutes"], ", ".join("{} {}".format(n, _fmt(a["arrival_at_equal_time"], 2))
                                                     for n, a in result["agents"].items()
                                                     if "arrival_at_equal_time" in a)))
-    lines.append("(greedy arrival over each seed's last five tests; 'to {:g}': the first test whose rate over "
-                 "the last {} tests reaches it; minutes per episode)".format(result["threshold"], result["window"]))
+    lines.append("(arrival rate: each seed's last five greedy tests; 'to X': the first test whose rate over "
+                 "the last {} tests reaches X; flash and robot minutes per training episode)".format(result["window"]))
     return "\n".join(lines)
