@@ -59,7 +59,14 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
     # The shortest training of all: no longer than any agent's median, at least 40 of SOQ's saves.
     assert 40 * agents["soq"]["flash_minutes_per_episode"] <= t <= agents["soq"]["robot_minutes"]["median"]
     assert all(agents[n]["arrival_at_equal_time"]["n"] == 2 for n in ("q-learning", "q-learning-untried", "soq"))
+    # The paper's own save times: 8 min per Q-table, 1 per SOQ table, on the same decisions.
+    for name, save in (("q-learning", 8.0), ("q-learning-untried", 8.0), ("soq", 1.0)):
+        paper, a = agents[name]["paper_saves"], agents[name]
+        assert paper["save_minutes"] == save and paper["arrival_at_equal_time"]["n"] == 2
+        assert paper["robot_minutes_per_episode"]["median"] == pytest.approx(
+            a["decision_minutes_per_episode"]["median"] + save)
+    assert result["paper_saves_equal_time_minutes"] >= 40 * 1.0
     json.dumps(result)
     text = format_beacon(result)
-    assert "q-learning-untried" in text and "robot min to 0.5" in text and "episodes to 0.8" in text
+    assert "q-learning-untried" in text and "robot min to 0.5" in text and "episodes to 0.8" in text and "paper's own save times" in text
     assert result["plot"] == PLOT and (tmp_path / "b" / PLOT).read_bytes()[:8] == PNG

@@ -43,6 +43,10 @@ near-random greedy policies already touch by chance over a window of ten tests, 
 GRID = 200
 """Points of the robot-minutes axis the seeds' curves are sampled on."""
 PLOT = "soq_beacon_curves.png"
+PAPER_SAVE_MINUTES = {"q-learning": 8.0, "soq": 1.0}
+"""The paper's own refresh times of a whole table (Section II.B: about 8 minutes for the
+Q-table, about 1 for SOQ's), which 20 KB per minute does not give (about 20 bytes per
+value, i.e. text): the same runs are also timed with these, under ``paper_saves``."""
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
@@ -61,7 +65,10 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     ``robot_minutes`` at which a seed's windowed rate first reaches it (stats; a seed
     that never does is counted in ``n_missing``);
     ``arrival_at_equal_time``: each seed's windowed rate at ``equal_time_minutes`` (top
-    level), the robot time at which the shortest training of any seed and agent ends.
+    level), the robot time at which the shortest training of any seed and agent ends;
+    ``paper_saves``: ``reach``, ``robot_minutes_per_episode`` and ``arrival_at_equal_time``
+    (at ``paper_saves_equal_time_minutes``) with the paper's own save times instead
+    (``PAPER_SAVE_MINUTES``).
     """
     from brickrl.core.cost import preset
 
@@ -79,7 +86,7 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window,
            "thresholds": list(THRESHOLDS), "period_ms": period_s * 1000, "cost": COST, "store": STORE,
            "agents": {}}
-    seeds_clock = {}
+    seeds_clock, paper_clock = {}, {}
     for name, runs in grouped.items():
         entry = _final(runs)
         if name != "heuristic":
@@ -89,8 +96,22 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
             entry.update(agent=agent, params=params, table_bytes=table_bytes, flash_minutes_per_episode=save_min)
             clock, seeds_clock[name] = _clock(runs, period_s, save_min, window)
             entry.update(clock)
+            paper_min = PAPER_SAVE_MINUTES[agent]
+            clock, paper_clock[name] = _clock(runs, period_s, paper_min, window)
+            entry["paper_saves"] = {"save_minutes": paper_min, "reach": clock["reach"],
+                                    "robot_minutes_per_episode": clock["robot_minutes_per_episode"]}
         out["agents"][name] = entry
-    _equal_time(out, seeds_clock)
+    t = _equal_time(seeds_clock)
+    if t is not None:
+        out["equal_time_minutes"] = t
+        for name, seeds in seeds_clock.items():
+            out["agents"][name]["arrival_at_equal_time"] = describe([rate_at(s[1], s[2], t) for s in seeds])
+    t = _equal_time(paper_clock)
+    if t is not None:
+        out["paper_saves_equal_time_minutes"] = t
+        for name, seeds in paper_clock.items():
+            out["agents"][name]["paper_saves"]["arrival_at_equal_time"] = describe(
+                [rate_at(s[1], s[2], t) for s in seeds])
     from .report import report
 
     out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
@@ -175,16 +196,12 @@ def rate_at(minutes, rates, t):
     return rates[at] if at >= 0 else None
 
 
-def _equal_time(out, seeds_clock):
-    """Each agent's windowed arrival rate at the same robot time: the end of the
-    shortest seed's training among all agents (SOQ's, whose saves are shortest)."""
+def _equal_time(seeds_clock):
+    """The robot time at which every agent can be compared: the end of the shortest
+    seed's training among all agents (SOQ's, whose saves are shortest); None if no seed
+    has a full window of tests."""
     ends = [s[1][-1] for seeds in seeds_clock.values() for s in seeds if s[1]]
-    if not ends:
-        return
-    t = min(ends)
-    out["equal_time_minutes"] = t
-    for name, seeds in seeds_clock.items():
-        out["agents"][name]["arrival_at_equal_time"] = describe([rate_at(s[1], s[2], t) for s in seeds])
+    return min(ends) if ends else None
 
 
 def _column(fn, a):
@@ -276,6 +293,15 @@ def format_beacon(result):
             result["equal_time_minutes"], ", ".join("{} {}".format(n, _fmt(a["arrival_at_equal_time"], 2))
                                                     for n, a in result["agents"].items()
                                                     if "arrival_at_equal_time" in a)))
+    if "paper_saves_equal_time_minutes" in result:
+        top = "{:g}".format(result["thresholds"][-1])
+        lines.append("with the paper's own save times (Q-table 8 min, SOQ 1 min): robot min to {} {}; arrival rate at "
+                     "{:.0f} robot minutes {}".format(
+                         top, ", ".join("{} {}".format(n, _fmt(a["paper_saves"]["reach"][top]["robot_minutes"]))
+                                        for n, a in result["agents"].items() if "paper_saves" in a),
+                         result["paper_saves_equal_time_minutes"],
+                         ", ".join("{} {}".format(n, _fmt(a["paper_saves"]["arrival_at_equal_time"], 2))
+                                   for n, a in result["agents"].items() if "paper_saves" in a)))
     lines.append("(arrival rate: each seed's last five greedy tests; 'to X': the first test whose rate over "
                  "the last {} tests reaches X; flash and robot minutes per training episode)".format(result["window"]))
     return "\n".join(lines)
