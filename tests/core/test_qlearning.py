@@ -34,4 +34,5 @@ def test_uniform_q_learning_keeps_no_mask_and_its_old_dicts_load():
 def test_bad_exploration_settings_are_refused():
     assert "explore" in raises(ValueError, QLearning, 3, 2, explore="softmax")
     assert "track_tried" in raises(ValueError, QLearning, 3, 2, explore="untried", table=QTable(3, 2))
-    assert "UntriedFirst" in raises(ValueError, QLearning, 3, 2, epsilon=EpsilonGreedy(0.1), explore="untried")
+    assert "UntriedFirst" in raises(ValueError, QLearning, 3, 2, epsilon=EpsilonGreedy(0.1),
+                                    explore="untried")

@@ -38,7 +38,8 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
         a = agents[name]
         assert a["flash_minutes_per_episode"] == pytest.approx(a["table_bytes"] / (20 * 1024 / 60.0) / 60)
         per_ep = a["robot_minutes_per_episode"]["median"]
-        assert per_ep == pytest.approx(a["decision_minutes_per_episode"]["median"] + a["flash_minutes_per_episode"])
+        decisions = a["decision_minutes_per_episode"]["median"]
+        assert per_ep == pytest.approx(decisions + a["flash_minutes_per_episode"])
         curve = a["curve"]
         assert curve["episodes"] == list(range(10, 41, 5)) and len(curve["median"]) == 7
         assert all(b > x for x, b in zip(curve["robot_minutes"], curve["robot_minutes"][1:]))
@@ -58,7 +59,8 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
     t = result["equal_time_minutes"]
     # The shortest training of all: no longer than any agent's median, at least 40 of SOQ's saves.
     assert 40 * agents["soq"]["flash_minutes_per_episode"] <= t <= agents["soq"]["robot_minutes"]["median"]
-    assert all(agents[n]["arrival_at_equal_time"]["n"] == 2 for n in ("q-learning", "q-learning-untried", "soq"))
+    assert all(agents[n]["arrival_at_equal_time"]["n"] == 2
+               for n in ("q-learning", "q-learning-untried", "soq"))
     # The paper's own save times: 8 min per Q-table, 1 per SOQ table, on the same decisions.
     for name, save in (("q-learning", 8.0), ("q-learning-untried", 8.0), ("soq", 1.0)):
         paper, a = agents[name]["paper_saves"], agents[name]
@@ -68,5 +70,6 @@ def test_a_small_soq_beacon_run_has_every_agent_on_the_robots_clock(tmp_path):
     assert result["paper_saves_equal_time_minutes"] >= 40 * 1.0
     json.dumps(result)
     text = format_beacon(result)
-    assert "q-learning-untried" in text and "robot min to 0.5" in text and "episodes to 0.8" in text and "paper's own save times" in text
+    for words in ("q-learning-untried", "robot min to 0.5", "episodes to 0.8", "paper's own save times"):
+        assert words in text
     assert result["plot"] == PLOT and (tmp_path / "b" / PLOT).read_bytes()[:8] == PNG

@@ -95,7 +95,8 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     return out
 
 
-def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2, window=10):
+def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
+               window=10):
     """Q-learning (uniform and untried-first exploration) against SOQ and the heuristic
     on the beacon task, per episode and on the robot's clock: see ``soq_beacon``."""
     from .soq_beacon import soq_beacon as run

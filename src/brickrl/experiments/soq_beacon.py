@@ -93,7 +93,8 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
             agent, params = next((a, p) for n, a, p in AGENTS if n == name)
             table_bytes = _table_bytes(agent, params)
             save_min = cost.seconds(table_bytes, 1) / 60.0
-            entry.update(agent=agent, params=params, table_bytes=table_bytes, flash_minutes_per_episode=save_min)
+            entry.update(agent=agent, params=params, table_bytes=table_bytes,
+                         flash_minutes_per_episode=save_min)
             clock, seeds_clock[name] = _clock(runs, period_s, save_min, window)
             entry.update(clock)
             paper_min = PAPER_SAVE_MINUTES[agent]
@@ -170,12 +171,14 @@ def _clock(runs, period_s, save_min, window):
             first = next((i for i, r in enumerate(rate) if r >= threshold), None)
             reach_ep.append(None if first is None else episodes[first])
             reach_min.append(None if first is None else mins[first])
-        reach["{:g}".format(threshold)] = {"episodes": describe(reach_ep), "robot_minutes": describe(reach_min)}
+        reach["{:g}".format(threshold)] = {"episodes": describe(reach_ep),
+                                           "robot_minutes": describe(reach_min)}
     out = {"decision_minutes_per_episode": describe([s[4] for s in seeds]),
            "robot_minutes_per_episode": describe([s[3] for s in seeds]),
            "robot_minutes": describe([s[1][-1] if s[1] else None for s in seeds]),
            "reach": reach,
-           "curve": dict(episodes=seeds[0][0][:n], robot_minutes=_column(np.median, minutes), **_bands(rates)),
+           "curve": dict(episodes=seeds[0][0][:n], robot_minutes=_column(np.median, minutes),
+                         **_bands(rates)),
            "curve_minutes": {"minutes": [], "median": [], "q1": [], "q3": []}}
     if n:
         # Each seed's rate as a step function of its own clock, on one grid up to the
@@ -271,7 +274,8 @@ def format_beacon(result):
     """soq-beacon as a short text table (medians [quartiles] over seeds)."""
     lines = ["soq-beacon: {} seeds x {} episodes, a greedy test every {}; robot clock: decisions x {:g} ms + "
              "one {} save of the whole table per episode".format(
-                 result["seeds"], result["episodes"], result["test_every"], result["period_ms"], result["cost"])]
+                 result["seeds"], result["episodes"], result["test_every"], result["period_ms"],
+                 result["cost"])]
     keys = ["{:g}".format(t) for t in result["thresholds"]]
     row = "{:<19} {:>17} {:>22} {:>7} {:>9} {:>9}" + " {:>16} {:>18}" * len(keys)
     head = ["agent", "arrival rate", "steps to beacon", "bytes", "flash/ep", "robot/ep"]
@@ -279,7 +283,8 @@ def format_beacon(result):
         head += ["episodes to " + k, "robot min to " + k]
     lines.append(row.format(*head))
     for agent, a in result["agents"].items():
-        cells = [agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]), a.get("table_bytes", "-")]
+        cells = [agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
+                 a.get("table_bytes", "-")]
         if "reach" in a:
             cells += ["{:.2f}".format(a["flash_minutes_per_episode"]),
                       "{:.2f}".format(a["robot_minutes_per_episode"]["median"])]
@@ -295,13 +300,14 @@ def format_beacon(result):
                                                     if "arrival_at_equal_time" in a)))
     if "paper_saves_equal_time_minutes" in result:
         top = "{:g}".format(result["thresholds"][-1])
-        lines.append("with the paper's own save times (Q-table 8 min, SOQ 1 min): robot min to {} {}; arrival rate at "
-                     "{:.0f} robot minutes {}".format(
-                         top, ", ".join("{} {}".format(n, _fmt(a["paper_saves"]["reach"][top]["robot_minutes"]))
-                                        for n, a in result["agents"].items() if "paper_saves" in a),
+        paper = [(n, a["paper_saves"]) for n, a in result["agents"].items() if "paper_saves" in a]
+        lines.append("with the paper's own save times (Q-table 8 min, SOQ 1 min): robot min to {} {}; "
+                     "arrival rate at {:.0f} robot minutes {}".format(
+                         top, ", ".join("{} {}".format(n, _fmt(p["reach"][top]["robot_minutes"]))
+                                        for n, p in paper),
                          result["paper_saves_equal_time_minutes"],
-                         ", ".join("{} {}".format(n, _fmt(a["paper_saves"]["arrival_at_equal_time"], 2))
-                                   for n, a in result["agents"].items() if "paper_saves" in a)))
+                         ", ".join("{} {}".format(n, _fmt(p["arrival_at_equal_time"], 2)) for n, p in paper)))
     lines.append("(arrival rate: each seed's last five greedy tests; 'to X': the first test whose rate over "
-                 "the last {} tests reaches X; flash and robot minutes per training episode)".format(result["window"]))
+                 "the last {} tests reaches X; flash and robot minutes per training episode)".format(
+                     result["window"]))
     return "\n".join(lines)
