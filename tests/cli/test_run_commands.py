@@ -131,6 +131,6 @@ def test_more_mistakes_get_one_line(tmp_path):
     one_line_error(run_cli("train", "beacon", "--agent", "soq", "--param", "epsilon=abc"), "epsilon must be")
     one_line_error(run_cli("train", "beacon", "--agent", "soq", "--db", tmp_path / "no" / "such" / "r.db"),
                     "unable to open database")
-    one_line_error(run_cli("reproduce", "soq-beacon", "--episodes", 3, "--out", tmp_path / "b"), "at least 10")
+    one_line_error(run_cli("reproduce", "soq-beacon", "--episodes", 3, "--out", tmp_path / "b"), "at least 20")
     one_line_error(run_cli("demo", "--seeds", 0), "Invalid value for '--seeds'")
     one_line_error(run_cli("bogus"), "No such command 'bogus'")

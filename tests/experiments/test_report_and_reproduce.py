@@ -47,7 +47,8 @@ def test_vamplew_line_reproduction_on_a_small_budget(tmp_path):
 
 
 def test_soq_beacon_and_storage_reproductions_on_a_small_budget(tmp_path):
-    result = soq_beacon(seeds=2, episodes=20, out_dir=str(tmp_path / "beacon"), workers=2, test_every=5)
+    result = soq_beacon(seeds=2, episodes=20, out_dir=str(tmp_path / "beacon"), workers=2, test_every=5,
+                        window=2)
     agents = result["agents"]
     assert agents["heuristic"]["greedy_arrival_rate"]["median"] == 1.0
     assert (agents["q-learning"]["table_bytes"], agents["soq"]["table_bytes"]) == (1002 * 8 * 4, 1002 * 6)

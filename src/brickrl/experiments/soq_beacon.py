@@ -72,9 +72,9 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     """
     from brickrl.core.cost import preset
 
-    if episodes < test_every:
-        raise ValueError("episodes must be at least {} (a greedy test every {}), got {}".format(
-            test_every, test_every, episodes))
+    if episodes < test_every * window:
+        raise ValueError("episodes must be at least {} (a window of {} greedy tests, one every {}), "
+                         "got {}".format(test_every * window, window, test_every, episodes))
     jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
     for name, agent, params in AGENTS:
         jobs += [(name, RunConfig("beacon", agent, episodes=episodes, seed=s, params=params,
