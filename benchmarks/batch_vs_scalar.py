@@ -14,10 +14,10 @@ import time
 from brickrl.experiments.batch import make_batch
 from brickrl.experiments.reproduce import BEACON_AGENTS, PAPER_AGENT
 from brickrl.experiments.rows import split
+from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.stats import describe
 from brickrl.experiments.tasks import task_spec
-from brickrl.experiments.trainer import Run
 
 
 def scalar(configs):

@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 
-from brickrl.sim.bench import _cartpole, _rate
+from brickrl.experiments.bench import _cartpole, _rate
 
 
 def main():

@@ -1,8 +1,16 @@
 """Helpers for the store's tests: a file system that crashes on cue, the table
 kinds behind small agents, and state fingerprints. Plain Python, for both interpreters."""
 
-from brickrl.core import (SOQ, Decaying, EpsilonGreedy, LinearSarsa, QLearning, Random, UntriedFirst,
-                          run_episode)
+from brickrl.core import (
+    SOQ,
+    Decaying,
+    EpsilonGreedy,
+    LinearSarsa,
+    QLearning,
+    Random,
+    UntriedFirst,
+    run_episode,
+)
 from brickrl.core.compat import os
 from brickrl.core.fs import MemoryFS
 from brickrl.core.store import Store

@@ -7,10 +7,10 @@ from brickrl.core import Random
 from brickrl.core.features import TileCoder
 from brickrl.experiments.batch import BatchLineFollow, supports
 from brickrl.experiments.rows import split
+from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.stats import describe
 from brickrl.experiments.tasks import task_spec
-from brickrl.experiments.trainer import Run
 
 LEARNERS = [
     ({"init_scale": 0.1}, {}),

@@ -5,8 +5,8 @@ import math
 import pytest
 
 from brickrl.core.policies import EpsilonGreedy
+from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
-from brickrl.experiments.trainer import Run
 
 CASES = [
     ("line-follow", "linear-sarsa", {}, {"max_steps": 700}),

@@ -292,7 +292,7 @@ def reproduce(name, seeds, out, episodes, as_json):
               help="Steps per workload.")
 def bench(as_json, steps):
     """Simulator speed: line-follow and beacon steps/s against Gymnasium CartPole."""
-    from brickrl.sim.bench import measure
+    from brickrl.experiments.bench import measure
 
     figures = measure(steps)
     if as_json:

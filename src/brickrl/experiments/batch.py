@@ -36,8 +36,8 @@ from brickrl.sim.track import CELL_MM
 
 from .lock import lock_dir
 from .rows import EpisodeRow
+from .run import Run, resolved, summarize
 from .rundir import atomic_json, check_dir, new_identity, prepare_dir, write_rows
-from .trainer import Run, resolved, summarize
 
 
 def supports(config):

@@ -16,10 +16,11 @@ import os
 import shutil
 
 from . import registry
+from .groups import run_all
 from .lock import lock_dir
 from .replay import replay
 from .report import report
-from .reproduce import PAPER_AGENT, line_seed, run_all
+from .reproduce import PAPER_AGENT, line_seed
 from .rows import split
 from .runconfig import RunConfig
 from .stats import describe

@@ -5,17 +5,15 @@ records every run in ``OUT/results.db``, draws the report plots in ``OUT``, and
 returns a JSON-ready dict whose fields the README documents.
 """
 
-import dataclasses
 import json
 import os
 
-from . import batch, registry
+from . import registry
+from .groups import run_all
 from .report import report
-from .results import ResultsDB
-from .rows import EpisodeRow, split
+from .rows import split
 from .runconfig import RunConfig
-from .stats import describe
-from .sweep import run_local
+from .stats import describe, quartiles_text
 from .tasks import task_spec
 from .taskview import make_task
 
@@ -28,68 +26,6 @@ LINE_VARIANTS = (
     ("tiles", "linear-sarsa", dict(PAPER_AGENT, alpha=0.05, lam=0.8, trace="replacing"),
      {"features": "tiles"}, "forward-on-track"),
 )
-
-
-BATCH_SEEDS = 256
-"""From this many seeds of one configuration, ``engine="auto"`` plays them on the batched
-engine: on the 2-core build machine the lockstep loop passes two workers of the fused
-scalar loop (about 4 us per step each) at a few hundred robots (README, Simulator speed)."""
-
-
-def _batched(jobs, engine):
-    """The jobs with each group of seeds the batched engine is to play marked
-    ``engine="batch"``; and those groups, as lists of configs."""
-    if engine == "scalar":
-        return jobs, []
-    groups = {}
-    for _, config in jobs:
-        groups.setdefault(json.dumps(dict(config.to_dict(), seed=0), sort_keys=True), []).append(config)
-    chosen = {key for key, configs in groups.items()
-              if (engine == "batch" or len(configs) >= BATCH_SEEDS) and batch.supports(configs[0])}
-    marked = []
-    for name, config in jobs:
-        key = json.dumps(dict(config.to_dict(), seed=0), sort_keys=True)
-        marked.append((name, dataclasses.replace(config, engine="batch") if key in chosen else config))
-    by_key = {}
-    for _, config in marked:
-        if config.engine == "batch":
-            by_key.setdefault(json.dumps(dict(config.to_dict(), seed=0), sort_keys=True), []).append(config)
-    return marked, list(by_key.values())
-
-
-def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
-    """Run (name, RunConfig) jobs; returns {name: [(config, EpisodeRows), ...]} in seed
-    order. With ``runs_dir``, each run's directory is kept there. ``engine``: "scalar",
-    "batch" (every group the batched engine supports) or "auto" (groups of at least
-    ``BATCH_SEEDS`` seeds)."""
-    os.makedirs(out_dir, exist_ok=True)
-    db_path = os.path.join(out_dir, "results.db")
-    if os.path.exists(db_path):
-        raise ValueError("{} already holds results; choose another --out".format(db_path))
-    jobs, groups = _batched(jobs, engine)
-    scalar = [c.to_dict() for _, c in jobs if c.engine != "batch"]
-    results = run_local(scalar, db_path, workers, runs_dir) if scalar else []
-    if groups:
-        db = ResultsDB(db_path)
-        try:
-            for configs in groups:
-                dirs = [os.path.join(runs_dir, "{}-{}-batch-s{}".format(c.task, c.agent, c.seed)) if runs_dir
-                        else None for c in configs]
-                batch.train_batch(configs, dirs, db)
-        finally:
-            db.close()
-    failed = [r["error"] for r in results if "error" in r]
-    if failed:
-        raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
-    db = ResultsDB(db_path)
-    by_config = {}
-    for run in db.runs(status="complete"):
-        by_config[json.dumps(run["config"], sort_keys=True)] = [EpisodeRow.from_flat(e) for e in db.episodes(run["id"])]
-    db.close()
-    grouped = {}
-    for name, config in jobs:
-        grouped.setdefault(name, []).append((config, by_config[json.dumps(config.to_dict(), sort_keys=True)]))
-    return grouped
 
 
 def line_seed(rows, heuristic_steps):
@@ -183,14 +119,6 @@ def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
     return out
 
 
-def _fmt(stats, digits=0):
-    """Median [quartiles], and ``n=k/n`` when some seeds have no figure (left out of it)."""
-    if stats["median"] is None:
-        return "- (n=0/{})".format(stats["n"])
-    text = "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
-    return text + (" n={}/{}".format(stats["n_value"], stats["n"]) if stats["n_missing"] else "")
-
-
 def format_line(result):
     """vamplew-line as a short text table (medians [quartiles] over seeds)."""
     lines = ["vamplew-line: {} seeds x {} episodes; heuristic lap {:.0f} steps (paper: ~2300)".format(
@@ -200,8 +128,8 @@ def format_line(result):
     for variant, v in result["variants"].items():
         st = v["stats"]
         lines.append("{:<16} {:>8.0%} {:>16} {:>20} {:>18} {:>14}".format(
-            variant, v["success_rate"], _fmt(st["first_test_lap_episode"]), _fmt(st["final_test_lap_steps"]),
-            _fmt(st["ratio_to_heuristic"], 2), _fmt(st["mean_train_progress"], 2)))
+            variant, v["success_rate"], quartiles_text(st["first_test_lap_episode"]), quartiles_text(st["final_test_lap_steps"]),
+            quartiles_text(st["ratio_to_heuristic"], 2), quartiles_text(st["mean_train_progress"], 2)))
     lines.append("paper (Table 1): first lap in training around episode 12-17, greedy lap 1710 steps, x0.74")
     return "\n".join(lines)
 

@@ -21,10 +21,10 @@ import os
 import numpy as np
 
 from . import registry
-from .reproduce import _fmt, run_all
+from .groups import run_all
 from .rows import split
 from .runconfig import RunConfig
-from .stats import describe
+from .stats import describe, quartiles_text
 from .tasks import task_spec
 
 BASE = {"alpha": 0.2, "gamma": 0.95, "epsilon": 0.1}
@@ -283,19 +283,19 @@ def format_beacon(result):
         head += ["episodes to " + k, "robot min to " + k]
     lines.append(row.format(*head))
     for agent, a in result["agents"].items():
-        cells = [agent, _fmt(a["greedy_arrival_rate"], 2), _fmt(a["greedy_steps_to_beacon"]),
+        cells = [agent, quartiles_text(a["greedy_arrival_rate"], 2), quartiles_text(a["greedy_steps_to_beacon"]),
                  a.get("table_bytes", "-")]
         if "reach" in a:
             cells += ["{:.2f}".format(a["flash_minutes_per_episode"]),
                       "{:.2f}".format(a["robot_minutes_per_episode"]["median"])]
             for k in keys:
-                cells += [_fmt(a["reach"][k]["episodes"]), _fmt(a["reach"][k]["robot_minutes"])]
+                cells += [quartiles_text(a["reach"][k]["episodes"]), quartiles_text(a["reach"][k]["robot_minutes"])]
         else:
             cells += ["-"] * (2 + 2 * len(keys))
         lines.append(row.format(*cells))
     if "equal_time_minutes" in result:
         lines.append("arrival rate at {:.0f} robot minutes (the shortest training): {}".format(
-            result["equal_time_minutes"], ", ".join("{} {}".format(n, _fmt(a["arrival_at_equal_time"], 2))
+            result["equal_time_minutes"], ", ".join("{} {}".format(n, quartiles_text(a["arrival_at_equal_time"], 2))
                                                     for n, a in result["agents"].items()
                                                     if "arrival_at_equal_time" in a)))
     if "paper_saves_equal_time_minutes" in result:
@@ -303,10 +303,10 @@ def format_beacon(result):
         paper = [(n, a["paper_saves"]) for n, a in result["agents"].items() if "paper_saves" in a]
         lines.append("with the paper's own save times (Q-table 8 min, SOQ 1 min): robot min to {} {}; "
                      "arrival rate at {:.0f} robot minutes {}".format(
-                         top, ", ".join("{} {}".format(n, _fmt(p["reach"][top]["robot_minutes"]))
+                         top, ", ".join("{} {}".format(n, quartiles_text(p["reach"][top]["robot_minutes"]))
                                         for n, p in paper),
                          result["paper_saves_equal_time_minutes"],
-                         ", ".join("{} {}".format(n, _fmt(p["arrival_at_equal_time"], 2)) for n, p in paper)))
+                         ", ".join("{} {}".format(n, quartiles_text(p["arrival_at_equal_time"], 2)) for n, p in paper)))
     lines.append("(arrival rate: each seed's last five greedy tests; 'to X': the first test whose rate over "
                  "the last {} tests reaches X; flash and robot minutes per training episode)".format(
                      result["window"]))

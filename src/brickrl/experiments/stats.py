@@ -45,3 +45,11 @@ def band(curves):
         sd = np.nanstd(a, axis=0, ddof=1) if a.shape[0] > 1 else np.zeros(a.shape[1])
     half = np.where(count > 1, 1.959964 * np.nan_to_num(sd) / np.sqrt(np.maximum(count, 1)), 0.0)
     return mean, mean - half, mean + half
+
+
+def quartiles_text(stats, digits=0):
+    """Median [quartiles], and ``n=k/n`` when some seeds have no figure (left out of it)."""
+    if stats["median"] is None:
+        return "- (n=0/{})".format(stats["n"])
+    text = "{:.{d}f} [{:.{d}f}-{:.{d}f}]".format(stats["median"], stats["q1"], stats["q3"], d=digits)
+    return text + (" n={}/{}".format(stats["n_value"], stats["n"]) if stats["n_missing"] else "")

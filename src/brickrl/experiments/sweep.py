@@ -145,7 +145,7 @@ def load_jobs(path):
 
 def check_jobs(jobs):
     """Build one run of each kind now, so a bad name or value fails before any run starts."""
-    from .trainer import Run
+    from .run import Run
 
     seen = set()
     for job in jobs:

@@ -30,8 +30,8 @@ import time
 
 import gymnasium as gym
 
+from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
-from brickrl.experiments.trainer import Run
 
 
 def _median(values):
@@ -79,7 +79,7 @@ def _trainer(task, agent):
 FIRST_STEP = """
 from brickrl.core import Random
 from brickrl.experiments.runconfig import RunConfig
-from brickrl.experiments.trainer import Run
+from brickrl.experiments.run import Run
 run = Run(RunConfig(task="line-follow", agent="linear-sarsa", seed=0))
 run.view.reset(Random(0))
 run.view.step(0)
