@@ -3,12 +3,14 @@
 CPython and numpy. ``World`` moves a robot on a ``Mat``; ``SimBrick`` is the world as
 a ``core.brick.Brick``; ``LineFollowSim``, ``BeaconSim`` and ``WalkerSim`` (on a
 ``WalkerWorld``, the legged robot) run the core's tasks and report the truth; ``envs``
-wraps them for Gymnasium (registered on import).
+wraps them for Gymnasium. The env classes are imported on first use, so that the
+trainer, which drives the simulators directly, never imports Gymnasium.
 """
+
+import importlib
 
 from .beacon import BeaconSim
 from .brick import SimBrick
-from .envs import BeaconSeekEnv, LineFollowEnv, WalkerEnv, register
 from .line_follow import LineFollowSim
 from .mats import Mat, load_mat, make_mat
 from .robots import ROBOTS, RobotSpec, robot_spec
@@ -17,9 +19,15 @@ from .walker import WalkerSim
 from .walker_world import WalkerBrick, WalkerSpec, WalkerWorld
 from .world import World
 
-register()
+_ENVS = ("BeaconSeekEnv", "LineFollowEnv", "WalkerEnv")
 
 __all__ = ["BeaconSim", "SimBrick", "BeaconSeekEnv", "LineFollowEnv", "LineFollowSim", "Mat",
            "load_mat", "make_mat", "ROBOTS", "RobotSpec", "robot_spec", "InfraredModel",
-           "LightModel", "World", "register", "WalkerEnv", "WalkerSim", "WalkerBrick", "WalkerSpec",
+           "LightModel", "World", "WalkerEnv", "WalkerSim", "WalkerBrick", "WalkerSpec",
            "WalkerWorld"]
+
+
+def __getattr__(name):
+    if name in _ENVS:
+        return getattr(importlib.import_module(".envs", __name__), name)
+    raise AttributeError("module {!r} has no attribute {!r}".format(__name__, name))
