@@ -185,8 +185,11 @@ def test_a_start_pose_is_where_the_episode_starts(env_id, pose):
 ])
 def test_a_bad_pose_is_refused(env_id, pose, message):
     env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
     with pytest.raises(ValueError, match=message):
         env.reset(seed=0, options={"pose": pose})
+    with pytest.raises(RuntimeError, match="call reset"):  # the failed reset started no episode
+        env.step(0)
 
 
 @pytest.mark.parametrize("env_id", IDS)

@@ -50,7 +50,7 @@ class SimEnv(gym.Env):
     ``_on_reset`` and ``_draw``.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": None}  # each instance's: its period
     action_names = ()
 
     def __init__(self, render_mode=None, **options):
@@ -93,19 +93,20 @@ class SimEnv(gym.Env):
                 already over.
         """
         super().reset(seed=seed)
+        self._ended = None  # a refused reset starts no episode
         options = dict(options or {})
         unknown = sorted(set(options) - set(RESET_OPTIONS))
         if unknown:
             raise ValueError("unknown reset option(s) {}; {} takes: {}".format(
                 ", ".join(map(repr, unknown)), type(self).__name__, ", ".join(RESET_OPTIONS)))
         pose = _pose(options["pose"]) if options.get("pose") is not None else None
+        if pose is not None and not self.sim.mat.contains(pose[0], pose[1]):
+            raise ValueError("pose {} is not on the {} mat ({:g} x {:g} mm)".format(
+                pose, self.sim.mat.name, self.sim.mat.width, self.sim.mat.height))
         self.sim.reseed(int(self.np_random.integers(2 ** 63)))
         self._rng = Random(int(self.np_random.integers(2 ** 32)))
         obs = self.sim.reset(self._rng)
         if pose is not None:
-            if not self.sim.mat.contains(pose[0], pose[1]):
-                raise ValueError("pose {} is not on the {} mat ({:g} x {:g} mm)".format(
-                    pose, self.sim.mat.name, self.sim.mat.width, self.sim.mat.height))
             self.sim.world.set_pose(*pose)
             obs = self._place()
             if self.sim.episode_over():
