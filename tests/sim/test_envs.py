@@ -100,7 +100,7 @@ def test_a_lap_returns_one_and_clears_the_threshold():
     assert total == pytest.approx(info["progress"]) and total >= gym.spec("brickrl/LineFollow-v0").reward_threshold
 
 
-@pytest.mark.xfail(reason="the truth counts circling as progress until issue 14's fix (finding 1) is merged",
+@pytest.mark.xfail(reason="the truth counts circling as progress until its fix (progress from the last look on the line) is merged",
                    strict=False)
 def test_circling_earns_nothing():
     env = gym.make("brickrl/LineFollow-v0").unwrapped
