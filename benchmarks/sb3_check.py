@@ -66,9 +66,9 @@ class LapWatch(BaseCallback):
         self.evals.append({"train_steps": self.num_timesteps, "lap": bool(info["lap"]), "steps": steps,
                            "progress": round(info["progress"], 3), "bends": info["bends"],
                            "on_track": round(on_track, 3), "return": round(ret, 3)})
-        print("  line-follow after {:,} steps: greedy progress {:.2f} laps, {} bends in {} steps, {:.0%} on the "
-              "line{}".format(self.num_timesteps, info["progress"], info["bends"], steps, on_track,
-                              " (lap)" if info["lap"] else ""), flush=True)
+        print("  line-follow after {:,} steps: greedy progress {:.2f} laps, {} bends in {} steps, "
+              "{:.0%} on the line{}".format(self.num_timesteps, info["progress"], info["bends"], steps,
+                                            on_track, " (lap)" if info["lap"] else ""), flush=True)
         if info["lap"] and self.lap_at is None:
             self.lap_at = self.num_timesteps
 
@@ -82,8 +82,8 @@ def line_follow(steps, every, seed, stop_at_lap):
     wall = time.perf_counter() - start
     episodes = [greedy_episode(model, probe, EVAL_SEED + i) for i in range(10)]
     lap_steps = [steps for info, steps, _, _ in episodes if info["lap"]]
-    return {"task": "line-follow", "first_greedy_lap_train_steps": watch.lap_at, "trained_steps": model.num_timesteps,
-            "greedy_laps_of_10": len(lap_steps),
+    return {"task": "line-follow", "first_greedy_lap_train_steps": watch.lap_at,
+            "trained_steps": model.num_timesteps, "greedy_laps_of_10": len(lap_steps),
             "mean_greedy_lap_steps": sum(lap_steps) / len(lap_steps) if lap_steps else None,
             "mean_greedy_on_track": sum(e[3] for e in episodes) / 10.0, "train_wall_s": round(wall, 1),
             "evals": watch.evals}
@@ -106,10 +106,13 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--task", choices=("line-follow", "beacon", "both"), default="both")
     parser.add_argument("--steps", type=int, default=200_000, help="training steps per task (at most)")
-    parser.add_argument("--eval-every", type=int, default=10_000, help="line-follow: steps between greedy tests")
-    parser.add_argument("--stop-at-lap", action="store_true", help="line-follow: stop training at the first greedy lap")
+    parser.add_argument("--eval-every", type=int, default=10_000,
+                        help="line-follow: steps between greedy tests")
+    parser.add_argument("--stop-at-lap", action="store_true",
+                        help="line-follow: stop training at the first greedy lap")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest for these small nets)")
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch threads (1 is fastest for these small nets)")
     parser.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -122,16 +125,19 @@ def main(argv=None):
         print(json.dumps(results, indent=1))
         return
     for r in results:
-        if r["task"] == "line-follow":
-            first = r["first_greedy_lap_train_steps"]
-            print("line-follow: first greedy lap after {} training steps; {} of 10 greedy episodes lap{}; "
-                  "training {:.0f} s".format("{:,}".format(first) if first else "none in {:,}".format(r["trained_steps"]),
-                                             r["greedy_laps_of_10"], ", {:.0f} steps a lap".format(
-                                                 r["mean_greedy_lap_steps"]) if r["mean_greedy_lap_steps"] else "",
-                                             r["train_wall_s"]))
-        else:
-            print("beacon: {} of 10 greedy episodes arrive ({} crash) after {:,} training steps; training {:.0f} s".format(
-                r["greedy_arrivals_of_10"], r["greedy_crashes_of_10"], r["trained_steps"], r["train_wall_s"]))
+        print(describe(r))
+
+
+def describe(r):
+    """One line of a task's figures."""
+    if r["task"] == "beacon":
+        return "beacon: after {:,} training steps ({:.0f} s), {} of 10 greedy episodes arrive, {} crash".format(
+            r["trained_steps"], r["train_wall_s"], r["greedy_arrivals_of_10"], r["greedy_crashes_of_10"])
+    first = r["first_greedy_lap_train_steps"]
+    first = "after {:,} training steps".format(first) if first else "none"
+    per_lap = ", {:.0f} steps a lap".format(r["mean_greedy_lap_steps"]) if r["mean_greedy_lap_steps"] else ""
+    return "line-follow: first greedy lap {}; after {:,} ({:.0f} s), {} of 10 greedy episodes lap{}".format(
+        first, r["trained_steps"], r["train_wall_s"], r["greedy_laps_of_10"], per_lap)
 
 
 if __name__ == "__main__":

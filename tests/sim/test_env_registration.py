@@ -64,7 +64,8 @@ def test_the_training_path_never_imports_gymnasium():
 
 
 def test_the_env_classes_are_still_reachable_from_brickrl_sim():
-    assert _python("import brickrl.sim as s; print(s.LineFollowEnv.__module__)") == "brickrl.sim.envs.line_follow"
+    out = _python("import brickrl.sim as s; print(s.LineFollowEnv.__module__)")
+    assert out == "brickrl.sim.envs.line_follow"
 
 
 def test_every_task_spec_names_a_registered_env():
@@ -89,7 +90,8 @@ def test_brickrl_init_is_python_3_5_syntax():
 def _micropythons():
     found = [shutil.which("micropython", path=str(pathlib.Path(sys.executable).parent))]
     v111 = os.environ.get("BRICKRL_MICROPYTHON_V111")
-    found.append(v111 or pytest.param(None, marks=pytest.mark.skip(reason="BRICKRL_MICROPYTHON_V111 is not set")))
+    unset = pytest.mark.skip(reason="BRICKRL_MICROPYTHON_V111 is not set")
+    found.append(v111 or pytest.param(None, marks=unset))
     return found
 
 
@@ -97,8 +99,10 @@ def _micropythons():
 def test_brickrl_init_is_harmless_under_micropython(micropython, tmp_path):
     (tmp_path / "brickrl").mkdir()
     shutil.copy(INIT, tmp_path / "brickrl" / "__init__.py")
-    code = "import sys\nsys.path.insert(0, '.')\nimport brickrl\nprint(brickrl.__version__, len(brickrl.ENVS))\n"
-    (tmp_path / "main.py").write_text(code)
-    result = subprocess.run([micropython, "main.py"], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    (tmp_path / "main.py").write_text(
+        "import sys\nsys.path.insert(0, '.')\n"
+        "import brickrl\nprint(brickrl.__version__, len(brickrl.ENVS))\n")
+    result = subprocess.run([micropython, "main.py"], cwd=tmp_path, capture_output=True, text=True,
+                            timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr
     assert (result.stdout + result.stderr).split() == ["0.1.0", "3"]  # Pybricks' build prints to stderr

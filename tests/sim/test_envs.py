@@ -97,11 +97,12 @@ def test_a_lap_returns_one_and_clears_the_threshold():
     env = gym.make("brickrl/LineFollow-v0").unwrapped
     total, steps, info = _run(env, env.heuristic)
     assert info["lap"] and 1500 < steps < 3000
-    assert total == pytest.approx(info["progress"]) and total >= gym.spec("brickrl/LineFollow-v0").reward_threshold
+    assert total == pytest.approx(info["progress"])
+    assert total >= gym.spec("brickrl/LineFollow-v0").reward_threshold
 
 
-@pytest.mark.xfail(reason="the truth counts circling as progress until its fix (progress from the last look on the line) is merged",
-                   strict=False)
+@pytest.mark.xfail(reason="the truth counts circling as progress until its fix (progress from the last "
+                          "look on the line) is merged", strict=False)
 def test_circling_earns_nothing():
     env = gym.make("brickrl/LineFollow-v0").unwrapped
     total, steps, info = _run(env, lambda obs: line_follow.LEFT, limit=3000)
@@ -162,7 +163,8 @@ def test_unknown_reset_options_are_refused_by_name(env_id):
         env.reset(seed=0, options={"start": 1})
 
 
-@pytest.mark.parametrize("env_id, pose", [("brickrl/LineFollow-v0", None), ("brickrl/BeaconSeek-v0", (600.0, 500.0, 0.3)),
+@pytest.mark.parametrize("env_id, pose", [("brickrl/LineFollow-v0", None),
+                                          ("brickrl/BeaconSeek-v0", (600.0, 500.0, 0.3)),
                                           ("brickrl/Walker-v0", (500.0, 300.0, 0.0))])
 def test_a_start_pose_is_where_the_episode_starts(env_id, pose):
     env = gym.make(env_id).unwrapped
@@ -206,7 +208,8 @@ def test_stepping_out_of_an_episode_raises(env_id):
         if term:
             break
     assert term
-    with pytest.raises(RuntimeError, match=r"the episode has terminated \((lap|crashed|off mat)\); call reset\(\)"):
+    ended = r"the episode has terminated \((lap|crashed|off mat)\); call reset\(\)"
+    with pytest.raises(RuntimeError, match=ended):
         env.step(0)
     env.reset(seed=1)
     env.step(0)
@@ -247,7 +250,8 @@ def test_a_beacon_frame_shows_the_walls_the_beacon_and_the_heading():
     assert (image[200, 125 + 20] == frames.HEADING).all()  # the heading points along +x: to the right
     env.reset(seed=0, options={"pose": (500.0, 800.0, math.pi / 2)})
     turned = env.render()
-    assert (turned[200 - 20, 125] == frames.HEADING).all() and not (turned[200, 125 + 20] == frames.HEADING).all()
+    assert (turned[200 - 20, 125] == frames.HEADING).all()
+    assert not (turned[200, 125 + 20] == frames.HEADING).all()
     assert _count(turned, frames.ROBOT) > 20
 
 
@@ -296,7 +300,8 @@ def test_a_pickled_env_continues_exactly_in_a_new_process(tmp_path):
     path.write_bytes(pickle.dumps(env))
     code = ("import pickle, sys, json; env = pickle.load(open(sys.argv[1], 'rb')); "
             "print(json.dumps([env.step(i % 3)[4]['x'] for i in range(50)]))")
-    result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                            timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == str([env.step(i % 3)[4]["x"] for i in range(50)]).replace("'", '"')
 

@@ -110,7 +110,8 @@ class SimEnv(gym.Env):
             self.sim.world.set_pose(*pose)
             obs = self._place()
             if self.sim.episode_over():
-                raise ValueError("pose {} ends the episode at once ({})".format(pose, self._why(self.sim.info())))
+                raise ValueError("pose {} ends the episode at once ({})".format(
+                    pose, self._why(self.sim.info())))
         info = self.sim.info()
         self._ended = False
         self._on_reset(info)

@@ -14,7 +14,8 @@ Observation Space:
     the side it was last seen on (``heading_bins``, ``distance_bins`` change it).
 
 Starting State:
-    A random pose clear of the walls and away from the beacon, facing any way; or ``reset(options={"pose": (x_mm, y_mm, theta_rad)})``.
+    A random pose clear of the walls and away from the beacon, facing any way; or
+    ``reset(options={"pose": (x_mm, y_mm, theta_rad)})``.
 
 Reward:
     +10 on arrival, -0.1 per step, and ``-crash_cost`` (default 10) for hitting a wall.

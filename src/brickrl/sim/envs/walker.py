@@ -40,8 +40,8 @@ References:
     Learning", Sections 3.1, 5.1 and 6.
 """
 
-from gymnasium import spaces
 import numpy as np
+from gymnasium import spaces
 
 from brickrl.core.tasks.walker import ACTION_NAMES, PauseGait
 
