@@ -131,7 +131,8 @@ def main(argv=None):
 def describe(r):
     """One line of a task's figures."""
     if r["task"] == "beacon":
-        return "beacon: after {:,} training steps ({:.0f} s), {} of 10 greedy episodes arrive, {} crash".format(
+        line = "beacon: after {:,} training steps ({:.0f} s), {} of 10 greedy episodes arrive ({} crash)"
+        return line.format(
             r["trained_steps"], r["train_wall_s"], r["greedy_arrivals_of_10"], r["greedy_crashes_of_10"])
     first = r["first_greedy_lap_train_steps"]
     first = "after {:,} training steps".format(first) if first else "none"
