@@ -89,14 +89,16 @@ def line_follow(steps, every, seed, stop_at_lap):
             "evals": watch.evals}
 
 
-def beacon(steps, seed):
-    env, probe = gym.make("brickrl/BeaconSeek-v0"), gym.make("brickrl/BeaconSeek-v0")
+def beacon(steps, seed, crash_cost):
+    options = {} if crash_cost is None else {"crash_cost": crash_cost}
+    env, probe = gym.make("brickrl/BeaconSeek-v0", **options), gym.make("brickrl/BeaconSeek-v0", **options)
     model = PPO("MlpPolicy", env, seed=seed, device="cpu")
     start = time.perf_counter()
     model.learn(steps)
     wall = time.perf_counter() - start
     episodes = [greedy_episode(model, probe, EVAL_SEED + i) for i in range(10)]
-    return {"task": "beacon", "trained_steps": model.num_timesteps,
+    return {"task": "beacon", "crash_cost": env.unwrapped.sim.task.crash_cost,
+            "trained_steps": model.num_timesteps,
             "greedy_arrivals_of_10": sum(bool(info["arrived"]) for info, *_ in episodes),
             "greedy_crashes_of_10": sum(bool(info["crashed"]) for info, *_ in episodes),
             "mean_greedy_steps": sum(e[1] for e in episodes) / 10.0, "train_wall_s": round(wall, 1)}
@@ -110,6 +112,7 @@ def main(argv=None):
                         help="line-follow: steps between greedy tests")
     parser.add_argument("--stop-at-lap", action="store_true",
                         help="line-follow: stop training at the first greedy lap")
+    parser.add_argument("--crash-cost", type=float, help="beacon: the wall's cost (default: the env's)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1,
                         help="torch threads (1 is fastest for these small nets)")
@@ -120,7 +123,7 @@ def main(argv=None):
     if args.task in ("line-follow", "both"):
         results.append(line_follow(args.steps, args.eval_every, args.seed, args.stop_at_lap))
     if args.task in ("beacon", "both"):
-        results.append(beacon(args.steps, args.seed))
+        results.append(beacon(args.steps, args.seed, args.crash_cost))
     if args.json:
         print(json.dumps(results, indent=1))
         return
@@ -131,9 +134,10 @@ def main(argv=None):
 def describe(r):
     """One line of a task's figures."""
     if r["task"] == "beacon":
-        line = "beacon: after {:,} training steps ({:.0f} s), {} of 10 greedy episodes arrive ({} crash)"
-        return line.format(
-            r["trained_steps"], r["train_wall_s"], r["greedy_arrivals_of_10"], r["greedy_crashes_of_10"])
+        line = "beacon (crash cost {:g}): after {:,} training steps ({:.0f} s), {} of 10 greedy episodes " \
+            "arrive ({} crash)"
+        return line.format(r["crash_cost"], r["trained_steps"], r["train_wall_s"], r["greedy_arrivals_of_10"],
+                           r["greedy_crashes_of_10"])
     first = r["first_greedy_lap_train_steps"]
     first = "after {:,} training steps".format(first) if first else "none"
     per_lap = ", {:.0f} steps a lap".format(r["mean_greedy_lap_steps"]) if r["mean_greedy_lap_steps"] else ""
