@@ -20,8 +20,9 @@ Starting State:
 Reward:
     +10 on arrival, -0.1 per step, and ``-crash_cost`` (default 10) for hitting a wall.
     The core task's default ``crash_cost`` of 1 (10 step costs) makes crashing at once
-    the best return an agent finds early: Stable-Baselines3's PPO learned exactly that
-    (0 of 10 arrivals); at 10 a crash costs as much as an arrival pays and PPO arrives.
+    a better return than a long search, and Stable-Baselines3's PPO can settle on it
+    (0 of 10 greedy arrivals in some runs); at 10 a crash costs as much as an arrival
+    pays, and PPO arrived in every run measured (``benchmarks/sb3_check.py``).
 
 Episode End:
     Terminated on arrival (close to the beacon and facing it, ``BeaconSim.arrived``)
