@@ -16,7 +16,7 @@ from interpreters import micropython, micropython_v111, python35, run
 
 from brickrl.experiments.export import _module_file, needed_modules
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(sys.executable).parent
 INTERPRETERS = {"micropython": micropython, "v1.11-32bit": micropython_v111, "cpython-3.5.3": python35}
 # What each target's old interpreter must import: the pybricks target's modules under
