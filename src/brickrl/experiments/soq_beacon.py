@@ -75,12 +75,7 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     if episodes < test_every * window:
         raise ValueError("episodes must be at least {} (a window of {} greedy tests, one every {}), "
                          "got {}".format(test_every * window, window, test_every, episodes))
-    jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
-    for name, agent, params in AGENTS:
-        jobs += [(name, RunConfig("beacon", agent, episodes=episodes, seed=s, params=params,
-                                  test_every=test_every, store="full"))
-                 for s in range(seeds)]
-    grouped = run_all(jobs, out_dir, workers)
+    grouped = run_all(_jobs(seeds, episodes, test_every), out_dir, workers)
     period_s = task_spec("beacon").defaults()["period_ms"] / 1000.0
     cost = preset(COST)
     out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window,
@@ -102,6 +97,27 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
             entry["paper_saves"] = {"save_minutes": paper_min, "reach": clock["reach"],
                                     "robot_minutes_per_episode": clock["robot_minutes_per_episode"]}
         out["agents"][name] = entry
+    _at_equal_time(out, seeds_clock, paper_clock)
+    from .report import report
+
+    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    out["plot"] = plot_curves(out, os.path.join(out_dir, PLOT))
+    return out
+
+
+def _jobs(seeds, episodes, test_every):
+    """The heuristic's runs and every agent's, over the seeds: the paper's whole-table saves."""
+    jobs = [("heuristic", RunConfig("beacon", registry.HEURISTIC, episodes=5, seed=s)) for s in range(seeds)]
+    for name, agent, params in AGENTS:
+        jobs += [(name, RunConfig("beacon", agent, episodes=episodes, seed=s, params=params,
+                                  test_every=test_every, store="full"))
+                 for s in range(seeds)]
+    return jobs
+
+
+def _at_equal_time(out, seeds_clock, paper_clock):
+    """Each agent's windowed arrival rate at the robot time where the shortest training
+    ends, under the cost preset and under the paper's own save times."""
     t = _equal_time(seeds_clock)
     if t is not None:
         out["equal_time_minutes"] = t
@@ -113,11 +129,6 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
         for name, seeds in paper_clock.items():
             out["agents"][name]["paper_saves"]["arrival_at_equal_time"] = describe(
                 [rate_at(s[1], s[2], t) for s in seeds])
-    from .report import report
-
-    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
-    out["plot"] = plot_curves(out, os.path.join(out_dir, PLOT))
-    return out
 
 
 def _final(runs):
