@@ -271,3 +271,21 @@ def test_fuzz_of_run_files_and_foreign_stores(tmp_path):
     assert figures["foreign"] == 12 and figures["foreign_accepted"] == 0
     # It exercised both outcomes: refused loads, and resumes that ran to the end.
     assert figures["evaluate_refused"] > 0 and figures["resume_exit_0"] + figures["resume_refused_then_accepted"] > 0
+
+
+def test_a_run_written_before_a_setting_existed_still_loads_and_resumes(tmp_path, monkeypatch):
+    import dataclasses
+
+    from brickrl.experiments.trainer import evaluate
+
+    run = tmp_path / "old"
+    # An earlier brickrl, which had no "engine" setting, wrote the run (its file and its identity).
+    with monkeypatch.context() as m:
+        m.setattr(RunConfig, "to_dict", lambda self: {k: v for k, v in dataclasses.asdict(self).items()
+                                                      if k != "engine"})
+        train(RunConfig("beacon", "q-learning", episodes=2), str(run), show_progress=False)
+    assert "engine" not in json.loads((run / "config.json").read_text())
+    train(RunConfig("beacon", "q-learning", episodes=4), str(run), resume=True, show_progress=False)
+    assert "engine" not in json.loads((run / "config.json").read_text())
+    assert json.loads((run / "summary.json").read_text())["train_episodes"] == 4
+    assert evaluate(str(run), episodes=1)["episodes"] == 1

@@ -255,7 +255,7 @@ def report(source, out):
     from brickrl.experiments.report import report as make_report
 
     summary = make_report(source, out)
-    click.echo("{} groups reported in {}".format(len(summary["groups"]), os.path.abspath(out)))
+    click.echo("{} reported in {}".format(plural(len(summary["groups"]), "group"), os.path.abspath(out)))
 
 
 @click.command()
@@ -344,7 +344,7 @@ def _echo_lab(result):
             ", ".join(f["kind"] for f in e["flags"]) or "-"))
     for kind, episodes in result["flagged"].items():
         if episodes:
-            click.echo("{}: {} episodes ({})".format(kind, len(episodes), ", ".join(
+            click.echo("{}: {} ({})".format(kind, plural(len(episodes), "episode"), ", ".join(
                 "{} {}".format(m, e) for e, m in episodes)))
             first = next(e for e in result["episodes"] if [e["episode"], e["mode"]] == episodes[0])
             flag = next(f for f in first["flags"] if f["kind"] == kind)

@@ -77,7 +77,7 @@ def read_config(run_dir):
     for k, v in meta.items():
         if not isinstance(v, str):
             raise RunDamaged("{}: {} must be a string, got {!r}".format(path, k, v))
-    check_identity(run_dir, config, meta.get("identity"))
+    check_identity(run_dir, data, meta.get("identity"))
     return config, meta
 
 
@@ -98,21 +98,25 @@ def check_dir(run_dir, config, resume):
             run_dir, ", ".join(changed), ", ".join("{!r} not {!r}".format(saved.get(k), wanted[k]) for k in changed)))
 
 
-def settings_hash(config):
-    """A hash of the settings a run cannot change on resume (``resumable`` ones excluded)."""
-    data = {k: v for k, v in config.to_dict().items() if k not in resumable()}
+def settings_hash(data):
+    """A hash of the settings a run cannot change on resume (``resumable`` ones excluded),
+    over the ``RunConfig`` keys that ``data`` (a config dict as written) holds: a setting
+    added in a later version, absent from an older run's file, does not change it."""
+    fields = set(RunConfig.__dataclass_fields__) - set(resumable())
+    data = {k: v for k, v in data.items() if k in fields}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def new_identity(config):
     """A run's identity: unique (so that a store copied from another run is recognised)
     and bound to its settings (so that a config.json changed after training is)."""
-    return "{}-{}".format(uuid.uuid4().hex, settings_hash(config))
+    return "{}-{}".format(uuid.uuid4().hex, settings_hash(config.to_dict()))
 
 
-def check_identity(run_dir, config, identity):
-    """Refuse a ``config.json`` whose settings are not those its identity was made from."""
-    if identity is not None and identity.rsplit("-", 1)[-1] != settings_hash(config):
+def check_identity(run_dir, data, identity):
+    """Refuse a ``config.json`` (``data``, as read) whose settings are not those its
+    identity was made from."""
+    if identity is not None and identity.rsplit("-", 1)[-1] != settings_hash(data):
         raise RunDamaged("{}: its settings are not the ones the run was trained with (they changed after "
                          "training)".format(os.path.join(run_dir, "config.json")))
 
@@ -129,7 +133,13 @@ def prepare_dir(run_dir, config, resume, meta):
         # Until it completes again, the run must not look complete.
         os.remove(os.path.join(run_dir, "summary.json"))
     atomic_json(os.path.join(run_dir, "status.json"), {"status": "running"})
-    atomic_json(config_path, dict(config.to_dict(), **meta))
+    data = config.to_dict()
+    if resume:
+        # The file keeps the keys it was written with (its identity's hash is over them);
+        # only what a resume may change is updated.
+        data = dict(read_json(config_path, "a run configuration"))
+        data.update((k, getattr(config, k)) for k in resumable())
+    atomic_json(config_path, dict(data, **meta))
     return rows
 
 

@@ -306,8 +306,11 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
             summary["store_write_calls"] = store.write_calls
             summary["agent_updates"] = run.agent.updates
     except BaseException as e:
+        # Ctrl-C (KeyboardInterrupt, or click's Abort) carries no message: name what it was.
+        why = "interrupted (resume with --resume)" if isinstance(e, KeyboardInterrupt) else (
+            str(e) or type(e).__name__)
         if run_dir is not None and os.path.isfile(os.path.join(run_dir, "status.json")):
-            atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": str(e)})
+            atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": why})
         if db:
             db.fail_run(run_id, "{}: {}".format(type(e).__name__, e))
         raise
