@@ -262,7 +262,7 @@ def report(source, out):
 @click.argument("name")
 @click.option("--seeds", default=None, type=click.IntRange(min=1), help="Seeds (default per reproduction).")
 @click.option("--out", default=None, help="Output folder (default out/reproduce-NAME).")
-@click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run.")
+@click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run (soq-beacon: at least 20, a full window of greedy tests).")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
 @friendly
 def reproduce(name, seeds, out, episodes, as_json):
