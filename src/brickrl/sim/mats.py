@@ -57,8 +57,17 @@ class Mat:
         self.height = self.rows * self.mm_per_px
         self.name = name
         self.track = track
+        if track is not None:
+            track.mat = self
         self.walls = walls
         self.cache_key = None  # a built-in mat's digest: its blurred images are cached on disk
+
+    def __reduce_ex__(self, protocol):
+        """A built-in mat is copied (pickled) by its name: ``make_mat`` rebuilds it, from the
+        disk cache, so a simulator or env copy carries no image."""
+        if self.cache_key is not None and self.name in MAT_NAMES:
+            return make_mat, (self.name,)
+        return object.__reduce_ex__(self, protocol)
 
     def contains(self, x, y, margin=0.0):
         """Whether (x, y) in mm lies on the mat, at least ``margin`` mm inside its edges."""

@@ -47,6 +47,7 @@ class Track:
     """
 
     def __init__(self, points, bends, width, size, maps=True):
+        self.mat = None  # the mat it is drawn on, if any (set by ``mats.Mat``)
         self.points = np.asarray(points, dtype=float)
         self.bends = list(bends)
         self.width = float(width)
@@ -62,6 +63,13 @@ class Track:
             # Flat views: indexing one gives a Python float as fast as a list does.
             self._flat = (memoryview(self._arc.reshape(-1)), memoryview(self._dist.reshape(-1)))
 
+
+    def __reduce_ex__(self, protocol):
+        """The circuit of a built-in mat is copied as that mat's (``Mat.__reduce_ex__``):
+        its truth maps are rebuilt, not carried."""
+        if self.mat is not None and self.mat.cache_key is not None:
+            return getattr, (self.mat, "track")
+        return object.__reduce_ex__(self, protocol)
     def heading_at(self, i):
         """Direction of the line at point ``i``, in radians."""
         (x0, y0), (x1, y1) = self.points[i], self.points[(i + 1) % len(self.points)]

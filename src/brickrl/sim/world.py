@@ -50,6 +50,7 @@ class World:
         self.beacon_at = beacon
         self.timing = timing_profile(timing)
         self.radius_skid = bool(radius_skid)
+        self._footprint_mm = light.footprint_mm
         self._rows = mat.blurred_rows(light.footprint_mm)
         self._px = 1.0 / mat.mm_per_px
         self._n_rows, self._n_cols = mat.rows, mat.cols
@@ -60,6 +61,16 @@ class World:
         self._mm_per_deg = math.pi * r.wheel_diameter_mm / 360.0
         self.set_pose(mat.width / 2, mat.height / 2, 0.0)
 
+
+    def __getstate__(self):
+        """A copy (pickle) leaves out the blurred light map: the mat rebuilds it."""
+        state = dict(self.__dict__)
+        del state["_rows"]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._rows = self.mat.blurred_rows(self._footprint_mm)
     def set_pose(self, x, y, theta):
         """Place the robot (mm, mm, radians), motors stopped, encoders and clock at 0."""
         self.x, self.y, self.theta = float(x), float(y), float(theta)

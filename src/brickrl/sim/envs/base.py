@@ -16,15 +16,13 @@
   ``heuristic(obs)``, the hand-written policy, are on the env.
 - ``metadata["render_fps"]`` is the decision rate (1000 / ``period_ms``), so a
   recorded video plays in simulated real time.
-- A pickled env keeps its mat by name: the mat, the blurred light maps and the
-  track's truth maps are rebuilt on unpickling from the constructor's arguments
-  (``make_mat`` caches them within a process), the rest of the state is restored, and
-  the episode goes on exactly as it would have.
+- A pickled env keeps its mat by name: a built-in mat, its blurred light map and its
+  track's truth maps are rebuilt on unpickling (``Mat.__reduce_ex__``; ``make_mat``
+  caches them, in the process and on disk), the rest of the state is copied, and the
+  episode goes on exactly as it would have.
 """
 
-import io
 import math
-import pickle
 
 import gymnasium as gym
 import numpy as np
@@ -32,14 +30,9 @@ from gymnasium import spaces
 
 from brickrl.core.rng import Random
 
-from ..mats import Mat
-from ..track import Track
 from .frames import Frame
 
 RESET_OPTIONS = ("pose",)
-LARGE = 256
-"""A list, tuple or array of at least this many items in a simulator is one of its
-mat's read-only maps (its dynamic state is a handful of numbers)."""
 
 
 class SimEnv(gym.Env):
@@ -60,7 +53,6 @@ class SimEnv(gym.Env):
             raise ValueError("{} takes no seed: seed it with reset(seed=...), as Gymnasium envs are "
                              "seeded".format(type(self).__name__))
         self.render_mode = render_mode
-        self._options = dict(options)
         self.sim = self._make_sim(**options)
         self.metadata = dict(self.metadata, render_fps=1000.0 / self.sim.task.period_ms)
         self._rng = Random(0)
@@ -166,28 +158,10 @@ class SimEnv(gym.Env):
             return int(obs)
         return np.asarray(obs, dtype=np.float32)
 
-    # -- pickling: the mat by name ----------------------------------------------------
-
     def __getstate__(self):
-        state = dict(self.__dict__)
-        state["_frame"] = None
-        sim = state.pop("sim")
-        static = _static_parts(sim)
-        buffer = io.BytesIO()
-        pickler = pickle.Pickler(buffer, pickle.HIGHEST_PROTOCOL)
-        pickler.persistent_id = lambda obj: static.get(id(obj))
-        pickler.dump(sim)
-        state["sim_state"] = buffer.getvalue()
-        return state
-
-    def __setstate__(self, state):
-        state = dict(state)
-        data = state.pop("sim_state")
-        fresh = type(self)(render_mode=state["render_mode"], **state["_options"]).sim
-        unpickler = pickle.Unpickler(io.BytesIO(data))
-        unpickler.persistent_load = lambda path: _follow(fresh, path)
-        self.__dict__.update(state)
-        self.sim = unpickler.load()
+        """A copy (pickle) leaves out the renderer's cached image; the simulator copies its
+        mat by name (``Mat.__reduce_ex__``), so it carries no map."""
+        return dict(self.__dict__, _frame=None)
 
 
 def _pose(pose):
@@ -198,34 +172,3 @@ def _pose(pose):
     if not all(math.isfinite(v) for v in (x, y, theta)):
         raise ValueError("pose must be finite numbers, got {!r}".format(pose))
     return x, y, theta
-
-
-def _large(value):
-    if isinstance(value, np.ndarray):
-        return value.size >= LARGE
-    return isinstance(value, (list, tuple, bytes)) and len(value) >= LARGE
-
-
-def _static_parts(sim):
-    """id -> attribute path of each read-only part of ``sim`` made from its mat: the
-    ``Mat`` and ``Track`` objects and every large list or array, found by walking the
-    simulator's own objects (the world, the brick, the task)."""
-    found, seen, todo = {}, set(), [((), sim)]
-    while todo:
-        path, obj = todo.pop()
-        if id(obj) in seen:
-            continue
-        seen.add(id(obj))
-        for name, value in vars(obj).items():
-            where = path + (name,)
-            if isinstance(value, (Mat, Track)) or _large(value):
-                found.setdefault(id(value), where)
-            elif hasattr(value, "__dict__") and type(value).__module__.startswith("brickrl."):
-                todo.append((where, value))
-    return found
-
-
-def _follow(obj, path):
-    for name in path:
-        obj = getattr(obj, name)
-    return obj

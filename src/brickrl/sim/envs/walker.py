@@ -59,7 +59,6 @@ class WalkerEnv(SimEnv):
     def __init__(self, render_mode=None, pause=PAUSE, **options):
         self.gait = PauseGait(pause)
         super().__init__(render_mode, **options)
-        self._options["pause"] = pause
         self.observation_space = spaces.Box(-0.5, 0.5, shape=(self.sim.n_features,), dtype=np.float32)
         self.action_space = spaces.Discrete(self.sim.n_actions)
 
