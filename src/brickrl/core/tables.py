@@ -15,7 +15,28 @@ NO_ACTION = 255
 """Stored in place of an action index before a state's first update."""
 
 
-class QTable:
+class TriedMask:
+    """The tried-actions bitmask of a table (one bit per action, ``mask_bytes`` per state),
+    for SOQ's "explore an action not yet tried" (Section II.B); a table sets
+    ``track_tried``, ``tried`` and ``mask_bytes``."""
+
+    def mark_tried(self, state, action):
+        """Record that ``action`` was taken in ``state`` (nothing without the mask)."""
+        if self.track_tried:
+            self.tried[state * self.mask_bytes + (action >> 3)] |= 1 << (action & 7)
+
+    def is_tried(self, state, action):
+        """Whether ``action`` was taken in ``state`` (always False without the mask)."""
+        if not self.track_tried:
+            return False
+        return bool(self.tried[state * self.mask_bytes + (action >> 3)] & (1 << (action & 7)))
+
+    def untried(self, state):
+        """The actions not yet taken in ``state``, in index order."""
+        return [a for a in range(self.n_actions) if not self.is_tried(state, a)]
+
+
+class QTable(TriedMask):
     """One value per (state, action), |S| x |A| (SOQ paper, Fig. 1).
 
     Args:
@@ -59,21 +80,6 @@ class QTable:
         """max over actions of Q(state, action)."""
         start = state * self.n_actions
         return max(self.values[start:start + self.n_actions])
-
-    def mark_tried(self, state, action):
-        """Record that ``action`` was taken in ``state`` (nothing without the mask)."""
-        if self.track_tried:
-            self.tried[state * self.mask_bytes + (action >> 3)] |= 1 << (action & 7)
-
-    def is_tried(self, state, action):
-        """Whether ``action`` was taken in ``state`` (always False without the mask)."""
-        if not self.track_tried:
-            return False
-        return bool(self.tried[state * self.mask_bytes + (action >> 3)] & (1 << (action & 7)))
-
-    def untried(self, state):
-        """The actions not yet taken in ``state``, in index order."""
-        return [a for a in range(self.n_actions) if not self.is_tried(state, a)]
 
     def nbytes(self):
         """Packed size: one float32 per entry, plus the mask when it is kept."""
@@ -121,7 +127,7 @@ class QTable:
         return table
 
 
-class BestActionTable:
+class BestActionTable(TriedMask):
     """Per state: the best action found, its value, and which actions were tried.
 
     The SOQ paper's table (Xu, Wu, Zhao, Section II.B, Fig. 2): one action and one value
@@ -165,21 +171,6 @@ class BestActionTable:
         """Store ``action`` as the state's best, with its value."""
         self.actions[state] = action
         self.values[state] = value
-
-    def mark_tried(self, state, action):
-        """Record that ``action`` was taken in ``state``."""
-        if self.track_tried:
-            self.tried[state * self.mask_bytes + (action >> 3)] |= 1 << (action & 7)
-
-    def is_tried(self, state, action):
-        """Whether ``action`` was taken in ``state`` (always False without the mask)."""
-        if not self.track_tried:
-            return False
-        return bool(self.tried[state * self.mask_bytes + (action >> 3)] & (1 << (action & 7)))
-
-    def untried(self, state):
-        """The actions not yet taken in ``state``, in index order."""
-        return [a for a in range(self.n_actions) if not self.is_tried(state, a)]
 
     def nbytes(self):
         """Packed size: a float32 value and a one-byte action per state, plus the mask."""
