@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench figures pin clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,17 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/core_speed.py
+
+# The README's figures: every reproduction rerun at the README's sizes into docs/figures/NAME.json,
+# then the README's generated blocks rewritten from them (see src/brickrl/experiments/figures.py).
+# `make figures NAMES="soq-storage bench"` reruns only those; NAMES=none only rewrites the README.
+figures: $(VENV)/.installed-test
+	$(BIN)/python -m brickrl.experiments.figures $(if $(filter none,$(NAMES)),--render-only,$(NAMES))
+
+# The small seeded reproductions' pinned figures (tests/experiments/pinned_figures.json), updated on
+# purpose when a change is meant to move them: review the file's diff, then run `make figures`.
+pin: $(VENV)/.installed-test
+	BRICKRL_UPDATE_PINS=1 $(BIN)/python -m pytest -q tests/experiments/test_pinned_figures.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

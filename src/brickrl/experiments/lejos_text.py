@@ -8,9 +8,15 @@ action, then its value), from tables kept in doubles as a Java program keeps the
 ``java_double`` reproduces ``Double.toString`` (shortest round-trip digits; plain
 notation for 1e-3 <= |d| < 1e7, else ``d.dddE-n``); its sizes match OpenJDK 17 and 25
 on learned beacon tables byte for byte.
+
+The paper's two figures scale with the number of values alone (a table "8 times
+smaller" refreshes "8 times faster"), so each value costs it the same: the size of the
+whole table with every entry holding a learned double. brickrl's beacon runs leave
+untried entries at ``0.0`` (4 bytes, not about 19), so beside the file as learned,
+``text_refresh`` gives ``full_minutes``: every entry at the learned entries' mean
+length, an extrapolation from the written file, not a file written.
 """
 
-import random
 from decimal import Decimal
 
 from brickrl.core import Random, run_episode
@@ -41,17 +47,31 @@ def java_double(d):
     return minus + digits[0] + "." + (digits[1:] or "0") + "E" + str(point)
 
 
+def _entries(table):
+    """(bytes, learned) of each entry of ``table`` as leJOS text: a ``QTable``'s values
+    with their separator, a ``BestActionTable``'s "action value\n" per state."""
+    if hasattr(table, "actions"):
+        return [(len(str(a)) + len(java_double(v)) + 2, v != table.initial)
+                for a, v in zip(table.actions, table.values)]
+    return [(len(java_double(v)) + 1, v != table.initial) for v in table.values]
+
+
 def text_bytes(table):
     """Bytes of ``table`` (a ``QTable`` or ``BestActionTable``) written as leJOS text."""
-    if hasattr(table, "actions"):  # best-action: "action value\n" per state
-        return sum(len(str(a)) + len(java_double(v)) + 2 for a, v in zip(table.actions, table.values))
-    return sum(len(java_double(v)) + 1 for v in table.values)
+    return sum(n for n, _ in _entries(table))
 
 
 def learned_fraction(table):
     """The fraction of the table's values that learning has changed (the rest print as
     short initial values, so a young table's text is smaller than a trained one's)."""
     return sum(1 for v in table.values if v != table.initial) / float(len(table.values))
+
+
+def full_bytes(table):
+    """The text of ``table`` with every entry as long as its learned entries are on
+    average (None if none is learned): the file the paper's figures describe."""
+    learned = [n for n, changed in _entries(table) if changed]
+    return len(table.values) * sum(learned) / float(len(learned)) if learned else None
 
 
 def refresh_minutes(nbytes):
@@ -65,17 +85,18 @@ def text_refresh(make_agent, task, episodes, seed, max_steps):
     seeded as ``storage._run``; per baseline the text size after the last episode.
 
     Returns:
-        [{"agent", "strategy", "bytes", "minutes", "learned", "paper_minutes"}].
+        [{"agent", "strategy", "bytes", "minutes", "learned", "full_bytes", "full_minutes",
+        "paper_minutes"}]: ``full_*`` is ``full_bytes``, every entry learned.
     """
     out = []
     for name, strategy, paper in BASELINES:
-        if hasattr(task, "world"):
-            task.world.rng = random.Random(seed)
+        task.reseed(seed)
         starts = Random(seed + 1)
         agent = make_agent(name, Random(seed))
         for _ in range(episodes):
             run_episode(task, agent, starts, max_steps)
-        nbytes = text_bytes(agent.table)
+        nbytes, whole = text_bytes(agent.table), full_bytes(agent.table)
         out.append({"agent": name, "strategy": strategy, "bytes": nbytes, "minutes": refresh_minutes(nbytes),
-                    "learned": learned_fraction(agent.table), "paper_minutes": paper})
+                    "learned": learned_fraction(agent.table), "full_bytes": whole,
+                    "full_minutes": None if whole is None else refresh_minutes(whole), "paper_minutes": paper})
     return out

@@ -184,8 +184,10 @@ def format_report(result):
         lines.append(line)
     for t in result["lejos_text"]:
         lines.append("{} {} as leJOS text (Double.toString): {:.1f} KB, {:.2f} min per refresh at 20 KB/min "
-                     "after the last episode, {:.0%} of its values learned (paper: about {})".format(
+                     "after the last episode, {:.0%} of its values learned; every value learned: {} "
+                     "(paper: about {})".format(
                          t["agent"], t["strategy"], t["bytes"] / 1024.0, t["minutes"], t["learned"],
+                         "-" if t["full_minutes"] is None else "{:.2f} min".format(t["full_minutes"]),
                          t["paper_minutes"]))
     for name, ratio in sorted(result["ratios"].items()):
         text = "journal / whole rewrite, bytes per episode, {}: 1/{:.1f} over all episodes".format(

@@ -1,0 +1,302 @@
+"""The README's figures, regenerated: ``make figures`` (``python -m brickrl.experiments.figures``).
+
+Every figure the README quotes from a reproduction comes from one entry of ``FIGURES``:
+a reproduction of ``reproduce.REPRODUCTIONS`` (or another experiment) at the size the
+README states. ``make_figures`` reruns them and keeps each result in
+``docs/figures/NAME.json``; ``render`` rewrites the README's generated parts from those
+files, and ``tests/test_readme_figures.py`` fails when the README differs from what they
+render, so no figure is edited by hand:
+
+- a block ``<!-- figures: NAME VIEW -->`` ... ``<!-- /figures -->`` holds
+  ``VIEWS[VIEW](result)``; VIEW ``text`` (the default) is the reproduction's own text
+  summary, fenced, so a change to a reproduction's output needs only a rerun; several
+  NAMEs joined by commas give the view a list of results;
+- an inline value ``<!-- figure: NAME PATH SPEC -->...<!-- /figure -->`` holds
+  ``format(value, SPEC)`` of the result's value at PATH (keys and list indices joined
+  by ``/``; ``@seconds`` is the run's wall time and ``@load_1min`` the load when it ended, kept
+  apart from the result; SPEC
+  ``qD``: median [quartiles]); PATH ``=NAME:ARGS`` is ``figure_views.DERIVED[NAME]``, a
+  value computed from the results of one or more NAMEs joined by commas.
+
+A figure file is ``{"figure", "reproduction", "kwargs", "result", "run"}``: the result
+is deterministic (same code, same file); ``run`` (wall time, machine, when) is not, and
+nothing compares it. Figures marked ``machine_dependent`` (speeds) are measurements of
+the machine, not of the code.
+"""
+
+import argparse
+import json
+import os
+import platform
+import re
+import sys
+import tempfile
+import time
+
+FIGURES_DIR = os.path.join("docs", "figures")
+README = "README.md"
+
+
+class Figure:
+    """One figure file: ``run(**kwargs)`` of a reproduction, or of another experiment.
+
+    Args:
+        name: the file's name, ``docs/figures/NAME.json``.
+        reproduction: a name of ``reproduce.REPRODUCTIONS``, or None with ``run``.
+        kwargs: its arguments (the README's size); ``out_dir`` is a scratch folder.
+        run: for figures that are not reproductions, ``run(**kwargs)`` returns the result.
+        machine_dependent: speeds and times: a measurement of the machine that ran it.
+    """
+
+    def __init__(self, name, reproduction=None, kwargs=None, run=None, machine_dependent=False):
+        self.name = name
+        self.reproduction = reproduction
+        self.kwargs = dict(kwargs or {})
+        self.run = run
+        self.machine_dependent = machine_dependent
+
+    def compute(self):
+        """The result (JSON-ready) and the wall time it took, in seconds."""
+        start = time.time()
+        if self.run is not None:
+            result = self.run(**self.kwargs)
+        else:
+            from .reproduce import REPRODUCTIONS
+
+            reproduction, _ = REPRODUCTIONS[self.reproduction]
+            with tempfile.TemporaryDirectory() as scratch:
+                result = reproduction(out_dir=os.path.join(scratch, self.name), **self.kwargs)
+        return result, time.time() - start
+
+    def text(self, result):
+        """The reproduction's own text summary of ``result``."""
+        if self.reproduction is None:
+            raise ValueError("figure {} is not a reproduction: name a view".format(self.name))
+        from .reproduce import REPRODUCTIONS
+
+        return REPRODUCTIONS[self.reproduction][1](result)
+
+
+def _storage_grid(episodes=200, seed=0):
+    """The storage experiment on the toy grid seen by 1000-state x 8-action agents
+    (``storage.Embedded``): the beacon task's table size on a task that visits about a
+    dozen states an episode."""
+    from brickrl.core import UntriedFirst
+    from brickrl.core.toy_tasks import Grid
+
+    from .storage import Embedded, registry_agents, storage_experiment
+
+    make = registry_agents(1000, 8, alpha=0.3, gamma=0.95, epsilon=UntriedFirst(0.2, 0.99, 0.02))
+    return storage_experiment(make, Embedded(Grid(), 1000, 8), episodes=episodes, seed=seed)
+
+
+def _line_facts():
+    """The simulated line follower's physical floor: the circuit's length, the Roverbot's
+    speed at its forward power, and the fewest decisions a lap driven entirely forward
+    can take."""
+    import math
+
+    from brickrl.sim import LineFollowSim
+
+    sim = LineFollowSim()
+    robot = sim.world.robot
+    left, right = sim.task.commands[0]
+    deg_s = robot.motors.speeds(left, right)[0]
+    speed = deg_s / 360.0 * math.pi * robot.wheel_diameter_mm
+    length = sim.track.length
+    return {"circuit_mm": length, "forward_power": left, "forward_mm_s": speed, "period_ms": sim.task.period_ms,
+            "floor_decisions": length / (speed * sim.task.period_ms / 1000.0)}
+
+
+def _bench(steps=30000):
+    from .bench import measure
+
+    return measure(steps)
+
+
+FIGURES = {f.name: f for f in (
+    Figure("vamplew-line", "vamplew-line"),
+    Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}),
+    Figure("vamplew-walk", "vamplew-walk"),
+    Figure("soq-storage-50", "soq-storage"),
+    Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}),
+    Figure("soq-storage-300", "soq-storage", {"seeds": 3, "episodes": 300}),
+    Figure("soq-storage-3000", "soq-storage", {"seeds": 3, "episodes": 3000}),
+    Figure("storage-grid", run=_storage_grid),
+    Figure("line-facts", run=_line_facts),
+    Figure("bench", run=_bench, machine_dependent=True),
+)}
+"""name -> the figure; the README says each one's size where it quotes it."""
+
+
+def path_of(name, figures_dir=FIGURES_DIR):
+    return os.path.join(figures_dir, name + ".json")
+
+
+def dumps(doc):
+    """A figure file's text: sorted keys, so the same result gives the same bytes."""
+    return json.dumps(doc, indent=1, sort_keys=True) + "\n"
+
+
+def make_figures(names=None, figures_dir=FIGURES_DIR, say=print):
+    """Rerun ``names`` (default: every figure) and write their files; returns the names."""
+    names = list(names or FIGURES)
+    for name in names:
+        _figure(name)
+    os.makedirs(figures_dir, exist_ok=True)
+    for name in names:
+        figure = FIGURES[name]
+        say("figure {}: running {}".format(name, figure.reproduction or figure.run.__name__.strip("_")))
+        result, seconds = figure.compute()
+        doc = {"figure": name, "reproduction": figure.reproduction, "kwargs": figure.kwargs,
+               "machine_dependent": figure.machine_dependent, "result": result,
+               "run": {"seconds": seconds, "python": platform.python_version(), "machine": platform.machine(),
+                       "cpus": os.cpu_count(), "load_1min": _load(), "ended_utc": time.strftime(
+                           "%Y-%m-%dT%H:%M:%SZ", time.gmtime())}}
+        with open(path_of(name, figures_dir), "w") as f:
+            f.write(dumps(doc))
+        say("figure {}: {:.0f} s, {}".format(name, seconds, path_of(name, figures_dir)))
+    return names
+
+
+def _load():
+    try:
+        return os.getloadavg()[0]
+    except OSError:
+        return None
+
+
+def _figure(name):
+    if name not in FIGURES:
+        from .names import unknown_name
+
+        raise unknown_name("figure", name, FIGURES)
+    return FIGURES[name]
+
+
+def load(name, figures_dir=FIGURES_DIR):
+    """A figure file, as written by ``make_figures``."""
+    _figure(name)
+    path = path_of(name, figures_dir)
+    if not os.path.exists(path):
+        raise ValueError("{} is missing: run make figures".format(path))
+    with open(path) as f:
+        return json.load(f)
+
+
+def value_at(doc, path):
+    """The value at ``path`` (keys and indices joined by ``/``) of a figure file's result;
+    ``@KEY`` is ``KEY`` of how it ran (``seconds``, its wall time; ``load_1min``)."""
+    if path.startswith("@"):
+        if path[1:] not in doc["run"]:
+            raise ValueError("figure {} has no {} (run: {})".format(doc["figure"], path, ", ".join(sorted(doc["run"]))))
+        return doc["run"][path[1:]]
+    value = doc["result"]
+    for key in path.split("/"):
+        try:
+            value = value[int(key)] if isinstance(value, list) else value[key]
+        except (KeyError, IndexError, ValueError, TypeError):
+            raise ValueError("figure {} has no {} (at {!r})".format(doc["figure"], path, key))
+    return value
+
+
+def formatted(value, spec):
+    """``value`` by a format spec; ``qD`` writes a ``stats.describe`` dict as median
+    [quartiles] with D digits; None is "-"."""
+    from .figure_views import quartiles
+
+    if value is None:
+        return "-"
+    if re.match(r"q\d$", spec):
+        return quartiles(value, int(spec[1:]))
+    return format(value, spec) if spec else str(value)
+
+
+def inline_value(docs, path):
+    """The value an inline marker names: ``path`` in the (first) figure file, or, for
+    ``=NAME:ARG:...``, ``DERIVED[NAME](args, *results)``."""
+    if not path.startswith("="):
+        return value_at(docs[0], path)
+    from .figure_views import DERIVED
+
+    name, *args = path[1:].split(":")
+    if name not in DERIVED:
+        from .names import unknown_name
+
+        raise unknown_name("derived figure", name, DERIVED)
+    try:
+        return DERIVED[name](args, *[d["result"] for d in docs])
+    except (KeyError, IndexError, TypeError, ValueError) as e:
+        raise ValueError("derived figure {} of {} failed: {!r}".format(
+            path, ",".join(d["figure"] for d in docs), e))
+
+
+BLOCK = re.compile(r"(<!-- figures: ([^ >]+)(?: ([^ >]+))? -->\n)(.*?)(<!-- /figures -->)", re.S)
+INLINE = re.compile(r"(<!-- figure: ([^ >]+) ([^ >]+)(?: ([^ >]+))? -->)(.*?)(<!-- /figure -->)")
+
+
+def render(text, figures_dir=FIGURES_DIR):
+    """``text`` (the README) with every generated block and inline value rewritten from
+    the figure files."""
+    from .figure_views import VIEWS
+
+    cache = {}
+
+    def doc(name):
+        if name not in cache:
+            cache[name] = load(name, figures_dir)
+        return cache[name]
+
+    def block(m):
+        names, view = m.group(2).split(","), m.group(3) or "text"
+        if view not in VIEWS:
+            from .names import unknown_name
+
+            raise unknown_name("figure view", view, VIEWS)
+        docs = [doc(n) for n in names]
+        body = VIEWS[view](docs if len(docs) > 1 else docs[0])
+        return m.group(1) + body.rstrip("\n") + "\n" + m.group(5)
+
+    def inline(m):
+        docs = [doc(n) for n in m.group(2).split(",")]
+        return m.group(1) + formatted(inline_value(docs, m.group(3)), m.group(4) or "") + m.group(6)
+
+    return INLINE.sub(inline, BLOCK.sub(block, text))
+
+
+def quoted(text):
+    """The figure names the text's blocks and inline values use."""
+    names = set()
+    for m in BLOCK.finditer(text):
+        names.update(m.group(2).split(","))
+    for m in INLINE.finditer(text):
+        names.update(m.group(2).split(","))
+    return names
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m brickrl.experiments.figures", description=(
+        "Rerun the README's figures into docs/figures/NAME.json and rewrite the README's generated parts."))
+    parser.add_argument("names", nargs="*", help="Figures to rerun (default: all); {}.".format(", ".join(FIGURES)))
+    parser.add_argument("--render-only", action="store_true", help="Only rewrite the README from the files.")
+    parser.add_argument("--readme", default=README)
+    parser.add_argument("--dir", default=FIGURES_DIR, help="Where the figure files are.")
+    args = parser.parse_args(argv)
+    try:
+        if not args.render_only:
+            make_figures(args.names, args.dir)
+        with open(args.readme) as f:
+            text = f.read()
+        new = render(text, args.dir)
+    except ValueError as e:
+        print("error: {}".format(e), file=sys.stderr)
+        return 2
+    if new != text:
+        with open(args.readme, "w") as f:
+            f.write(new)
+    print("{}: {}".format(args.readme, "rewritten" if new != text else "unchanged"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""The README's figures are the figure files' (``experiments.figures``): none edited by hand."""
+
+import json
+import os
+
+import pytest
+
+from brickrl.experiments import figures
+from brickrl.experiments.figures import FIGURES, dumps, load, main, quoted, render
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+README = os.path.join(ROOT, "README.md")
+FIGURES_DIR = os.path.join(ROOT, "docs", "figures")
+
+
+def _readme():
+    with open(README) as f:
+        return f.read()
+
+
+def test_the_readme_is_what_the_figure_files_render():
+    text = _readme()
+    assert render(text, FIGURES_DIR) == text, (
+        "a README figure differs from docs/figures: run make figures (or, for a README edit, "
+        "python -m brickrl.experiments.figures --render-only)")
+
+
+def test_every_figure_file_is_of_the_size_its_entry_says_and_the_readme_quotes_them_all():
+    names = quoted(_readme())
+    assert names == set(FIGURES), "every figure file is quoted, and only those"
+    for name, figure in FIGURES.items():
+        doc = load(name, FIGURES_DIR)
+        assert (doc["figure"], doc["reproduction"], doc["kwargs"]) == (name, figure.reproduction, figure.kwargs), (
+            "docs/figures/{}.json was made with other settings: run make figures {}".format(name, name))
+        assert doc["machine_dependent"] == figure.machine_dependent
+
+
+@pytest.mark.parametrize("name", ["line-facts", "storage-grid"])
+def test_a_cheap_figure_rerun_gives_its_file_exactly(name):
+    result, _ = FIGURES[name].compute()
+    assert json.loads(json.dumps(result)) == load(name, FIGURES_DIR)["result"], (
+        "{} moved: run make figures {}".format(name, name))
+
+
+def _write(tmp_path, name, result):
+    doc = {"figure": name, "reproduction": FIGURES[name].reproduction, "kwargs": FIGURES[name].kwargs,
+           "machine_dependent": False, "result": result, "run": {"seconds": 12.3}}
+    (tmp_path / (name + ".json")).write_text(dumps(doc))
+
+
+def test_blocks_and_inline_values_are_rewritten_from_the_files(tmp_path):
+    _write(tmp_path, "line-facts", {"floor_decisions": 1506.96, "nested": {"list": [0.5, {"x": 7}]}})
+    _write(tmp_path, "vamplew-line", {"heuristic_lap_steps": 2000.0})
+    _write(tmp_path, "bench", {"cartpole_random_steps_per_s": 100.0, "beacon_soq_steps_per_s": 250.0})
+    text = ("floor <!-- figure: line-facts floor_decisions ,.0f -->9<!-- /figure --> decisions, "
+            "<!-- figure: line-facts nested/list/1/x -->old<!-- /figure -->, "
+            "<!-- figure: line-facts @seconds .0f -->1<!-- /figure --> s, "
+            "x<!-- figure: line-facts,vamplew-line =floor-ratio .2f --><!-- /figure -->\n"
+            "<!-- figures: bench bench -->\nhand-edited\n<!-- /figures -->\n")
+    out = render(text, str(tmp_path))
+    assert out.startswith("floor <!-- figure: line-facts floor_decisions ,.0f -->1,507<!-- /figure --> decisions, "
+                          "<!-- figure: line-facts nested/list/1/x -->7<!-- /figure -->, "
+                          "<!-- figure: line-facts @seconds .0f -->12<!-- /figure --> s, "
+                          "x<!-- figure: line-facts,vamplew-line =floor-ratio .2f -->0.75<!-- /figure -->\n")
+    assert "hand-edited" not in out and "| beacon, SOQ learning (scalar engine) | 250 | 2.50 |" in out
+    assert render(out, str(tmp_path)) == out
+
+
+def test_a_figure_edited_by_hand_is_caught():
+    text = _readme()
+    start = text.index("<!-- figure: line-facts floor_decisions ,.0f -->") + len(
+        "<!-- figure: line-facts floor_decisions ,.0f -->")
+    edited = text[:start] + "1,495" + text[text.index("<!-- /figure -->", start):]
+    assert render(edited, FIGURES_DIR) != edited
+
+
+@pytest.mark.parametrize("text, message", [
+    ("<!-- figure: no-such x -->1<!-- /figure -->", "unknown figure 'no-such'"),
+    ("<!-- figure: line-facts no/such -->1<!-- /figure -->", "line-facts has no no/such"),
+    ("<!-- figure: line-facts =nope -->1<!-- /figure -->", "unknown derived figure 'nope'"),
+    ("<!-- figures: line-facts nope -->\n<!-- /figures -->", "unknown figure view 'nope'"),
+    ("<!-- figure: soq-beacon equal_time_minutes -->1<!-- /figure -->", "soq-beacon.json is missing"),
+])
+def test_a_wrong_marker_or_a_missing_file_is_one_line_naming_it(tmp_path, text, message):
+    _write(tmp_path, "line-facts", {"floor_decisions": 1.0})
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        render(text, str(tmp_path))
+
+
+def test_the_command_refuses_an_unknown_figure_with_exit_2(tmp_path, capsys):
+    readme = tmp_path / "README.md"
+    readme.write_text("nothing generated\n")
+    assert main(["no-such", "--readme", str(readme), "--dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown figure 'no-such'" in err
+    assert main(["line-facts", "--readme", str(readme), "--dir", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "line-facts.json").read_text())
+    assert doc["result"]["floor_decisions"] == pytest.approx(1506.96, abs=0.01)
+    assert set(doc["run"]) >= {"seconds", "ended_utc"} and figures.path_of("x", "d") == os.path.join("d", "x.json")
