@@ -97,3 +97,33 @@ def test_the_command_refuses_an_unknown_figure_with_exit_2(tmp_path, capsys):
     doc = json.loads((tmp_path / "line-facts.json").read_text())
     assert doc["result"]["floor_decisions"] == pytest.approx(1506.96, abs=0.01)
     assert set(doc["run"]) >= {"seconds", "ended_utc"} and figures.path_of("x", "d") == os.path.join("d", "x.json")
+
+
+GENERATED_SECTIONS = ("### Simulator speed", "### Reproductions", "## Storage", "## The walking task")
+"""README sections whose tables are all reproduction (or bench) figures."""
+
+
+def _sections(text):
+    """{heading: body} of the README's sections, each up to the next heading of any level."""
+    out, heading = {}, None
+    for line in text.splitlines():
+        if line.startswith("#"):
+            heading = line
+            out[heading] = []
+        elif heading:
+            out[heading].append(line)
+    return out
+
+
+def test_every_table_of_the_figure_sections_is_generated():
+    sections = _sections(_readme())
+    for heading in GENERATED_SECTIONS:
+        inside, hand = False, []
+        for line in sections[heading]:
+            if line.startswith("<!-- figures: "):
+                inside = True
+            elif line == "<!-- /figures -->":
+                inside = False
+            elif line.startswith("| ") and not inside:
+                hand.append(line)
+        assert not hand, "{}: a table outside a generated block: {}".format(heading, hand[0])

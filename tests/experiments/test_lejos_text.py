@@ -4,7 +4,13 @@ import pytest
 
 from brickrl.core.tables import BestActionTable, QTable
 from brickrl.core.toy_tasks import Grid
-from brickrl.experiments.lejos_text import java_double, learned_fraction, refresh_minutes, text_bytes
+from brickrl.experiments.lejos_text import (
+    full_bytes,
+    java_double,
+    learned_fraction,
+    refresh_minutes,
+    text_bytes,
+)
 from brickrl.experiments.storage import format_report, registry_agents, storage_experiment
 
 # Printed by OpenJDK 17's Double.toString for these inputs.
@@ -47,6 +53,17 @@ def test_text_bytes_count_one_line_per_state():
     assert learned_fraction(q) == 1 / 6.0 and learned_fraction(best) == 0.5
 
 
+def test_the_full_table_puts_every_entry_at_the_learned_entries_mean_length():
+    q = QTable(2, 3)
+    assert full_bytes(q) is None  # nothing learned: no length to extrapolate from
+    q.set(0, 1, -0.066810410140496)  # 19 bytes with its separator
+    q.set(1, 2, 0.5)  # 4
+    assert full_bytes(q) == 6 * (19 + 4) / 2.0
+    best = BestActionTable(2, 3)
+    best.set_best(1, 2, 0.5)  # "2 0.5\n"
+    assert full_bytes(best) == 2 * 6
+
+
 def test_the_storage_report_gives_the_baselines_as_text_beside_the_paper():
     task = Grid()
     result = storage_experiment(registry_agents(task.n_states, task.n_actions, alpha=0.3), task, episodes=3)
@@ -54,6 +71,7 @@ def test_the_storage_report_gives_the_baselines_as_text_beside_the_paper():
     assert (full["agent"], full["strategy"], best["agent"], best["strategy"]) == (
         "q-learning", "full", "soq", "best-action")
     assert full["minutes"] == full["bytes"] / 20480.0 > 0 and 0 < full["learned"] < 1
+    assert full["full_minutes"] == full["full_bytes"] / 20480.0 > full["minutes"]
     report = format_report(result)
-    assert "(paper: about 8)" in report and "(paper: about 1)" in report
+    assert "(paper: about 8)" in report and "(paper: about 1)" in report and "every value learned" in report
 

@@ -54,6 +54,7 @@ SMALL = {
         "runs/*/lejos_text/*/bytes",
         "runs/*/lejos_text/*/learned",
         "runs/*/lejos_text/*/full_bytes",
+        "runs/*/lejos_text/*/pairs_tried",
     ]),
 }
 """name -> (small arguments, pinned paths): the headline figures of each reproduction."""

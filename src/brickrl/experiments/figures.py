@@ -4,19 +4,19 @@ Every figure the README quotes from a reproduction comes from one entry of ``FIG
 a reproduction of ``reproduce.REPRODUCTIONS`` (or another experiment) at the size the
 README states. ``make_figures`` reruns them and keeps each result in
 ``docs/figures/NAME.json``; ``render`` rewrites the README's generated parts from those
-files, and ``tests/test_readme_figures.py`` fails when the README differs from what they
-render, so no figure is edited by hand:
+files, and ``tests/experiments/test_figures.py`` fails when the README differs from what
+they render, so no figure is edited by hand:
 
 - a block ``<!-- figures: NAME VIEW -->`` ... ``<!-- /figures -->`` holds
-  ``VIEWS[VIEW](result)``; VIEW ``text`` (the default) is the reproduction's own text
-  summary, fenced, so a change to a reproduction's output needs only a rerun; several
-  NAMEs joined by commas give the view a list of results;
+  ``figure_views.VIEWS[VIEW](doc)``; VIEW ``text`` (the default) is the reproduction's
+  own text summary, fenced, so a change to a reproduction's output needs only a rerun;
+  several NAMEs joined by commas give the view a list of files;
 - an inline value ``<!-- figure: NAME PATH SPEC -->...<!-- /figure -->`` holds
   ``format(value, SPEC)`` of the result's value at PATH (keys and list indices joined
-  by ``/``; ``@seconds`` is the run's wall time and ``@load_1min`` the load when it ended, kept
-  apart from the result; SPEC
-  ``qD``: median [quartiles]); PATH ``=NAME:ARGS`` is ``figure_views.DERIVED[NAME]``, a
-  value computed from the results of one or more NAMEs joined by commas.
+  by ``/``); ``@KEY`` is ``KEY`` of how it ran (``@seconds``, its wall time); SPEC ``qD``
+  writes a ``stats.describe`` dict as median [quartiles]; PATH ``=NAME:ARGS`` is
+  ``figure_views.DERIVED[NAME]``, a value computed from one or more files (NAMEs joined
+  by commas).
 
 A figure file is ``{"figure", "reproduction", "kwargs", "result", "run"}``: the result
 is deterministic (same code, same file); ``run`` (wall time, machine, when) is not, and
@@ -46,14 +46,16 @@ class Figure:
         kwargs: its arguments (the README's size); ``out_dir`` is a scratch folder.
         run: for figures that are not reproductions, ``run(**kwargs)`` returns the result.
         machine_dependent: speeds and times: a measurement of the machine that ran it.
+        keep: ``keep(result)`` is what the file keeps (default: all of it).
     """
 
-    def __init__(self, name, reproduction=None, kwargs=None, run=None, machine_dependent=False):
+    def __init__(self, name, reproduction=None, kwargs=None, run=None, machine_dependent=False, keep=None):
         self.name = name
         self.reproduction = reproduction
         self.kwargs = dict(kwargs or {})
         self.run = run
         self.machine_dependent = machine_dependent
+        self.keep = keep or (lambda result: result)
 
     def compute(self):
         """The result (JSON-ready) and the wall time it took, in seconds."""
@@ -66,7 +68,7 @@ class Figure:
             reproduction, _ = REPRODUCTIONS[self.reproduction]
             with tempfile.TemporaryDirectory() as scratch:
                 result = reproduction(out_dir=os.path.join(scratch, self.name), **self.kwargs)
-        return result, time.time() - start
+        return self.keep(json.loads(json.dumps(result))), time.time() - start
 
     def text(self, result):
         """The reproduction's own text summary of ``result``."""
@@ -75,6 +77,15 @@ class Figure:
         from .reproduce import REPRODUCTIONS
 
         return REPRODUCTIONS[self.reproduction][1](result)
+
+
+def _storage_summaries(result):
+    """A storage result without its per-episode rows (megabytes at 3,000 episodes): each
+    run's summary, ratios and leJOS text stay."""
+    for experiment in result.get("runs", []) if "seeds" in result else [result]:
+        for run in experiment["runs"]:
+            run.pop("episodes", None)
+    return result
 
 
 def _storage_grid(episodes=200, seed=0):
@@ -118,11 +129,11 @@ FIGURES = {f.name: f for f in (
     Figure("vamplew-line", "vamplew-line"),
     Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}),
     Figure("vamplew-walk", "vamplew-walk"),
-    Figure("soq-storage-50", "soq-storage"),
-    Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}),
-    Figure("soq-storage-300", "soq-storage", {"seeds": 3, "episodes": 300}),
-    Figure("soq-storage-3000", "soq-storage", {"seeds": 3, "episodes": 3000}),
-    Figure("storage-grid", run=_storage_grid),
+    Figure("soq-storage-50", "soq-storage", keep=_storage_summaries),
+    Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}, keep=_storage_summaries),
+    Figure("soq-storage-300", "soq-storage", {"seeds": 3, "episodes": 300}, keep=_storage_summaries),
+    Figure("soq-storage-3000", "soq-storage", {"seeds": 3, "episodes": 3000}, keep=_storage_summaries),
+    Figure("storage-grid", run=_storage_grid, keep=_storage_summaries),
     Figure("line-facts", run=_line_facts),
     Figure("bench", run=_bench, machine_dependent=True),
 )}

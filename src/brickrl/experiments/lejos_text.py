@@ -86,17 +86,41 @@ def text_refresh(make_agent, task, episodes, seed, max_steps):
 
     Returns:
         [{"agent", "strategy", "bytes", "minutes", "learned", "full_bytes", "full_minutes",
-        "paper_minutes"}]: ``full_*`` is ``full_bytes``, every entry learned.
+        "states_acted", "pairs_tried", "paper_minutes"}]: ``full_*`` is ``full_bytes``,
+        every entry learned; ``states_acted`` and ``pairs_tried`` count the states the
+        agent acted in and the (state, action) pairs it took (a value never taken stays
+        at its initial value).
     """
     out = []
     for name, strategy, paper in BASELINES:
         task.reseed(seed)
         starts = Random(seed + 1)
         agent = make_agent(name, Random(seed))
+        acted = _Acted(task)
         for _ in range(episodes):
-            run_episode(task, agent, starts, max_steps)
+            run_episode(acted, agent, starts, max_steps)
         nbytes, whole = text_bytes(agent.table), full_bytes(agent.table)
         out.append({"agent": name, "strategy": strategy, "bytes": nbytes, "minutes": refresh_minutes(nbytes),
                     "learned": learned_fraction(agent.table), "full_bytes": whole,
-                    "full_minutes": None if whole is None else refresh_minutes(whole), "paper_minutes": paper})
+                    "full_minutes": None if whole is None else refresh_minutes(whole),
+                    "states_acted": len(set(s for s, _ in acted.pairs)), "pairs_tried": len(acted.pairs),
+                    "paper_minutes": paper})
     return out
+
+
+class _Acted:
+    """Passes a task through, noting each (state, action) an agent takes."""
+
+    def __init__(self, task):
+        self.task = task
+        self.pairs = set()
+        self.state = None
+
+    def reset(self, rng):
+        self.state = self.task.reset(rng)
+        return self.state
+
+    def step(self, action):
+        self.pairs.add((self.state, action))
+        self.state, reward, terminated = self.task.step(action)
+        return self.state, reward, terminated

@@ -88,7 +88,9 @@ def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
 
     Fields: ``runs`` per seed, each ``storage_experiment``'s result (per strategy and
     episode: bytes, write calls, simulated seconds per cost preset; ``ratios`` of the
-    journal to the whole rewrite), and ``table_bytes`` of Q-learning and SOQ.
+    journal to the whole rewrite; ``lejos_text``: the two baselines' tables as leJOS
+    text, as learned and with every value learned, beside the paper's 8 and 1 minutes),
+    and ``table_bytes`` of Q-learning and SOQ.
     """
     from .storage import registry_agents, storage_experiment
 
