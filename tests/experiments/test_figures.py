@@ -51,7 +51,8 @@ def _write(tmp_path, name, result):
 def test_blocks_and_inline_values_are_rewritten_from_the_files(tmp_path):
     _write(tmp_path, "line-facts", {"floor_decisions": 1506.96, "nested": {"list": [0.5, {"x": 7}]}})
     _write(tmp_path, "vamplew-line", {"heuristic_lap_steps": 2000.0})
-    _write(tmp_path, "bench", {"cartpole_random_steps_per_s": 100.0, "beacon_soq_steps_per_s": 250.0})
+    _write(tmp_path, "bench", {"cartpole_random_steps_per_s": 100.0, "beacon_soq_steps_per_s": 250.0,
+                               "beacon_vs_cartpole": 2.5})
     text = ("floor <!-- figure: line-facts floor_decisions ,.0f -->9<!-- /figure --> decisions, "
             "<!-- figure: line-facts nested/list/1/x -->old<!-- /figure -->, "
             "<!-- figure: line-facts @seconds .0f -->1<!-- /figure --> s, "

@@ -22,7 +22,10 @@ def quartiles(stats, digits=0):
 
 
 def span(values, digits=0, fmt=None):
-    """``a`` or ``a-b`` (min-max) of ``values``, as numbers with ``digits`` or by ``fmt``."""
+    """``a`` or ``a-b`` (min-max) of ``values``, as numbers with ``digits`` or by ``fmt``;
+    "-" if a value is missing."""
+    if None in values:
+        return "-"
     write = fmt or (lambda v: number(v, digits))
     low, high = write(min(values)), write(max(values))
     return low if low == high else "{}-{}".format(low, high)
@@ -43,21 +46,25 @@ def _table(head, rows, right_from=1):
 
 
 BENCH_ROWS = (
-    ("CartPole-v1, random policy (reference)", "cartpole_random_steps_per_s"),
-    ("line-follow, linear Sarsa learning (scalar engine)", "line_follow_linear_sarsa_steps_per_s"),
-    ("beacon, SOQ learning (scalar engine)", "beacon_soq_steps_per_s"),
-    ("line-follow, batch of {n} seeds (`--engine batch`)", "batch_line_follow_steps_per_s"),
-    ("beacon, batch of {n} seeds (`--engine batch`)", "batch_beacon_steps_per_s"),
-    ("a default `brickrl train line-follow --agent linear-sarsa`, end to end", "train_line_follow_steps_per_s"),
+    # (label, steps/s key, ratio key as bench.measure names it)
+    ("CartPole-v1, random policy (reference)", "cartpole_random_steps_per_s", None),
+    ("line-follow, linear Sarsa learning (scalar engine)", "line_follow_linear_sarsa_steps_per_s",
+     "line_follow_vs_cartpole"),
+    ("beacon, SOQ learning (scalar engine)", "beacon_soq_steps_per_s", "beacon_vs_cartpole"),
+    ("line-follow, batch of {n} seeds (`--engine batch`)", "batch_line_follow_steps_per_s",
+     "batch_line_follow_vs_cartpole"),
+    ("beacon, batch of {n} seeds (`--engine batch`)", "batch_beacon_steps_per_s", "batch_beacon_vs_cartpole"),
+    ("a default `brickrl train line-follow --agent linear-sarsa`, end to end", "train_line_follow_steps_per_s",
+     "train_line_follow_vs_cartpole"),
 )
 
 
 def bench(doc):
-    """``brickrl bench --json`` as the README's table: steps/s and the ratio to CartPole."""
+    """``brickrl bench --json`` as the README's table: steps/s and bench's own ratio to
+    CartPole (the end-to-end train is against the larger of two references around it)."""
     r = doc["result"]
-    ref = r["cartpole_random_steps_per_s"]
-    rows = [(label.format(n=r.get("batch_n")), number(r[key]), "{:.2f}".format(r[key] / ref))
-            for label, key in BENCH_ROWS if key in r]
+    rows = [(label.format(n=r.get("batch_n")), number(r[key]), "{:.2f}".format(r[ratio] if ratio else 1.0))
+            for label, key, ratio in BENCH_ROWS if key in r]
     return _table(("workload", "steps/s", "x CartPole"), rows)
 
 
@@ -169,7 +176,7 @@ def _journal_ratio(args, result):
     """1/N: the journal's bytes per episode over the whole rewrite's, for agent
     ``args[0]`` over ``args[1]`` ("all_episodes" or "after_first"), as a range over seeds."""
     agent, which = args
-    results = result["runs"] if "runs" in result and "ratios" not in result else [result]
+    results = result["runs"] if "seeds" in result else [result]  # reproduce's seeds, or one experiment
     return span([1 / r["ratios"][agent][which] for r in results], fmt="1/{:.0f}".format)
 
 
