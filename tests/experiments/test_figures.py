@@ -128,3 +128,9 @@ def test_every_table_of_the_figure_sections_is_generated():
             elif line.startswith("| ") and not inside:
                 hand.append(line)
         assert not hand, "{}: a table outside a generated block: {}".format(heading, hand[0])
+
+
+def test_a_file_older_than_its_reproductions_output_asks_for_a_rerun(tmp_path):
+    _write(tmp_path, "vamplew-walk", {"settings": {}})  # what format_walk no longer finds
+    with pytest.raises(ValueError, match='does not fit view text .*make figures NAMES="vamplew-walk"'):
+        render("<!-- figures: vamplew-walk -->\n<!-- /figures -->", str(tmp_path))

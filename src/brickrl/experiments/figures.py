@@ -265,7 +265,12 @@ def render(text, figures_dir=FIGURES_DIR):
 
             raise unknown_name("figure view", view, VIEWS)
         docs = [doc(n) for n in names]
-        body = VIEWS[view](docs if len(docs) > 1 else docs[0])
+        try:
+            body = VIEWS[view](docs if len(docs) > 1 else docs[0])
+        except (KeyError, IndexError, TypeError) as e:
+            # A reproduction whose output changed, against a file made before: rerun it.
+            raise ValueError("figure {} does not fit view {} ({!r}): run make figures NAMES=\"{}\"".format(
+                m.group(2), view, e, " ".join(names)))
         return m.group(1) + body.rstrip("\n") + "\n" + m.group(5)
 
     def inline(m):
