@@ -1,0 +1,86 @@
+"""Which values of the beacon task's tables learning ever reaches, and what that does to
+the leJOS text refresh (README, Storage: "The paper's own flash figures").
+
+Run from the project root: ``python benchmarks/soq_table_coverage.py [SEED] [EPISODES,...]``
+(default seed 0, 300,3000,10000 episodes). It trains the two baselines of
+``soq-storage`` as ``lejos_text.text_refresh`` does (same seeding, doubles), plus
+Q-learning with the paper's untried-first exploration, and prints at each checkpoint
+the share of values tried and the refresh minutes as learned; then, for Q-learning at
+the last checkpoint, where the untried values are: the states never acted in by IR
+distance bin, and the untried actions of the other states by how often each was visited.
+"""
+
+import collections
+import sys
+
+sys.path.insert(0, "src")
+
+from brickrl.core import Random, run_episode  # noqa: E402
+from brickrl.experiments.lejos_text import full_bytes, learned_fraction, refresh_minutes, text_bytes  # noqa: E402
+from brickrl.experiments.storage import registry_agents  # noqa: E402
+from brickrl.experiments.taskview import make_task  # noqa: E402
+
+AGENTS = (("q-learning", "q-learning", {}), ("q-learning-untried", "q-learning", {"explore": "untried"}),
+          ("soq", "soq", {}))
+DISTANCE_BINS = 40
+"""The beacon task's default distance bins (0..100 in steps of 2.5): a state is
+``heading_bin * DISTANCE_BINS + distance_bin``, then two "not seen" states."""
+
+
+class Visits:
+    """Passes a task through, counting the visits of each state an agent acts in and
+    the (state, action) pairs it takes."""
+
+    def __init__(self, task):
+        self.task = task
+        self.visits = collections.Counter()
+        self.pairs = set()
+        self.state = None
+
+    def reset(self, rng):
+        self.state = self.task.reset(rng)
+        return self.state
+
+    def step(self, action):
+        self.visits[self.state] += 1
+        self.pairs.add((self.state, action))
+        self.state, reward, terminated = self.task.step(action)
+        return self.state, reward, terminated
+
+
+def main():
+    seed = int(sys.argv[1]) if len(sys.argv) > 1 else 0
+    checkpoints = [int(n) for n in sys.argv[2].split(",")] if len(sys.argv) > 2 else [300, 3000, 10000]
+    last = {}
+    for label, name, params in AGENTS:
+        task, options = make_task("beacon", seed)
+        task.reseed(seed)
+        watch = Visits(task)
+        agent = registry_agents(task.n_states, task.n_actions, alpha=0.2, gamma=0.95, epsilon=0.1,
+                                **params)(name, Random(seed))
+        starts, done = Random(seed + 1), 0
+        for checkpoint in checkpoints:
+            while done < checkpoint:
+                run_episode(watch, agent, starts, options["max_steps"])
+                done += 1
+            print("{:<19} {:>6} episodes: {:.1%} of values learned, {} states acted in, {:.2f} min as learned, "
+                  "{:.2f} with every value learned".format(
+                      label, done, learned_fraction(agent.table), len(watch.visits),
+                      refresh_minutes(text_bytes(agent.table)), refresh_minutes(full_bytes(agent.table))))
+        last[label] = (task, watch)
+    task, watch = last["q-learning"]
+    never = [s for s in range(task.n_states) if s not in watch.visits]
+    by_distance = collections.Counter(s % DISTANCE_BINS for s in never if s < task.n_states - 2)
+    print("q-learning after {} episodes: {} states never acted in ({} of them 'not seen'); by distance bin "
+          "(2.5 IR units each): {}".format(checkpoints[-1], len(never), sum(1 for s in never if s >= task.n_states - 2),
+                                          dict(sorted(by_distance.items()))))
+    untried = collections.Counter()
+    for state, n in watch.visits.items():
+        missing = sum(1 for a in range(task.n_actions) if (state, a) not in watch.pairs)
+        untried["1" if n == 1 else "2-4" if n < 5 else "5-19" if n < 20 else "20+"] += missing
+    print("untried actions of the states acted in, by the state's visits: {} (total {})".format(
+        dict(untried), sum(untried.values())))
+
+
+if __name__ == "__main__":
+    main()
