@@ -37,7 +37,7 @@ def test_each_bend_is_where_the_closed_circuit_turns():
 
 def test_vamplew_line_is_closed_wide_enough_and_never_crosses_itself():
     mat = make_mat("vamplew")
-    p = mat.track.points
+    p = np.array(mat.track.points)
     steps = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
     assert steps.max() < 5.0  # closed: the last point is next to the first
     (_, left), (_, right) = ROVERBOT.light_sensors["left"], ROVERBOT.light_sensors["right"]

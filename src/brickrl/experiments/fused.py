@@ -20,9 +20,8 @@ user's reward callable is called as the task calls it. The agent's generator
 steps are fused. The walker, the heuristic and a real robot keep the layered loop.
 """
 
+import contextlib
 import math
-
-import numpy as np
 
 from brickrl.core import checks
 from brickrl.core.features import TileCoder
@@ -75,12 +74,28 @@ def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
     agent.greedy = greedy_mode
     agent.reset_episode()
     obs = view.reset(rng)
+    # Only ``_Learner`` uses NumPy: a loop without it runs without importing NumPy.
+    numpy_used = loop is _line_follow_sarsa and not _inlined(view, agent)
     try:
-        with np.errstate(over="ignore", invalid="ignore"):  # Python floats overflow quietly too
+        with _numpy_quiet() if numpy_used else contextlib.nullcontext():
             total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
     finally:
         agent.greedy = False
     return {"return": total, "steps": steps, "terminated": terminated}
+
+
+def _numpy_quiet():
+    """NumPy's overflow warnings off: Python floats overflow quietly too."""
+    import numpy as np
+
+    return np.errstate(over="ignore", invalid="ignore")
+
+
+def _inlined(view, agent):
+    """Whether ``_line_follow_sarsa`` inlines the agent whole (raw readings, 3 actions,
+    a constant step size), with no ``_Learner``."""
+    return view.spec["kind"] == "raw" and not agent.step_size.counts and agent.table.n_features == 2 \
+        and agent.n_actions == 3
 
 
 def _motion(world, left, right, ms):
@@ -125,6 +140,8 @@ class _Learner:
     """
 
     def __init__(self, agent, coder):
+        import numpy as np
+
         self.agent = agent
         self.coder = coder
         approx = agent.table
@@ -158,6 +175,8 @@ class _Learner:
         return total
 
     def update(self, feat, action, reward, next_feat, next_action, terminated):
+        import numpy as np
+
         agent = self.agent
         if self.own:
             agent._update(self._dense(feat), action, reward, self._dense(next_feat), next_action, terminated)
@@ -236,7 +255,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     approx = agent.table
     n_actions = agent.n_actions
     gamma = agent.gamma
-    fast = raw and not agent.step_size.counts and approx.n_features == 2 and n_actions == 3
+    fast = _inlined(view, agent)
     lam, decay, accumulating = agent.lam, agent.gamma * agent.lam, agent.trace == "accumulating"
     alpha = agent.step_size(1)
     learner = None if fast else _Learner(agent, TileCoder.from_dict(view.spec["coder"]) if not raw else None)

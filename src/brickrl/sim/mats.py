@@ -13,13 +13,15 @@ tape about ``BLACK`` in the EV3's reflected-light mode. Built in:
 
 ``load_mat(path, width_cm, height_cm)`` reads a PNG (any image Pillow reads); its grey
 levels map linearly from BLACK (0) to WHITE (255).
+
+A mat keeps its image as bytes, one per pixel, row after row; the built-in mats come
+from the disk cache (``truth_cache``) or plain Python, so that a simulator starts
+without NumPy. ``reflectance`` gives the image as a NumPy array, for drawing.
 """
 
 import functools
 import math
 import os
-
-import numpy as np
 
 from . import truth_cache
 from .track import VAMPLEW_LAYOUT, turtle_track
@@ -45,14 +47,28 @@ class Mat:
     """
 
     def __init__(self, reflectance, mm_per_px=1.0, name="custom", track=None, walls=False):
+        import numpy as np
+
         reflectance = np.asarray(reflectance)
         if reflectance.ndim != 2 or min(reflectance.shape) < 2:
             raise ValueError("reflectance must be a 2-D image, got shape {}".format(reflectance.shape))
+        pixels = np.clip(reflectance, 0, 100).astype(np.uint8)
+        self._setup(pixels.tobytes(), pixels.shape, mm_per_px, name, track, walls)
+
+    @classmethod
+    def _of_pixels(cls, pixels, shape, name, track=None, walls=False):
+        """A built-in mat from its pixels (bytes-like, 0..100, row after row), at 1 mm per
+        pixel, without NumPy."""
+        mat = cls.__new__(cls)
+        mat._setup(pixels, shape, 1.0, name, track, walls)
+        return mat
+
+    def _setup(self, pixels, shape, mm_per_px, name, track, walls):
         if not mm_per_px > 0:
             raise ValueError("mm_per_px must be > 0, got {!r}".format(mm_per_px))
-        self.reflectance = np.clip(reflectance, 0, 100).astype(np.uint8)
+        self._pixels = bytes(pixels)
         self.mm_per_px = float(mm_per_px)
-        self.rows, self.cols = self.reflectance.shape
+        self.rows, self.cols = shape
         self.width = self.cols * self.mm_per_px
         self.height = self.rows * self.mm_per_px
         self.name = name
@@ -61,6 +77,13 @@ class Mat:
             track.mat = self
         self.walls = walls
         self.cache_key = None  # a built-in mat's digest: its blurred images are cached on disk
+
+    @property
+    def reflectance(self):
+        """The image, a read-only (rows, cols) NumPy array of uint8 (imports NumPy)."""
+        import numpy as np
+
+        return np.frombuffer(self._pixels, dtype=np.uint8).reshape(self.rows, self.cols)
 
     def __reduce_ex__(self, protocol):
         """A built-in mat is copied (pickled) by its name: ``make_mat`` rebuilds it, from the
@@ -78,24 +101,28 @@ class Mat:
         """The mat as a light sensor of spot radius ``footprint_mm`` sees it, one
         ``bytes`` row per pixel row (fast to index from Python)."""
         if self.cache_key is None:
-            data = self._blurred(footprint_mm)
+            data = memoryview(self._blurred(footprint_mm)).cast("B")
         else:
-            data = truth_cache.cached("blur", truth_cache.digest_of(self.cache_key, float(footprint_mm)),
-                                      {"image": (self.reflectance.shape, np.uint8)},
-                                      lambda: {"image": self._blurred(footprint_mm)})["image"]
-        return [bytes(row) for row in data]
+            image = truth_cache.cached("blur", truth_cache.digest_of(self.cache_key, float(footprint_mm)),
+                                       {"image": ("B", (self.rows, self.cols))},
+                                       lambda: {"image": self._blurred(footprint_mm)})["image"]
+            data = image.cast("B")
+        cols = self.cols
+        return [data[i:i + cols].tobytes() for i in range(0, self.rows * cols, cols)]
 
     def _blurred(self, footprint_mm):
+        import numpy as np
         from PIL import Image, ImageFilter
 
         image = Image.fromarray(self.reflectance)
         if footprint_mm > 0:
             # A Gaussian of sigma r/2 puts most of the weight inside the spot.
             image = image.filter(ImageFilter.GaussianBlur(footprint_mm / 2.0 / self.mm_per_px))
-        return np.asarray(image, dtype=np.uint8)
+        return np.ascontiguousarray(image, dtype=np.uint8)
 
     def to_png(self, path):
         """Save the mat as a greyscale PNG (white paper = 255), top edge up, to a path or file."""
+        import numpy as np
         from PIL import Image
 
         grey = (self.reflectance.astype(float) - BLACK) / (WHITE - BLACK) * 255
@@ -116,14 +143,17 @@ def make_mat(name):
 
 def _vamplew(margin=220.0):
     probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
-    low = probe.points.min(axis=0)
-    high = probe.points.max(axis=0)
+    low = [min(p[k] for p in probe.points) for k in (0, 1)]
+    high = [max(p[k] for p in probe.points) for k in (0, 1)]
     size = (float(math.ceil(high[0] - low[0] + 2 * margin)), float(math.ceil(high[1] - low[1] + 2 * margin)))
     start = (margin - low[0], margin - low[1])
     track = turtle_track(VAMPLEW_LAYOUT, start, 0.0, LINE_WIDTH_MM, size)
-    key = truth_cache.digest_of("vamplew", MAT_VERSION, track.points, LINE_WIDTH_MM, WHITE, BLACK, size)
+    key = truth_cache.digest_of("vamplew", MAT_VERSION, truth_cache.doubles(track.points), LINE_WIDTH_MM,
+                                WHITE, BLACK, size)
+    shape = (int(size[1]), int(size[0]))
 
     def draw():
+        import numpy as np
         from PIL import Image, ImageDraw
 
         image = Image.new("L", (int(size[0]), int(size[1])), WHITE)
@@ -133,21 +163,24 @@ def _vamplew(margin=220.0):
             pen.ellipse([x - r, y - r, x + r, y + r], fill=BLACK)
         return {"image": np.asarray(image, dtype=np.uint8)}
 
-    image = truth_cache.cached("mat", key, {"image": ((int(size[1]), int(size[0])), np.uint8)}, draw)["image"]
-    mat = Mat(image, 1.0, "vamplew", track=track)
+    image = truth_cache.cached("mat", key, {"image": ("B", shape)}, draw)["image"]
+    mat = Mat._of_pixels(image.cast("B"), shape, "vamplew", track=track)
     mat.cache_key = key
     return mat
 
 
 def _gradient(width=2000, height=600):
-    row = np.linspace(BLACK, WHITE, width)
-    mat = Mat(np.tile(row, (height, 1)), 1.0, "gradient")
-    mat.cache_key = truth_cache.digest_of("gradient", MAT_VERSION, mat.reflectance)
+    # np.linspace(BLACK, WHITE, width) as uint8 (i * step + start, the last value the
+    # stop), row after row.
+    step = (WHITE - BLACK) / (width - 1)
+    row = bytes([int(i * step + BLACK) for i in range(width - 1)] + [WHITE])
+    mat = Mat._of_pixels(row * height, (height, width), "gradient")
+    mat.cache_key = truth_cache.digest_of("gradient", MAT_VERSION, mat._pixels)
     return mat
 
 
 def _arena(width=2000, height=1600, floor=50):
-    mat = Mat(np.full((height, width), floor), 1.0, "arena", walls=True)
+    mat = Mat._of_pixels(bytes([floor]) * (width * height), (height, width), "arena", walls=True)
     mat.cache_key = truth_cache.digest_of("arena", MAT_VERSION, width, height, floor)
     return mat
 
@@ -161,6 +194,7 @@ def load_mat(path, width_cm, height_cm, mm_per_px=1.0):
     for name, value in (("width_cm", width_cm), ("height_cm", height_cm), ("mm_per_px", mm_per_px)):
         if not isinstance(value, (int, float)) or not value > 0 or not math.isfinite(value):
             raise ValueError("{} must be a positive number, got {!r}".format(name, value))
+    import numpy as np
     from PIL import Image, UnidentifiedImageError
 
     if not os.path.isfile(path):

@@ -6,14 +6,13 @@ the loop closes (for the ``vamplew`` layout it is large, about 0.94 m, so the cl
 circuit's bends are not the layout's: their places and turns are measured on it).
 ``locate`` answers, for a point on the mat, the nearest
 centerline position (arc length) and the distance to it, from maps precomputed per
-2 mm cell (NumPy arrays, a few MiB, cached on disk: ``truth_cache``), so it costs two
-lookups per call.
+2 mm cell (a few MiB), so it costs two lookups per call. The maps and a turtle
+circuit's geometry are built with NumPy once and cached on disk (``truth_cache``);
+a process that finds them there reads them without importing NumPy.
 """
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from . import truth_cache
 
@@ -26,6 +25,8 @@ VAMPLEW_LAYOUT = (
 SPACING_MM = 4.0
 CELL_MM = 2.0
 BAND_MM = 100.0
+GEOMETRY_VERSION = 1
+"""Bump when ``turtle_track``'s drawing changes: cached circuits then miss."""
 
 
 @dataclass(frozen=True)
@@ -36,7 +37,10 @@ class Bend:
 
 
 class Track:
-    """A closed centerline (an (N, 2) array of points in mm, ``SPACING_MM`` apart).
+    """A closed centerline: ``points``, a list of (x, y) in mm ``SPACING_MM`` apart,
+    ``seg_len`` and ``s`` (lists: each segment's length and the arc length at each
+    point) and ``length``; with maps, ``_arc`` and ``_dist`` are (rows, cols)
+    memoryviews of floats per ``CELL_MM`` cell and ``_flat`` the same flattened.
 
     Args:
         points: the closed polyline (first point not repeated at the end).
@@ -44,25 +48,22 @@ class Track:
         width: line width in mm.
         size: (width, height) of the mat in mm, for the lookup map.
         maps: build the lookup maps (a track only measured, never located on, needs none).
+        measured: (seg_len, s, length) when known (a cached circuit), else measured here.
     """
 
-    def __init__(self, points, bends, width, size, maps=True):
+    def __init__(self, points, bends, width, size, maps=True, measured=None):
         self.mat = None  # the mat it is drawn on, if any (set by ``mats.Mat``)
-        self.points = np.asarray(points, dtype=float)
+        self.points = [(float(x), float(y)) for x, y in points]
         self.bends = list(bends)
         self.width = float(width)
-        seg = np.diff(np.vstack([self.points, self.points[:1]]), axis=0)
-        self.seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)[:-1]])
-        self.length = float(self.seg_len.sum())
+        self.seg_len, self.s, self.length = measured if measured is not None else _measure(self.points)
         self._bend_ends = sorted(b.end for b in self.bends)
         if maps:
             self._arc, self._dist = truth_cache.load_or_build(
                 _truth_maps, self.points, self.s, self.length, size, (CELL_MM, BAND_MM))
             self._rows, self._cols = self._arc.shape
             # Flat views: indexing one gives a Python float as fast as a list does.
-            self._flat = (memoryview(self._arc.reshape(-1)), memoryview(self._dist.reshape(-1)))
-
+            self._flat = (self._arc.cast("B").cast("d"), self._dist.cast("B").cast("d"))
 
     def __reduce_ex__(self, protocol):
         """The circuit of a built-in mat is copied as that mat's (``Mat.__reduce_ex__``):
@@ -70,6 +71,7 @@ class Track:
         if self.mat is not None and self.mat.cache_key is not None:
             return getattr, (self.mat, "track")
         return object.__reduce_ex__(self, protocol)
+
     def heading_at(self, i):
         """Direction of the line at point ``i``, in radians."""
         (x0, y0), (x1, y1) = self.points[i], self.points[(i + 1) % len(self.points)]
@@ -97,11 +99,25 @@ class Track:
         return count
 
 
+def _measure(points):
+    """(seg_len, s, length) of a closed polyline, by NumPy (``length`` is its pairwise sum)."""
+    import numpy as np
+
+    p = np.asarray(points, dtype=float)
+    seg = np.diff(np.vstack([p, p[:1]]), axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    s = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+    return seg_len.tolist(), s.tolist(), float(seg_len.sum())
+
+
 def _truth_maps(points, s, length, size):
     """Per CELL_MM cell of the mat, at its centre: the arc length of the nearest point
     of the centerline (projected onto its segments) and the distance to it. Cells
     farther than BAND_MM from the line get (None, inf): there the robot has lost the
     line and its position along it means nothing."""
+    import numpy as np
+
+    points = np.asarray(points, dtype=float)
     cols = int(math.ceil(size[0] / CELL_MM))
     rows = int(math.ceil(size[1] / CELL_MM))
     arc = np.full((rows, cols), np.nan)
@@ -132,7 +148,38 @@ def _truth_maps(points, s, length, size):
 
 def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM, maps=True):
     """Build a closed ``Track`` from (straight, turn, radius) steps, starting at ``start``
-    facing ``heading`` (radians); ``maps``: see ``Track``."""
+    facing ``heading`` (radians); ``maps``: see ``Track``. The geometry is cached on disk
+    per layout, start, heading, spacing and NumPy build (``truth_cache``)."""
+    layout = tuple(tuple(float(v) for v in step) for step in layout)
+    start = (float(start[0]), float(start[1]))
+    heading, spacing = float(heading), float(spacing)
+    key = truth_cache.digest_of("turtle v{}".format(GEOMETRY_VERSION), layout, start, heading, spacing,
+                                truth_cache.numpy_fingerprint())
+    geometry = truth_cache.cached(
+        "track", key, {"points": ("d", (None, 2)), "seg_len": ("d", (None,)), "s": ("d", (None,))},
+        lambda: _turtle_geometry(layout, start, heading, spacing), check=_whole_geometry)
+    flat = geometry["points"].cast("B").cast("d").tolist()
+    meta = geometry["meta"]
+    bends = [Bend(*b) for b in meta["bends"]]
+    measured = (geometry["seg_len"].tolist(), geometry["s"].tolist(), meta["length"])
+    return Track(list(zip(flat[0::2], flat[1::2])), bends, width, size, maps, measured)
+
+
+def _whole_geometry(geometry):
+    """Whether a read circuit's parts agree (a file may hold anything)."""
+    meta, n = geometry["meta"], len(geometry["s"])
+    return (isinstance(meta, dict) and type(meta.get("length")) is float and n >= 3
+            and geometry["points"].shape[0] == n == len(geometry["seg_len"])
+            and isinstance(meta.get("bends"), list)
+            and all(isinstance(b, list) and len(b) == 3 and all(type(v) is float for v in b)
+                    for b in meta["bends"]))
+
+
+def _turtle_geometry(layout, start, heading, spacing):
+    """The circuit's points, their segments' lengths and arc lengths (NumPy arrays), and
+    under "meta" its length and bends (as ``Track`` and ``Bend`` take them)."""
+    import numpy as np
+
     x, y = start
     th = heading
     pts = [(x, y)]
@@ -175,5 +222,7 @@ def turtle_track(layout, start, heading, width, size, spacing=SPACING_MM, maps=T
     for first, last in corners:
         change = [headings[j % len(steps)] - headings[(j - 1) % len(steps)] for j in range(first, last)]
         turn = math.degrees(sum((c + math.pi) % (2 * math.pi) - math.pi for c in change))
-        bends.append(Bend(cum[first] * scale, cum[last] * scale, turn))
-    return Track(even, bends, width, size, maps)
+        bends.append(Bend(float(cum[first] * scale), float(cum[last] * scale), float(turn)))
+    seg_len, s, length = _measure(even)
+    return {"points": np.ascontiguousarray(even, dtype=float), "seg_len": np.array(seg_len),
+            "s": np.array(s), "meta": {"length": length, "bends": [[b.start, b.end, b.turn] for b in bends]}}

@@ -1,29 +1,39 @@
-"""Arrays a process would otherwise rebuild, kept on disk: the line's truth maps, the
-built-in mats' images and their sensor blur.
+"""Arrays a process would otherwise rebuild, kept on disk: the line's geometry and truth
+maps, the built-in mats' images and their sensor blur.
 
 Building the vamplew circuit's maps (``track._truth_maps``) takes about 0.3 s and
 drawing and blurring its mat about 0.08 s, more than a short run's learning, and every
-process (each sweep worker) did it. Each is saved once per content and version as an
-uncompressed ``.npz`` (NumPy arrays only, read with ``allow_pickle=False``) under the
-user's cache directory: ``$BRICKRL_CACHE_DIR``, else ``$XDG_CACHE_HOME/brickrl``, else
-``~/.cache/brickrl`` (the XDG base directory convention). A file's name and contents
-carry a digest of everything it depends on (for the maps: the points, their arc
-lengths, the mat size, the cell and band sizes, ``VERSION``); a file whose digest,
-names, shapes or types differ, or whose archive is damaged (the zip CRC), is ignored
-and rebuilt. A cache that cannot be written is skipped: the arrays are then built in
-memory, as before.
+process (each sweep worker) did it. Each is saved once per content and version under
+the user's cache directory: ``$BRICKRL_CACHE_DIR``, else ``$XDG_CACHE_HOME/brickrl``,
+else ``~/.cache/brickrl`` (the XDG base directory convention).
+
+A file is read without NumPy, so that a training process need not import it (0.1-0.3 s,
+more than the rest of its start): a line ``brickrl-cache 1``, a JSON header (kind,
+digest, each array's name, type code, shape and size, JSON values, the payload's size
+and CRC-32), then the arrays' raw little-endian bytes, which are handed out as
+memoryviews of that shape (indexing one gives a Python number). A file's name and
+header carry a digest of everything it depends on (for the maps: the points, their arc
+lengths, the mat size, the cell and band sizes, ``VERSION``); a file whose magic,
+digest, names, types, shapes or sizes differ from what is asked, whose payload is
+shorter or longer than its header says, or whose CRC-32 (the check zip archives use)
+fails, is ignored and rebuilt, never trusted. A cache that cannot be written is
+skipped: the arrays are then built in memory, as before, and handed out the same way.
 """
 
+import array
 import hashlib
+import json
 import math
 import os
-import tempfile
-import zipfile
-
-import numpy as np
+import sys
+import zlib
 
 VERSION = 1
 """Bump when the maps' meaning changes (``track._truth_maps``): old files then miss."""
+
+MAGIC = b"brickrl-cache 1\n"
+_MAX_HEADER = 1 << 20
+_ITEMSIZE = {"d": 8, "B": 1}  # float64 and uint8: what the simulator keeps
 
 
 def cache_dir():
@@ -35,52 +45,187 @@ def cache_dir():
     return os.path.join(base, "brickrl")
 
 
+def doubles(values):
+    """``values`` (numbers, or pairs of them) as a flat ``array('d')``: the bytes NumPy's
+    float64 array of them holds, so digests of either agree."""
+    flat = array.array("d")
+    for v in values:
+        if isinstance(v, (tuple, list)):
+            flat.extend(v)
+        else:
+            flat.append(v)
+    return flat
+
+
 def _digest(points, s, length, size, params):
     h = hashlib.sha256()
     h.update("truth-maps v{} {!r} {!r} {!r}".format(VERSION, float(length), tuple(map(float, size)),
                                                      tuple(map(float, params))).encode())
-    h.update(np.ascontiguousarray(points, dtype=float).tobytes())
-    h.update(np.ascontiguousarray(s, dtype=float).tobytes())
+    h.update(doubles(points).tobytes())
+    h.update(doubles(s).tobytes())
     return h.hexdigest()
-
-
-def cached(kind, digest, shapes, build):
-    """Arrays named as in ``shapes`` (name -> (shape, dtype)), from the cache file of
-    ``kind`` and ``digest`` when it holds them as expected, else ``build()`` (a dict of
-    them), saved for the next process."""
-    path = os.path.join(cache_dir(), "{}-{}.npz".format(kind, digest[:24]))
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if sorted(data.files) == sorted(list(shapes) + ["digest"]) and str(data["digest"]) == digest:
-                arrays = {name: data[name] for name in shapes}
-                if all(arrays[k].shape == shape and arrays[k].dtype == dtype
-                       for k, (shape, dtype) in shapes.items()):
-                    return arrays
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-        pass
-    arrays = build()
-    _save(path, dict(arrays, digest=np.array(digest)))
-    return arrays
 
 
 def digest_of(*parts):
-    """A digest of ``parts`` (text is encoded, arrays hashed by their bytes)."""
+    """A digest of ``parts`` (buffers such as bytes, ``array`` or NumPy arrays are hashed
+    by their bytes, anything else by its ``repr``)."""
     h = hashlib.sha256()
     for part in parts:
-        if isinstance(part, np.ndarray):
-            h.update(np.ascontiguousarray(part).tobytes())
-        else:
+        try:
+            view = memoryview(part)
+        except TypeError:
             h.update(repr(part).encode())
+        else:
+            h.update(view.tobytes())
     return h.hexdigest()
 
 
-def _save(path, arrays):
+def numpy_fingerprint():
+    """The installed NumPy's version file, unimported: a key part for what NumPy computes
+    (its SIMD ``hypot`` and ``arctan2`` differ from ``math``'s in the last bit), so that an
+    upgraded NumPy misses rather than reads another build's numbers."""
+    from importlib.machinery import PathFinder
+
+    spec = PathFinder.find_spec("numpy")
+    try:
+        with open(os.path.join(spec.submodule_search_locations[0], "version.py"), "rb") as f:
+            return hashlib.sha256(f.read()).hexdigest()
+    except (AttributeError, TypeError, IndexError, OSError):
+        return "unknown"
+
+
+def cached(kind, digest, shapes, build, check=None):
+    """Arrays named as in ``shapes`` (name -> (type code "d" or "B", shape; a dimension
+    None is free)), read from the cache file of ``kind`` and ``digest`` when it holds them
+    as expected, else from ``build()``, saved for the next process.
+
+    ``build`` returns a dict of those arrays (any C-ordered buffer of the type: NumPy
+    arrays, ``array``, bytes) and, under ``"meta"``, optional JSON values. Either way the
+    result is a dict of read-only memoryviews of the asked shapes (and ``"meta"``), so a
+    process gets the same objects from the disk as from a build. ``check(result)``, if
+    given, may refuse a read file (values of the wrong kind): it is then rebuilt."""
+    path = os.path.join(cache_dir(), "{}-{}.bin".format(kind, digest[:24]))
+    found = _read(path, kind, digest, shapes)
+    if found is not None and (check is None or check(found)):
+        return found
+    built = build()
+    header, payload = _encode(kind, digest, shapes, built)
+    _save(path, header, payload)
+    return _views(header, payload)
+
+
+def _encode(kind, digest, shapes, built):
+    entries, chunks = [], []
+    for name, (code, shape) in shapes.items():
+        view = memoryview(built[name])
+        if view.format not in (code, "<" + code, "=" + code) or view.itemsize != _ITEMSIZE[code]:
+            raise TypeError("cache {}: {} is {!r}, not {!r}".format(kind, name, view.format, code))
+        have = tuple(view.shape) if view.ndim else (len(view),)
+        if len(have) != len(shape) or any(s is not None and s != h for s, h in zip(shape, have)):
+            raise ValueError("cache {}: {} has shape {}, not {}".format(kind, name, have, shape))
+        data = view.tobytes()
+        if sys.byteorder != "little" and code != "B":
+            data = _swapped(data, code)
+        entries.append([name, code, list(have), len(data)])
+        chunks.append(data)
+    payload = b"".join(chunks)
+    header = {"kind": kind, "digest": digest, "arrays": entries, "meta": built.get("meta"),
+              "size": len(payload), "crc32": zlib.crc32(payload)}
+    return header, payload
+
+
+def _swapped(data, code):
+    values = array.array(code, data)
+    values.byteswap()
+    return values.tobytes()
+
+
+def _read(path, kind, digest, shapes):
+    """The file's views when it is whole and what is asked, else None."""
+    try:
+        with open(path, "rb") as f:
+            if f.read(len(MAGIC)) != MAGIC:
+                return None
+            line = f.readline(_MAX_HEADER)
+            if not line.endswith(b"\n"):
+                return None
+            header = json.loads(line)
+            if not _fits(header, kind, digest, shapes):
+                return None
+            if os.fstat(f.fileno()).st_size != len(MAGIC) + len(line) + header["size"]:
+                return None  # truncated, or more than the header declares
+            payload = f.read(header["size"])
+    except (OSError, ValueError, RecursionError):
+        return None
+    if len(payload) != header["size"] or zlib.crc32(payload) != header["crc32"]:
+        return None
+    if sys.byteorder != "little":
+        payload = b"".join(_swapped(chunk, code) if code != "B" else chunk
+                           for chunk, code in _chunks(header, payload))
+    return _views(header, payload)
+
+
+def _fits(header, kind, digest, shapes):
+    """Whether a parsed header describes the asked arrays, consistently."""
+    if not isinstance(header, dict) or header.get("kind") != kind or header.get("digest") != digest:
+        return False
+    entries, size, crc = header.get("arrays"), header.get("size"), header.get("crc32")
+    if not (isinstance(entries, list) and _is_int(size) and _is_int(crc) and len(entries) == len(shapes)):
+        return False
+    total = 0
+    for entry, (name, (code, shape)) in zip(entries, shapes.items()):
+        if not (isinstance(entry, list) and len(entry) == 4 and entry[0] == name and entry[1] == code):
+            return False
+        have, nbytes = entry[2], entry[3]
+        if not (isinstance(have, list) and len(have) == len(shape) and all(_is_int(h) for h in have)):
+            return False
+        if any(s is not None and s != h for s, h in zip(shape, have)):
+            return False
+        count = 1
+        for h in have:
+            count *= h
+        if nbytes != count * _ITEMSIZE[code]:
+            return False
+        total += nbytes
+    return total == size
+
+
+def _is_int(value):
+    return type(value) is int and value >= 0
+
+
+def _chunks(header, payload):
+    at = 0
+    for _, code, _, nbytes in header["arrays"]:
+        yield payload[at:at + nbytes], code
+        at += nbytes
+
+
+def _views(header, payload):
+    """Read-only memoryviews of each array over ``payload``, in its shape, and the meta."""
+    whole = memoryview(payload).toreadonly()
+    result = {"meta": header["meta"]}
+    at = 0
+    for name, code, shape, nbytes in header["arrays"]:
+        chunk = whole[at:at + nbytes]
+        # A shape with a zero cannot be cast to; such an array is flat and empty.
+        result[name] = chunk.cast(code, shape) if nbytes else chunk.cast(code)
+        at += nbytes
+    return result
+
+
+def _save(path, header, payload):
+    import tempfile
+
+    line = json.dumps(header, separators=(",", ":")).encode() + b"\n"
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as f:
-                np.savez(f, **arrays)
+                f.write(MAGIC)
+                f.write(line)
+                f.write(payload)
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)
@@ -91,10 +236,11 @@ def _save(path, arrays):
 
 def load_or_build(build, points, s, length, size, params):
     """The maps ``build(points, s, length, size)`` returns, from the cache when it holds
-    them; ``params`` are the builder's other constants (part of the digest)."""
+    them, as (rows, cols) memoryviews of floats; ``params`` are the builder's other
+    constants (part of the digest)."""
     cell = params[0]
     shape = (int(math.ceil(size[1] / cell)), int(math.ceil(size[0] / cell)))
     maps = cached("truth", _digest(points, s, length, size, params),
-                  {"arc": (shape, np.float64), "dist": (shape, np.float64)},
+                  {"arc": ("d", shape), "dist": ("d", shape)},
                   lambda: dict(zip(("arc", "dist"), build(points, s, length, size))))
     return maps["arc"], maps["dist"]
