@@ -3,6 +3,7 @@ build; damaged, truncated, foreign and hostile files refused and rebuilt."""
 
 import json
 import os
+import zlib
 
 import numpy as np
 import pytest
@@ -145,19 +146,47 @@ def test_a_damaged_file_is_rebuilt(cache, how):
     assert built == [1]
 
 
+def _no_build(*args):
+    raise AssertionError("the repaired file should have been read")
+
+
+def _maps_read(t):
+    return truth_cache.load_or_build(_no_build, t.points, t.s, t.length, SIZE,
+                                     (track_module.CELL_MM, track_module.BAND_MM))
+
+
 def test_a_damaged_truth_map_is_rebuilt(cache):
     _track()
     for name in _files(cache):
         (cache / name).write_bytes(_damage((cache / name).read_bytes(), "flip"))
     t = _track()
     _same_maps(t)
-    digest = truth_cache._digest(t.points, t.s, t.length, SIZE, (track_module.CELL_MM, track_module.BAND_MM))
-    shape = ("d", t._arc.shape)
+    arc, dist = _maps_read(t)  # repaired
+    assert arc.tobytes() == t._arc.tobytes() and dist.tobytes() == t._dist.tobytes()
 
-    def fail():
-        raise AssertionError("the repaired file should have been read")
 
-    truth_cache.cached("truth", digest, {"arc": shape, "dist": shape}, fail)  # repaired
+@pytest.mark.parametrize("change", ["swap", "past the end", "odd", "short runs"])
+def test_truth_runs_that_disagree_are_rebuilt(cache, change):
+    t = _track()
+    path = cache / _files(cache, "truth")[0]
+    data = path.read_bytes()
+    end = data.index(b"\n", len(truth_cache.MAGIC)) + 1
+    header = json.loads(data[len(truth_cache.MAGIC):end])
+    n_edges = header["arrays"][0][2][0]
+    edges = np.frombuffer(data[end:end + 8 * n_edges], dtype="<i8").copy()
+    if change == "swap":
+        edges[[3, 4]] = edges[[4, 3]]
+    elif change == "past the end":
+        edges[-1] = t._rows * t._cols + 1
+    elif change == "odd":
+        edges[-1] = edges[-2] + 1  # still ordered, but the runs no longer cover the values
+    else:
+        edges[1] -= 1
+    body = edges.tobytes() + data[end + 8 * n_edges:]
+    header["crc32"] = zlib.crc32(body)
+    path.write_bytes(truth_cache.MAGIC + json.dumps(header).encode() + b"\n" + body)
+    _same_maps(_track())
+    _maps_read(t)  # rewritten whole
 
 
 def _rewrite(path, change_header=None, raw_header=None):
@@ -257,12 +286,12 @@ def test_built_in_mats_and_their_blur_are_cached_the_same(cache):
     from brickrl.sim import mats
 
     fresh = mats._vamplew()
-    assert {p.split("-")[0] for p in _files(cache)} == {"truth", "mat", "track"}
+    assert {p.split("-")[0] for p in _files(cache)} == {"truth", "track"}  # its image when needed
     rows = fresh.blurred_rows(4.0)
     assert {p.split("-")[0] for p in _files(cache)} == {"truth", "mat", "blur", "track"}
     again = mats._vamplew()
-    np.testing.assert_array_equal(again.reflectance, fresh.reflectance)
     assert again.blurred_rows(4.0) == rows
+    np.testing.assert_array_equal(again.reflectance, fresh.reflectance)
     assert [bytes(r) for r in fresh._blurred(4.0)] == rows  # the cache holds what PIL computes
     for name in _files(cache):  # damage every file: each is rebuilt, the same
         (cache / name).write_bytes(b"\x00" * 64)

@@ -138,8 +138,8 @@ class BatchLineFollow:
         self.clip = sim.task.calibration.clip
         (f1, l1), (f2, l2) = rob.light_sensors["left"], rob.light_sensors["right"]
         self.truth_at = ((f1 + f2) / 2.0, (l1 + l2) / 2.0)
-        self.arc = track._arc.reshape(-1)
-        self.dist = track._dist.reshape(-1)
+        self.arc = np.asarray(track._arc).reshape(-1)
+        self.dist = np.asarray(track._dist).reshape(-1)
         self.t_rows, self.t_cols = track._rows, track._cols
         self.width, self.length = track.width, track.length
         self.mat_size = (world.mat.width, world.mat.height)

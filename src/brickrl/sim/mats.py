@@ -57,8 +57,8 @@ class Mat:
 
     @classmethod
     def _of_pixels(cls, pixels, shape, name, track=None, walls=False):
-        """A built-in mat from its pixels (bytes-like, 0..100, row after row), at 1 mm per
-        pixel, without NumPy."""
+        """A built-in mat from its pixels (bytes, 0..100, row after row, or a function
+        giving them when first needed), at 1 mm per pixel, without NumPy."""
         mat = cls.__new__(cls)
         mat._setup(pixels, shape, 1.0, name, track, walls)
         return mat
@@ -66,7 +66,9 @@ class Mat:
     def _setup(self, pixels, shape, mm_per_px, name, track, walls):
         if not mm_per_px > 0:
             raise ValueError("mm_per_px must be > 0, got {!r}".format(mm_per_px))
-        self._pixels = bytes(pixels)
+        # A simulator reads the blurred image (``blurred_rows``), so a built-in mat's own
+        # is read from the cache only when drawn or blurred anew.
+        self._pixels, self._load = (None, pixels) if callable(pixels) else (bytes(pixels), None)
         self.mm_per_px = float(mm_per_px)
         self.rows, self.cols = shape
         self.width = self.cols * self.mm_per_px
@@ -83,7 +85,14 @@ class Mat:
         """The image, a read-only (rows, cols) NumPy array of uint8 (imports NumPy)."""
         import numpy as np
 
-        return np.frombuffer(self._pixels, dtype=np.uint8).reshape(self.rows, self.cols)
+        return np.frombuffer(self.pixels(), dtype=np.uint8).reshape(self.rows, self.cols)
+
+    def pixels(self):
+        """The image as bytes, one per pixel (0..100), row after row from the bottom edge."""
+        if self._pixels is None:
+            self._pixels = self._load()
+            self._load = None
+        return self._pixels
 
     def __reduce_ex__(self, protocol):
         """A built-in mat is copied (pickled) by its name: ``make_mat`` rebuilds it, from the
@@ -143,8 +152,8 @@ def make_mat(name):
 
 def _vamplew(margin=220.0):
     probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
-    low = [min(p[k] for p in probe.points) for k in (0, 1)]
-    high = [max(p[k] for p in probe.points) for k in (0, 1)]
+    xs, ys = zip(*probe.points)
+    low, high = (min(xs), min(ys)), (max(xs), max(ys))
     size = (float(math.ceil(high[0] - low[0] + 2 * margin)), float(math.ceil(high[1] - low[1] + 2 * margin)))
     start = (margin - low[0], margin - low[1])
     track = turtle_track(VAMPLEW_LAYOUT, start, 0.0, LINE_WIDTH_MM, size)
@@ -163,8 +172,10 @@ def _vamplew(margin=220.0):
             pen.ellipse([x - r, y - r, x + r, y + r], fill=BLACK)
         return {"image": np.asarray(image, dtype=np.uint8)}
 
-    image = truth_cache.cached("mat", key, {"image": ("B", shape)}, draw)["image"]
-    mat = Mat._of_pixels(image.cast("B"), shape, "vamplew", track=track)
+    def pixels():
+        return truth_cache.cached("mat", key, {"image": ("B", shape)}, draw)["image"].tobytes()
+
+    mat = Mat._of_pixels(pixels, shape, "vamplew", track=track)
     mat.cache_key = key
     return mat
 
@@ -175,7 +186,7 @@ def _gradient(width=2000, height=600):
     step = (WHITE - BLACK) / (width - 1)
     row = bytes([int(i * step + BLACK) for i in range(width - 1)] + [WHITE])
     mat = Mat._of_pixels(row * height, (height, width), "gradient")
-    mat.cache_key = truth_cache.digest_of("gradient", MAT_VERSION, mat._pixels)
+    mat.cache_key = truth_cache.digest_of("gradient", MAT_VERSION, mat.pixels())
     return mat
 
 

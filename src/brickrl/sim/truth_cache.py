@@ -16,15 +16,23 @@ header carry a digest of everything it depends on (for the maps: the points, the
 lengths, the mat size, the cell and band sizes, ``VERSION``); a file whose magic,
 digest, names, types, shapes or sizes differ from what is asked, whose payload is
 shorter or longer than its header says, or whose CRC-32 (the check zip archives use)
-fails, is ignored and rebuilt, never trusted. A cache that cannot be written is
-skipped: the arrays are then built in memory, as before, and handed out the same way.
+fails, is ignored and rebuilt, never trusted. The CRC catches damage, not forgery: a
+file made to match is read as written (whoever can write the cache directory can as
+well write code on the path), but nothing comes out of any file but arrays of the asked
+types and shapes and JSON values, which their users check (``check``). A cache that
+cannot be written is skipped: the arrays are then built in memory, as before, and
+handed out the same way. The truth maps are kept as the runs of cells near the line
+(a third of them): 2.8 MB to read and check instead of 8.2 MB for the vamplew mat.
 """
 
 import array
+import functools
 import hashlib
+import itertools
 import json
 import math
 import os
+import struct
 import sys
 import zlib
 
@@ -33,7 +41,8 @@ VERSION = 1
 
 MAGIC = b"brickrl-cache 1\n"
 _MAX_HEADER = 1 << 20
-_ITEMSIZE = {"d": 8, "B": 1}  # float64 and uint8: what the simulator keeps
+_ITEMSIZE = {"d": 8, "B": 1, "q": 8}  # float64, uint8 and int64: what the simulator keeps
+_FAR = (struct.pack("d", float("nan")), struct.pack("d", float("inf")))  # a cell's (arc, dist) off the band
 
 
 def cache_dir():
@@ -48,13 +57,10 @@ def cache_dir():
 def doubles(values):
     """``values`` (numbers, or pairs of them) as a flat ``array('d')``: the bytes NumPy's
     float64 array of them holds, so digests of either agree."""
-    flat = array.array("d")
-    for v in values:
-        if isinstance(v, (tuple, list)):
-            flat.extend(v)
-        else:
-            flat.append(v)
-    return flat
+    try:
+        return array.array("d", values)
+    except TypeError:
+        return array.array("d", itertools.chain.from_iterable(values))
 
 
 def _digest(points, s, length, size, params):
@@ -80,6 +86,7 @@ def digest_of(*parts):
     return h.hexdigest()
 
 
+@functools.lru_cache(maxsize=1)
 def numpy_fingerprint():
     """The installed NumPy's version file, unimported: a key part for what NumPy computes
     (its SIMD ``hypot`` and ``arctan2`` differ from ``math``'s in the last bit), so that an
@@ -236,11 +243,41 @@ def _save(path, header, payload):
 
 def load_or_build(build, points, s, length, size, params):
     """The maps ``build(points, s, length, size)`` returns, from the cache when it holds
-    them, as (rows, cols) memoryviews of floats; ``params`` are the builder's other
-    constants (part of the digest)."""
+    them, as read-only (rows, cols) memoryviews of floats; ``params`` are the builder's
+    other constants (part of the digest).
+
+    Two thirds of the cells lie off the band around the line, (NaN, inf); a file keeps
+    only the runs of cells on it, a third of the bytes to read and check."""
     cell = params[0]
     shape = (int(math.ceil(size[1] / cell)), int(math.ceil(size[0] / cell)))
-    maps = cached("truth", _digest(points, s, length, size, params),
-                  {"arc": ("d", shape), "dist": ("d", shape)},
-                  lambda: dict(zip(("arc", "dist"), build(points, s, length, size))))
-    return maps["arc"], maps["dist"]
+    n = shape[0] * shape[1]
+
+    def runs():
+        import numpy as np
+
+        arc, dist = (np.ascontiguousarray(m, dtype=float).reshape(-1) for m in build(points, s, length, size))
+        near = ~(np.isnan(arc) & (dist == np.inf))
+        edges = np.flatnonzero(np.diff(np.concatenate([[False], near, [False]]).astype(np.int8)))
+        return {"edges": array.array("q", edges.tolist()), "arc": arc[near], "dist": dist[near]}
+
+    def whole(found):
+        edges, m = found["edges"], len(found["arc"])
+        return (len(edges) % 2 == 0 and len(found["dist"]) == m and (not edges or 0 <= edges[0] and edges[-1] <= n)
+                and all(a < b for a, b in zip(edges, edges[1:])) and sum(edges[1::2]) - sum(edges[0::2]) == m)
+
+    found = cached("truth", _digest(points, s, length, size, params),
+                   {"edges": ("q", (None,)), "arc": ("d", (None,)), "dist": ("d", (None,))}, runs, check=whole)
+    return tuple(_expand(found["edges"], found[name], far, n, shape) for name, far in zip(("arc", "dist"), _FAR))
+
+
+def _expand(edges, near, far, n, shape):
+    """A (rows, cols) read-only memoryview of ``n`` floats: ``far`` but in the runs of
+    cells [edges[2i], edges[2i+1]), which hold ``near`` in order."""
+    cells = bytearray(far) * n
+    near = near.cast("B")
+    at = 0
+    for i in range(0, len(edges), 2):
+        a, b = edges[i] * 8, edges[i + 1] * 8
+        cells[a:b] = near[at:at + b - a]
+        at += b - a
+    return memoryview(cells).toreadonly().cast("d", shape)
