@@ -276,6 +276,16 @@ def test_a_directory_where_a_file_would_be_is_skipped(cache):
     assert again.points == t.points
 
 
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes here")
+def test_a_named_pipe_where_a_file_would_be_is_skipped(cache):
+    _small()
+    _path(cache).unlink()
+    os.mkfifo(cache / ("probe-" + DIGEST[:24] + ".bin"))
+    built = []
+    _check_small(_small(built))  # neither blocks nor reads the pipe
+    assert built == [1]
+
+
 def test_the_cache_follows_xdg(tmp_path, monkeypatch):
     monkeypatch.delenv("BRICKRL_CACHE_DIR", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))

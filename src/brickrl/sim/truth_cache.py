@@ -32,6 +32,7 @@ import itertools
 import json
 import math
 import os
+import stat
 import struct
 import sys
 import zlib
@@ -150,8 +151,10 @@ def _swapped(data, code):
 def _read(path, kind, digest, shapes):
     """The file's views when it is whole and what is asked, else None."""
     try:
-        with open(path, "rb") as f:
-            if f.read(len(MAGIC)) != MAGIC:
+        # Not blocking: a named pipe in its place would wait for a writer forever.
+        with open(os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)), "rb") as f:
+            st = os.fstat(f.fileno())
+            if not stat.S_ISREG(st.st_mode) or f.read(len(MAGIC)) != MAGIC:
                 return None
             line = f.readline(_MAX_HEADER)
             if not line.endswith(b"\n"):
@@ -159,7 +162,7 @@ def _read(path, kind, digest, shapes):
             header = json.loads(line)
             if not _fits(header, kind, digest, shapes):
                 return None
-            if os.fstat(f.fileno()).st_size != len(MAGIC) + len(line) + header["size"]:
+            if st.st_size != len(MAGIC) + len(line) + header["size"]:
                 return None  # truncated, or more than the header declares
             payload = f.read(header["size"])
     except (OSError, ValueError, RecursionError):
