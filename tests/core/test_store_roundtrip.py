@@ -114,3 +114,41 @@ def test_a_cpython_generator_state_round_trips_when_there_is_one():
     recovery = Store("brain", agent2, rng2, fs=MemoryFS(fs.files)).open()
     assert recovery.rng_restored and rng2.getstate() == rng.getstate()
     assert agent2.to_dict() == agent.to_dict()
+
+
+def test_settling_between_sparse_saves_gives_the_numbers_of_saving_every_episode():
+    # What a trainer that saves every few episodes relies on: settle() rounds as a save
+    # does, so the agent is the same after every episode, and a restart from a sparse
+    # save replays the unsaved episodes to the same state.
+    for kind in KINDS:
+        for strategy in STRATEGIES:
+            _, straight = history(kind, MemoryFS(), 9, strategy=strategy)
+            agent, rng, task = make(kind)
+            fs = MemoryFS()
+            store = Store("brain", agent, rng, strategy=strategy, fs=fs, compact_ratio=0.45)
+            store.open()
+            saved_at = {}
+            for n in range(1, 10):
+                episode(agent, rng, task)
+                store.settle()
+                if n % 4 == 0:
+                    store.save()
+                    saved_at[n] = dict(fs.files)
+                assert state(agent, rng) == straight[n], (kind, strategy, n)
+            assert store.seq == 2, (kind, strategy)
+            store, recovery, agent, rng, task = reopen(kind, saved_at[4], strategy=strategy)
+            assert recovery.seq == 1 and state(agent, rng) == straight[4]
+            for n in range(5, 10):
+                episode(agent, rng, task)
+                store.settle()
+            assert state(agent, rng) == straight[9], (kind, strategy)
+
+
+def test_without_settling_sparse_saves_would_not_replay_exactly():
+    # The test above can fail: the linear agent's float64 weights, never rounded
+    # between saves, drift from those of a run that saved (rounded) every episode.
+    _, straight = history("linear", MemoryFS(), 3)
+    agent, rng, task = make("linear")
+    for _ in range(3):
+        episode(agent, rng, task)
+    assert state(agent, rng) != straight[3]

@@ -25,7 +25,7 @@ def test_a_run_directory_and_database_record_everything(tmp_path):
     [run] = db.runs()
     assert run["status"] == "complete" and run["summary"] == summary
     assert len(db.episodes(run["id"])) == 8
-    assert summary["train_episodes"] == 4 and summary["store_write_calls"] == 4
+    assert summary["train_episodes"] == 4 and summary["store_write_calls"] == 1  # one save: SAVE_STEPS
 
 
 def test_same_seed_same_run_and_resume_is_exact(tmp_path):

@@ -352,6 +352,19 @@ class Store:
         self._commit(delta)
         return {"seq": self.seq, "bytes": len(data), "calls": 1, "snapshot": False}
 
+    def settle(self):
+        """Round the agent's values to float32 in memory, as a save would, writing nothing.
+
+        A caller that saves only every few episodes settles after each of the others:
+        the agent then goes on from the same numbers whether or not an episode was
+        saved, so a run resumed from any save replays the unsaved episodes exactly.
+        (Values unchanged since the last rounding are float32 already, so rounding all
+        of them gives what a save's rounding of the changed ones gives.)
+        """
+        for code, column in zip(self.codes, self.agent.table.columns()):
+            if code == "f":
+                _round_all(column)
+
     def seconds(self, model):
         """The simulated time of every write so far, under a ``core.cost`` model."""
         return model.seconds(self.bytes_written, self.write_calls)

@@ -4,8 +4,11 @@ Standard-library ``sqlite3`` in WAL mode, so that readers never block the worker
 parallel workers can write to one file: each write is one short ``BEGIN IMMEDIATE``
 transaction, and a busy database is waited for (``busy_timeout``), never skipped. A
 run is inserted as ``running`` before its first episode and becomes ``complete``
-only with its summary, in the same transaction; a run that raises becomes
-``failed`` with its error, so nothing half-done looks complete. A sweep's run has the
+only with its summary, in the same transaction as its last episode rows; a run that
+raises becomes ``failed`` with its error, so nothing half-done looks complete. Episode
+rows come in batches (the trainer commits them at its store saves, ``trainer.SAVE_STEPS``),
+one transaction each: the run directory's log is the record a resumed run starts from,
+and the database is its copy, rewritten from the log on resume. A sweep's run has the
 hash of its configuration (``config_hash``), so that a sweep run again finds it.
 """
 
@@ -102,22 +105,35 @@ class ResultsDB:
 
         return self._write(body)
 
-    def add_episodes(self, run_id, rows):
-        """Record episodes: (episode, mode, return, steps, metrics dict) tuples."""
+    @staticmethod
+    def _insert(c, run_id, rows):
         data = [(run_id, e, m, float(r), int(s), json.dumps(x, sort_keys=True)) for e, m, r, s, x in rows]
-        self._write(lambda c: c.executemany(
-            "INSERT OR REPLACE INTO episodes (run_id, episode, mode, return, steps, metrics) VALUES (?, ?, ?, ?, ?, ?)",
-            data))
+        c.executemany("INSERT OR REPLACE INTO episodes (run_id, episode, mode, return, steps, metrics) "
+                      "VALUES (?, ?, ?, ?, ?, ?)", data)
 
-    def finish_run(self, run_id, summary):
-        self._write(lambda c: c.execute(
-            "UPDATE runs SET status = 'complete', finished = ?, summary = ? WHERE id = ?",
-            (time.time(), json.dumps(summary, sort_keys=True), run_id)))
+    def add_episodes(self, run_id, rows):
+        """Record episodes, in one transaction: (episode, mode, return, steps, metrics dict) tuples."""
+        self._write(lambda c: self._insert(c, run_id, rows))
 
-    def fail_run(self, run_id, error):
-        self._write(lambda c: c.execute(
-            "UPDATE runs SET status = 'failed', finished = ?, error = ? WHERE id = ?",
-            (time.time(), str(error), run_id)))
+    def finish_run(self, run_id, summary, rows=()):
+        """Mark a run complete with its summary, recording its last episode ``rows`` in the same transaction."""
+
+        def body(c):
+            self._insert(c, run_id, rows)
+            c.execute("UPDATE runs SET status = 'complete', finished = ?, summary = ? WHERE id = ?",
+                      (time.time(), json.dumps(summary, sort_keys=True), run_id))
+
+        self._write(body)
+
+    def fail_run(self, run_id, error, rows=()):
+        """Mark a run failed with its error, recording the episode ``rows`` it had not yet recorded."""
+
+        def body(c):
+            self._insert(c, run_id, rows)
+            c.execute("UPDATE runs SET status = 'failed', finished = ?, error = ? WHERE id = ?",
+                      (time.time(), str(error), run_id))
+
+        self._write(body)
 
     def runs(self, status=None):
         """All runs as dicts (config and summary decoded), oldest first."""
@@ -169,11 +185,11 @@ class Recorder:
         for row in rows:
             self.rows[(row[0], row[1])] = row
 
-    def finish_run(self, run_id, summary):
-        pass
+    def finish_run(self, run_id, summary, rows=()):
+        self.add_episodes(run_id, rows)
 
-    def fail_run(self, run_id, error):
-        pass
+    def fail_run(self, run_id, error, rows=()):
+        self.add_episodes(run_id, rows)
 
     def episodes(self):
         return sorted(self.rows.values(), key=lambda r: (r[0], r[1]))

@@ -163,6 +163,13 @@ def append_rows(run_dir, rows):
         f.flush()
 
 
+def sync_rows(run_dir):
+    """Make the log's appended lines durable (``append_rows`` only hands them to the
+    system, which keeps them through a killed process but not a power cut)."""
+    with open(os.path.join(run_dir, "episodes.jsonl"), "a") as f:
+        os.fsync(f.fileno())
+
+
 def write_rows(run_dir, rows):
     """Replace the log with ``rows`` (dropping a torn last line), atomically."""
     path = os.path.join(run_dir, "episodes.jsonl")

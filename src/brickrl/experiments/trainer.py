@@ -17,6 +17,7 @@ discarded is said (``check_store``); one process at a time writes a run (``lock.
 """
 
 import dataclasses
+import itertools
 import os
 import sys
 import time
@@ -37,6 +38,7 @@ from .rundir import (
     prepare_dir,
     read_config,
     read_rows,
+    sync_rows,
     write_rows,
 )
 from .tasks import task_spec
@@ -94,13 +96,95 @@ def _open_store(run, run_dir, identity):
     return store
 
 
-def _expected(run_dir, status, summary, rows):
-    """(train episodes, agent updates or None, where from, slack) the run's store should hold:
-    a complete run's summary says exactly; an interrupted run's log may be one episode
-    ahead of its store (the log is written first)."""
+SAVE_STEPS = 100000
+"""A simulated run saves at the first episode boundary after each multiple of this many
+of its steps (tests included), at its end, at a time limit, and on a Ctrl-C between
+episodes. Between saves nothing is lost but time: the store's values are rounded after
+every episode as a save rounds them (``Store.settle``), so a run resumed from its last
+save plays the episodes after it again exactly. 100,000 steps are about 0.4 s of play
+at 2x CartPole, what a kill costs again at most (with the episode it cut), while a save
+(log sync, database commit, store write) costs about 2 ms on a quiet disk and 14 ms on
+a contended one (issue 15): under 1% and 4% of it. A robot run saves after every
+episode: a robot's episode cannot be played again."""
+
+
+def _due(config, before, after):
+    """Whether a run saves after an episode that took it from ``before`` to ``after`` steps."""
+    return config.robot is not None or before // SAVE_STEPS != after // SAVE_STEPS
+
+
+def saved_by(rows, config):
+    """The fewest training episodes an interrupted run's store can hold, given its log
+    ``rows`` (as ``_due`` placed the saves): the log is written first, so the store
+    holds those of the last save that more rows follow, or, when the log ends where a
+    save was due, of the save before."""
+    marks = [0]
+    steps = trained = 0
+    for _, group in itertools.groupby(rows, key=lambda r: r.episode):
+        group = list(group)
+        before, steps = steps, steps + sum(r.steps for r in group)
+        trained += sum(1 for r in group if r.mode == "train")
+        if _due(config, before, steps):
+            marks.append(trained)
+    return marks[-2] if len(marks) > 1 and marks[-1] == trained else marks[-1]
+
+
+class _Keeper:
+    """Keeps a run's episodes as they end: their rows go to the log at once; at a save
+    (``_due``, and at the end) the log is synced, the database rows committed and the
+    store saved, in that order, so that on disk neither the database nor the store is
+    ever ahead of the log, wherever the process dies; between saves the store's values
+    are rounded as a save would round them (``Store.settle``).
+
+    Attributes:
+        pending: rows not yet in the database.
+        between: whether the run is between episodes with all of them logged (a Ctrl-C
+            then saves).
+    """
+
+    def __init__(self, config, run_dir, db, run_id, store, rows):
+        self.config, self.run_dir, self.db, self.run_id, self.store = config, run_dir, db, run_id, store
+        self.steps = sum(r.steps for r in rows)
+        self.pending = []
+        self.between = True
+        self._unsaved = False
+
+    def add(self, new):
+        """Keep one episode's rows (its training row, and its test's)."""
+        self.between = False
+        if self.run_dir is not None:
+            append_rows(self.run_dir, new)
+        self.pending.extend(new)
+        self._unsaved = True
+        before, self.steps = self.steps, self.steps + sum(r.steps for r in new)
+        if _due(self.config, before, self.steps):
+            self.checkpoint()
+        elif self.store is not None:
+            self.store.settle()
+        self.between = True
+
+    def checkpoint(self, commit=True):
+        """Sync the log, commit the pending rows (unless not ``commit``) and save the store."""
+        if not self._unsaved:
+            return
+        if self.run_dir is not None:
+            sync_rows(self.run_dir)
+        if commit and self.db and self.pending:
+            self.db.add_episodes(self.run_id, self.pending)
+            self.pending = []
+        if self.store is not None:
+            self.store.save()
+        self._unsaved = False
+
+
+def _expected(run, status, summary, rows):
+    """(train episodes, fewest the store may hold, agent updates or None, where from) of
+    a run's store: a complete run's summary says exactly; an interrupted run's store may
+    be behind its log by the episodes since its last save (``saved_by``)."""
     if status.get("status") == "complete" and summary is not None:
-        return summary["train_episodes"], summary.get("agent_updates"), "summary.json", 0
-    return sum(1 for r in rows if r.mode == "train"), None, "episodes.jsonl", 1
+        episodes = summary["train_episodes"]
+        return episodes, episodes, summary.get("agent_updates"), "summary.json"
+    return sum(1 for r in rows if r.mode == "train"), saved_by(rows, run.config), None, "episodes.jsonl"
 
 
 def check_store(run, run_dir, identity, accept_loss=False, say=_quiet):
@@ -118,7 +202,7 @@ def check_store(run, run_dir, identity, accept_loss=False, say=_quiet):
     if not any(os.path.exists(path + ext) for ext in ("", ".1", ".log")):
         raise ValueError("{} has no learned agent (agent.store is missing)".format(run_dir))
     _, status, summary = load_run(run_dir)
-    episodes, updates, source, slack = _expected(run_dir, status, summary, read_rows(run_dir))
+    episodes, least, updates, source = _expected(run, status, summary, read_rows(run_dir))
     store = _store(run, run_dir, identity)
     report = store.open()
     for d in report.discarded:
@@ -127,7 +211,7 @@ def check_store(run, run_dir, identity, accept_loss=False, say=_quiet):
     loss = None
     if got > episodes:
         loss = "holds {} training episodes, more than the run's {} ({})".format(got, episodes, source)
-    elif got < episodes - slack:
+    elif got < least:
         loss = "holds the state after {} of the run's {} training episodes ({}){}".format(
             got, episodes, source, "; nothing learned survived" if report.seq == 0 else "")
     elif updates is not None and got == episodes and run.agent.updates != updates:
@@ -188,8 +272,8 @@ def _resumed_rows(run, store, run_dir, rows):
     return rows
 
 
-def _train_loop(run, store, rows, run_dir, db, run_id, show_progress):
-    """Play the remaining episodes, logging each and saving the store after each."""
+def _train_loop(run, keeper, rows, show_progress):
+    """Play the remaining episodes, each kept by ``keeper`` as it ends; returns the seconds taken."""
     config = run.config
     start = time.time()
     done = sum(1 for r in rows if r.mode == "train")
@@ -197,25 +281,28 @@ def _train_loop(run, store, rows, run_dir, db, run_id, show_progress):
     with _progress(show_progress) as bar:
         bar_task = bar.add_task("{} {} seed {}".format(config.task, config.agent, config.seed),
                                 total=config.episodes, completed=done, rate=0.0, ret=0.0)
-        for episode in range(done, config.episodes):
-            if config.time_limit_s and time.time() - start > config.time_limit_s:
-                break
-            modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
-            new = []
-            for mode in modes:
-                row, trace = run.episode(episode, mode, record=run_dir is not None and run.records(episode, mode))
-                new.append(row)
-                if trace is not None:
-                    write_trace(run_dir, config.task, episode, mode, trace, replace=run.superseded(mode))
-            rows.extend(new)
-            steps += sum(r.steps for r in new)
-            if run_dir is not None:
-                append_rows(run_dir, new)
-            if db:
-                db.add_episodes(run_id, new)
-            if store is not None:
-                store.save()
-            bar.update(bar_task, advance=1, rate=steps / max(1e-9, time.time() - start), ret=new[0].ret)
+        try:
+            for episode in range(done, config.episodes):
+                if config.time_limit_s and time.time() - start > config.time_limit_s:
+                    break
+                keeper.between = False
+                modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
+                new = []
+                for mode in modes:
+                    row, trace = run.episode(episode, mode,
+                                             record=keeper.run_dir is not None and run.records(episode, mode))
+                    new.append(row)
+                    if trace is not None:
+                        write_trace(keeper.run_dir, config.task, episode, mode, trace, replace=run.superseded(mode))
+                rows.extend(new)
+                keeper.add(new)
+                steps += sum(r.steps for r in new)
+                bar.update(bar_task, advance=1, rate=steps / max(1e-9, time.time() - start), ret=new[0].ret)
+        except KeyboardInterrupt:
+            if keeper.between:  # not inside an episode: what was played is all kept
+                keeper.checkpoint()
+            raise
+    keeper.checkpoint(commit=False)  # the last rows go to the database with the summary
     return time.time() - start
 
 
@@ -289,6 +376,7 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
     # The database first: if it cannot be written, the run directory is not touched.
     run_id = db.start_run(config.task, config.agent, config.seed, config.to_dict(), run_dir) if db else None
     rows = []
+    keeper = None
     try:
         if run_dir is not None:
             rows = prepare_dir(run_dir, config, resume, dict(meta, resolved=resolved(run)))
@@ -298,7 +386,8 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
             rows = _resumed_rows(run, store, run_dir, rows)
         if db and rows:
             db.add_episodes(run_id, rows)
-        seconds = _train_loop(run, store, rows, run_dir, db, run_id, show_progress)
+        keeper = _Keeper(config, run_dir, db, run_id, store, rows)
+        seconds = _train_loop(run, keeper, rows, show_progress)
         summary = summarize(config, rows)
         summary["seconds"] = round(seconds, 3)
         if store is not None:
@@ -312,7 +401,7 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
         if run_dir is not None and os.path.isfile(os.path.join(run_dir, "status.json")):
             atomic_json(os.path.join(run_dir, "status.json"), {"status": "failed", "error": why})
         if db:
-            db.fail_run(run_id, "{}: {}".format(type(e).__name__, e))
+            db.fail_run(run_id, "{}: {}".format(type(e).__name__, e), keeper.pending if keeper else ())
         raise
     finally:
         run.close()
@@ -320,7 +409,7 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say):
         atomic_json(os.path.join(run_dir, "summary.json"), summary)
         atomic_json(os.path.join(run_dir, "status.json"), {"status": "complete"})
     if db:
-        db.finish_run(run_id, summary)
+        db.finish_run(run_id, summary, keeper.pending)
     return summary
 
 
