@@ -4,12 +4,15 @@ The paper's agent (linear Sarsa, epsilon 0.05, alpha 0.1, gamma 0.9, the
 ``forward-on-track`` reward) trains for a few episodes on a few seeds, in parallel;
 the result is printed and written as a report folder (learning curves and lap steps
 as PNG, ``summary.json``, the runs in ``results.db`` and their directories in ``runs/``),
-with the last greedy lap of seed 0 as ``replay.html`` and ``trajectory.png``.
+with the last greedy lap of seed 0 as ``replay.html`` and ``trajectory.png``. The runs
+go through ``engine_choice``'s "auto" rule, as the reproductions' do: the default few
+seeds are played on the scalar engine.
 
 The heuristic's lap is its median over seeds, the statistic ``lap_steps.png`` shows;
 every figure carries its n (``stats.describe``). One demo at a time writes a folder.
 """
 
+import dataclasses
 import glob
 import json
 import os
@@ -31,15 +34,33 @@ OUTPUTS = ("results.db", "results.db-wal", "results.db-shm", "learning_curves.pn
            "report.json", "summary.json", "replay.html", "trajectory.png")
 
 
+REPLAY_RUN = "replay-run"
+
+
 def _clear(out_dir):
     """Remove the demo's own previous output, and nothing else the folder holds."""
     for name in OUTPUTS:
         path = os.path.join(out_dir, name)
         if os.path.isfile(path):
             os.remove(path)
+    if os.path.isdir(os.path.join(out_dir, REPLAY_RUN)):
+        shutil.rmtree(os.path.join(out_dir, REPLAY_RUN))
     runs = os.path.join(out_dir, "runs")
     for run in glob.glob(os.path.join(runs, "line-follow-*")):
         shutil.rmtree(run)
+
+
+def _replayed(out_dir, config):
+    """The run directory of seed 0's learned agent, whose last greedy lap is replayed. The
+    batched engine records no traces, so a batched seed 0 is trained again for the replay,
+    alone on the scalar engine (in ``REPLAY_RUN``, outside the results)."""
+    if config.engine != "batch":
+        return glob.glob(os.path.join(out_dir, "runs", "line-follow-linear-sarsa-*-s0"))[0]
+    from .trainer import train
+
+    run_dir = os.path.join(out_dir, REPLAY_RUN)
+    train(dataclasses.replace(config, engine="scalar"), run_dir, show_progress=False)
+    return run_dir
 
 
 def run_demo(out_dir="reports/demo", seeds=3, episodes=15, workers=None):
@@ -65,10 +86,10 @@ def _demo(out_dir, seeds, episodes, workers):
         "first_test_lap_episode": describe([p["first_test_lap_episode"] for p in per_seed]),
         "final_test_lap_steps": describe([p["final_test_lap_steps"] for p in per_seed]),
         "ratio_to_heuristic": describe([p["ratio_to_heuristic"] for p in per_seed]),
-        "per_seed": per_seed,
+        "per_seed": per_seed, "engine": grouped["paper"][0][0].engine,
     }
     report(os.path.join(out_dir, "results.db"), out_dir)
-    seed0 = glob.glob(os.path.join(out_dir, "runs", "line-follow-linear-sarsa-*-s0"))[0]
+    seed0 = _replayed(out_dir, grouped["paper"][0][0])
     summary["replay"] = replay(seed0, os.path.join(out_dir, "replay.html"))
     trajectory_png(seed0, os.path.join(out_dir, "trajectory.png"))
     with open(os.path.join(out_dir, "summary.json"), "w") as f:

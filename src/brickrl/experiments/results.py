@@ -172,18 +172,20 @@ class ResultsDB:
 class Recorder:
     """What a worker records instead of writing a database: the same calls as
     ``ResultsDB``'s (``start_run``, ``add_episodes``, ``finish_run``, ``fail_run``),
-    kept in memory for the client to write."""
+    kept in memory for the client to write; each ``start_run`` is a new run (a batch
+    records several, a run started again records afresh)."""
 
     def __init__(self):
         self.rows = {}
 
     def start_run(self, *args, **kwargs):
-        self.rows = {}
-        return 1
+        run_id = len(self.rows) + 1
+        self.rows[run_id] = {}
+        return run_id
 
     def add_episodes(self, run_id, rows):
         for row in rows:
-            self.rows[(row[0], row[1])] = row
+            self.rows[run_id][(row[0], row[1])] = row
 
     def finish_run(self, run_id, summary, rows=()):
         self.add_episodes(run_id, rows)
@@ -191,5 +193,7 @@ class Recorder:
     def fail_run(self, run_id, error, rows=()):
         self.add_episodes(run_id, rows)
 
-    def episodes(self):
-        return sorted(self.rows.values(), key=lambda r: (r[0], r[1]))
+    def episodes(self, run_id=None):
+        """The rows of run ``run_id`` (default: the last started), in order."""
+        rows = self.rows[run_id or len(self.rows)] if self.rows else {}
+        return sorted(rows.values(), key=lambda r: (r[0], r[1]))

@@ -20,7 +20,10 @@ database (``results.ResultsDB``) and the run directories, so a worker in another
 folder or on another machine uses none of its own files and writes none of the
 client's. By default runs go to local processes (standard library); with a Dask
 scheduler address, or ``local-cluster``, they go to Dask workers. A run's result
-depends only on its configuration, so every backend gives the same figures.
+depends only on its configuration, so every backend gives the same figures. A
+``[[run]]`` that names no ``engine`` gets ``engine_choice``'s "auto": its groups of
+many seeds are marked ``engine = "batch"`` (their hashes say so) and each such group
+is played by one worker on the batched engine (``run_batch_job``).
 
 Each run has a hash of its configuration and reward source: a sweep run again into the
 same database skips the runs already complete (saying so) and runs again, or with
@@ -35,6 +38,7 @@ import json
 import os
 import shutil
 
+from .engine_choice import choose, group_key
 from .lock import LOCK, lock_dir, lock_file
 from .progress import runs_progress
 from .rewards import RewardCode, is_file_spec
@@ -131,9 +135,11 @@ def load_jobs(path):
             if not isinstance(entry, dict):
                 raise ValueError("run {} is not a table".format(i + 1))
             try:
-                configs += _expand(defaults, entry, seeds)
+                expanded = _expand(defaults, entry, seeds)
             except ValueError as e:
                 raise ValueError("run {}: {}".format(i + 1, e)) from None
+            # A spec that names no engine gets the rule of the reproductions and the demo.
+            configs += expanded if "engine" in dict(defaults, **entry) else choose(expanded, "auto")
     except ValueError as e:
         raise ValueError("sweep spec {}: {}".format(path, e)) from None
     codes = {}
@@ -219,6 +225,55 @@ def run_job(job):
     return out
 
 
+def run_batch_job(jobs):
+    """Jobs of one configuration (but their seeds) marked ``engine="batch"``, played
+    together on the batched engine in one worker: a list of ``run_job``'s results, in
+    order. A batch run is played whole (it cannot resume), so a job's ``files`` are not used."""
+    import tempfile
+
+    from .batch import train_batch
+    from .results import Recorder
+
+    outs = [{"hash": j["hash"], "config": j["config"], "rows": [], "files": None, "notes": []} for j in jobs]
+    with tempfile.TemporaryDirectory(prefix="brickrl-batch-") as tmp:
+        dirs = [os.path.join(tmp, str(i)) if j["keep"] else None for i, j in enumerate(jobs)]
+        recorder = Recorder()
+        try:
+            summaries = train_batch([RunConfig.from_dict(j["config"]) for j in jobs], dirs, recorder)
+        except Exception as e:
+            for out in outs:
+                out["error"] = "{}: {}".format(type(e).__name__, e)
+            return outs
+        for i, (out, summary, run_dir) in enumerate(zip(outs, summaries, dirs)):
+            out["summary"] = summary
+            out["rows"] = [list(r) for r in recorder.episodes(i + 1)]
+            if run_dir is not None:
+                out["files"] = _pack(run_dir)
+    return outs
+
+
+def _work(unit):
+    """One unit of work in a worker: a batch group of job dicts, or one job; a list of results."""
+    if unit[0]["config"].get("engine") == "batch":
+        return run_batch_job(unit)
+    return [run_job(job) for job in unit]
+
+
+def _units(todo):
+    """The job dicts to run, as units: each group of batch jobs together, every other job alone."""
+    units, batches = [], {}
+    for data in todo:
+        config = RunConfig.from_dict(data["config"])
+        if config.engine == "batch":
+            if group_key(config) not in batches:
+                batches[group_key(config)] = []
+                units.append(batches[group_key(config)])
+            batches[group_key(config)].append(data)
+        else:
+            units.append([data])
+    return units
+
+
 def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None, say=None):
     """Run every configuration of a spec; returns the list of job results, in spec order
     (a run already complete in the database is {"hash", "config", "skipped": True, "summary"}).
@@ -259,7 +314,8 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
                 results[job.hash] = {"hash": job.hash, "config": job.config.to_dict(), "skipped": True}
                 continue
             files = None
-            if status is not None and out_dir and os.path.isfile(os.path.join(out_dir, job.name(), "config.json")):
+            if (status is not None and out_dir and job.config.engine != "batch"
+                    and os.path.isfile(os.path.join(out_dir, job.name(), "config.json"))):
                 files = _pack(os.path.join(out_dir, job.name()))
             todo.append((job, {"config": job.config.to_dict(), "hash": job.hash, "keep": bool(out_dir),
                                "reward": job.reward_code.to_job() if job.reward_code else None, "files": files}))
@@ -269,11 +325,13 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
         resumed = sum(1 for _, data in todo if data["files"])
         if resumed:
             say("{} incomplete runs resume from their directories in {}".format(resumed, out_dir))
+        by_hash = {j.hash: j for j, _ in todo}
         with runs_progress(label, len(jobs), skipped) as bar:
-            for result in _execute([data for _, data in todo], workers, scheduler):
-                _record(db, result, out_dir, {j.hash: j for j, _ in todo}[result["hash"]])
-                results[result["hash"]] = result
-                bar.advance()
+            for unit in _execute(_units([data for _, data in todo]), workers, scheduler):
+                for result in unit:
+                    _record(db, result, out_dir, by_hash[result["hash"]])
+                    results[result["hash"]] = result
+                    bar.advance()
         summaries = {r["config_hash"]: r["summary"] for r in db.runs(status="complete")}
         for result in results.values():
             if result.get("skipped"):
@@ -303,28 +361,28 @@ def _record(db, result, out_dir, job):
     result.pop("files")
 
 
-def _execute(jobs, workers, scheduler):
-    """Results of the job dicts as they finish: inline, on local processes or on Dask."""
-    if not jobs:
+def _execute(units, workers, scheduler):
+    """The results of each unit (``_units``) as it finishes: inline, on local processes or on Dask."""
+    if not units:
         return
     if scheduler is not None:
-        yield from _dask(jobs, workers, scheduler)
+        yield from _dask(units, workers, scheduler)
         return
     import concurrent.futures
     import multiprocessing
 
-    workers = min(len(jobs), workers or os.cpu_count() or 1)
+    workers = min(len(units), workers or os.cpu_count() or 1)
     if workers == 1:
-        for job in jobs:
-            yield run_job(job)
+        for unit in units:
+            yield _work(unit)
         return
     context = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-        for future in concurrent.futures.as_completed([pool.submit(run_job, job) for job in jobs]):
+        for future in concurrent.futures.as_completed([pool.submit(_work, unit) for unit in units]):
             yield future.result()
 
 
-def _dask(jobs, workers, scheduler):
+def _dask(units, workers, scheduler):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -340,7 +398,7 @@ def _dask(jobs, workers, scheduler):
         except (OSError, TimeoutError, ValueError) as e:
             raise ValueError("cannot reach the Dask scheduler at {}: {}".format(scheduler, e)) from None
     try:
-        for future in as_completed(client.map(run_job, jobs, pure=False)):
+        for future in as_completed(client.map(_work, units, pure=False)):
             yield future.result()
     finally:
         client.close()

@@ -1,0 +1,107 @@
+"""engine="auto": the batched engine for groups of many seeds, the same rule for sweeps,
+reproductions and the demo; what stays scalar gives the results it gave before."""
+
+import json
+
+import pytest
+
+from brickrl.experiments import engine_choice
+from brickrl.experiments.demo import run_demo
+from brickrl.experiments.engine_choice import choose
+from brickrl.experiments.groups import run_all
+from brickrl.experiments.reproduce import PAPER_AGENT
+from brickrl.experiments.results import ResultsDB
+from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.sweep import load_spec, run_sweep
+
+
+def _line(seed, agent="linear-sarsa", **kw):
+    params = PAPER_AGENT if agent == "linear-sarsa" else {}
+    return RunConfig("line-follow", agent, episodes=2, seed=seed, params=params, reward="forward-on-track", **kw)
+
+
+def test_auto_batches_supported_groups_of_enough_seeds_and_nothing_else(monkeypatch):
+    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 3)
+    configs = ([_line(s) for s in range(3)] + [RunConfig("beacon", "soq", seed=s) for s in range(2)]
+               + [_line(s, agent="sarsa") for s in range(3)])
+    engines = [c.engine for c in choose(configs)]
+    assert engines == ["batch"] * 3 + ["scalar"] * 2 + ["scalar"] * 3  # sarsa: not the batch's
+    assert choose(configs, "scalar") == configs
+    assert [c.engine for c in choose(configs, "batch")] == ["batch"] * 5 + ["scalar"] * 3
+    # Seeds are counted once; a group marked by its user stays as it is.
+    assert {c.engine for c in choose([_line(0), _line(0), _line(1)])} == {"scalar"}
+    with pytest.raises(ValueError, match="engine must be one of auto, scalar, batch"):
+        choose(configs, "fast")
+
+
+def test_the_reproductions_and_demo_sizes_stay_scalar():
+    # Below the measured crossover nothing changes: the demo's 3 seeds, vamplew-line's 20.
+    configs = [_line(s) for s in range(20)]
+    assert choose(configs) == configs and engine_choice.BATCH_SEEDS > 20
+
+
+SPEC = """
+task = "beacon"
+episodes = 4
+seeds = 3
+
+[[run]]
+agent = "soq"
+
+[[run]]
+agent = "q-learning"
+engine = "scalar"
+"""
+
+
+def _runs(db_path):
+    db = ResultsDB(db_path)
+    out = {(r["agent"], r["seed"]): (r["config"]["engine"], r["summary"].get("engine"),
+                                     [(e["episode"], e["mode"], e["return"], e["steps"]) for e in db.episodes(r["id"])])
+           for r in db.runs()}
+    db.close()
+    return out
+
+
+def test_a_sweep_batches_its_large_groups_and_keeps_the_rest_exact(tmp_path, monkeypatch):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    scalar = _runs_of_sweep(spec, tmp_path / "scalar")
+    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 3)
+    assert [c.engine for c in load_spec(str(spec))] == ["batch"] * 3 + ["scalar"] * 3
+    auto = _runs_of_sweep(spec, tmp_path / "auto")
+    for seed in range(3):
+        assert scalar[("soq", seed)][:2] == ("scalar", None)
+        assert auto[("soq", seed)][:2] == ("batch", "batch") and len(auto[("soq", seed)][2]) == 8
+        assert auto[("q-learning", seed)] == scalar[("q-learning", seed)]  # named scalar: the same run
+    for run_dir in (tmp_path / "auto" / "runs").iterdir():
+        config = json.loads((run_dir / "config.json").read_text())
+        assert config["engine"] == ("batch" if config["agent"] == "soq" else "scalar"), run_dir
+        assert json.loads((run_dir / "status.json").read_text()) == {"status": "complete"}
+    # Run again, the batched runs too are found complete by their hashes.
+    said = []
+    run_sweep(str(spec), str(tmp_path / "auto" / "r.db"), workers=1, out_dir=str(tmp_path / "auto" / "runs"),
+              say=said.append)
+    assert said == ["6 of 6 runs are already complete in {}: skipped".format(tmp_path / "auto" / "r.db")]
+
+
+def _runs_of_sweep(spec, folder):
+    folder.mkdir()
+    results = run_sweep(str(spec), str(folder / "r.db"), workers=2, out_dir=str(folder / "runs"))
+    assert not [r for r in results if "error" in r]
+    return _runs(str(folder / "r.db"))
+
+
+def test_run_all_and_the_demo_go_through_the_same_rule(tmp_path, monkeypatch):
+    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 2)
+    grouped = run_all([("paper", _line(s)) for s in range(2)] + [("one", _line(0, test_every=2))],
+                      str(tmp_path / "all"), 1)
+    assert [c.engine for c, _ in grouped["paper"]] == ["batch", "batch"]
+    assert [c.engine for c, _ in grouped["one"]] == ["scalar"]
+    summary = run_demo(str(tmp_path / "demo"), seeds=2, episodes=2)
+    # The batch records no traces: seed 0 is trained again alone, on the scalar engine, for the replay.
+    assert summary["engine"] == "batch" and (tmp_path / "demo" / "replay-run" / "traces").is_dir()
+    db = ResultsDB(str(tmp_path / "demo" / "results.db"))
+    engines = sorted((r["agent"], r["config"]["engine"]) for r in db.runs())
+    db.close()
+    assert engines == [("heuristic", "scalar")] * 2 + [("linear-sarsa", "batch")] * 2
