@@ -1,3 +1,4 @@
+import dataclasses
 import json
 
 import pytest
@@ -160,3 +161,30 @@ def test_record_last_keeps_only_the_final_greedy_test(tmp_path):
     train(RunConfig("line-follow", "sarsa", episodes=4, time_limit_s=60, task_params={"max_steps": 60}), timed,
           show_progress=False)
     assert list_traces(timed) == [("test", 3)]
+
+
+def test_an_interrupted_runs_store_may_lag_its_log_by_one_save_and_no_more(tmp_path, monkeypatch):
+    from brickrl.experiments import trainer
+    from brickrl.experiments.rows import EpisodeRow
+    from brickrl.experiments.rundir import atomic_json
+    from brickrl.experiments.trainer import load_trained
+
+    monkeypatch.setattr(trainer, "SAVE_STEPS", 100)
+    rows = [EpisodeRow(e, m, 0.0, 30, {}) for e in range(8) for m in ("train", "test")]  # 60 steps an episode
+    # Saves are due after episodes 2, 4, 5 and 7 (at 120, 240, 300 and 420 steps).
+    assert trainer._saved_by(rows, _beacon(8)) == 7 and trainer._saved_by(rows[:-2], _beacon(8)) == 5
+    robot = dataclasses.replace(_beacon(8), robot="remote:localhost:1")
+    assert trainer._saved_by(rows, robot) == 7 and trainer._saved_by(rows[:-2], robot) == 6
+    run = tmp_path / "run"
+    train(_beacon(3), str(run), show_progress=False)
+    old = {p.name: p.read_bytes() for p in run.iterdir() if p.name.startswith("agent.store")}
+    train(_beacon(12), str(run), resume=True, show_progress=False)  # saves every episode or so here
+    atomic_json(str(run / "status.json"), {"status": "failed", "error": "killed"})
+    assert load_trained(str(run)).agent.episodes == 12
+    for p in run.iterdir():
+        if p.name.startswith("agent.store"):
+            p.unlink()
+    for name, data in old.items():
+        (run / name).write_bytes(data)
+    with pytest.raises(ValueError, match="holds the state after 3 of the run's 12 training episodes"):
+        load_trained(str(run))

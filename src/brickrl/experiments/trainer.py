@@ -113,7 +113,7 @@ def _due(config, before, after):
     return config.robot is not None or before // SAVE_STEPS != after // SAVE_STEPS
 
 
-def saved_by(rows, config):
+def _saved_by(rows, config):
     """The fewest training episodes an interrupted run's store can hold, given its log
     ``rows`` (as ``_due`` placed the saves): the log is written first, so the store
     holds those of the last save that more rows follow, or, when the log ends where a
@@ -180,11 +180,11 @@ class _Keeper:
 def _expected(run, status, summary, rows):
     """(train episodes, fewest the store may hold, agent updates or None, where from) of
     a run's store: a complete run's summary says exactly; an interrupted run's store may
-    be behind its log by the episodes since its last save (``saved_by``)."""
+    be behind its log by the episodes since its last save (``_saved_by``)."""
     if status.get("status") == "complete" and summary is not None:
         episodes = summary["train_episodes"]
         return episodes, episodes, summary.get("agent_updates"), "summary.json"
-    return sum(1 for r in rows if r.mode == "train"), saved_by(rows, run.config), None, "episodes.jsonl"
+    return sum(1 for r in rows if r.mode == "train"), _saved_by(rows, run.config), None, "episodes.jsonl"
 
 
 def check_store(run, run_dir, identity, accept_loss=False, say=_quiet):
