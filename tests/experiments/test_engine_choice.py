@@ -6,13 +6,14 @@ import json
 import pytest
 
 from brickrl.experiments import engine_choice
-from brickrl.experiments.demo import run_demo
+from brickrl.experiments.demo import _replayed
 from brickrl.experiments.engine_choice import choose
 from brickrl.experiments.groups import run_all
 from brickrl.experiments.reproduce import PAPER_AGENT
 from brickrl.experiments.results import ResultsDB
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.sweep import load_spec, run_sweep
+from brickrl.experiments.traces import list_traces
 
 
 def _line(seed, agent="linear-sarsa", **kw):
@@ -92,16 +93,17 @@ def _runs_of_sweep(spec, folder):
     return _runs(str(folder / "r.db"))
 
 
-def test_run_all_and_the_demo_go_through_the_same_rule(tmp_path, monkeypatch):
+def test_run_all_goes_through_the_rule_and_a_batched_demo_replays_a_scalar_seed_0(tmp_path, monkeypatch):
     monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 2)
-    grouped = run_all([("paper", _line(s)) for s in range(2)] + [("one", _line(0, test_every=2))],
-                      str(tmp_path / "all"), 1)
+    short = {"max_steps": 300}
+    grouped = run_all([("paper", _line(s, task_params=short)) for s in range(2)]
+                      + [("one", _line(0, test_every=2, task_params=short))], str(tmp_path / "all"), 1)
     assert [c.engine for c, _ in grouped["paper"]] == ["batch", "batch"]
     assert [c.engine for c, _ in grouped["one"]] == ["scalar"]
-    summary = run_demo(str(tmp_path / "demo"), seeds=2, episodes=2)
-    # The batch records no traces: seed 0 is trained again alone, on the scalar engine, for the replay.
-    assert summary["engine"] == "batch" and (tmp_path / "demo" / "replay-run" / "traces").is_dir()
-    db = ResultsDB(str(tmp_path / "demo" / "results.db"))
-    engines = sorted((r["agent"], r["config"]["engine"]) for r in db.runs())
-    db.close()
-    assert engines == [("heuristic", "scalar")] * 2 + [("linear-sarsa", "batch")] * 2
+    # The demo's runs go through run_all; the batch records no traces, so a batched seed 0
+    # is trained again, alone on the scalar engine, for the replay.
+    batched = grouped["paper"][0][0]
+    run_dir = _replayed(str(tmp_path / "demo"), batched)
+    assert run_dir == str(tmp_path / "demo" / "replay-run")
+    assert json.loads((tmp_path / "demo" / "replay-run" / "config.json").read_text())["engine"] == "scalar"
+    assert list_traces(run_dir) == [("test", 1)]

@@ -12,11 +12,14 @@ import json
 
 CHOICES = ("auto", "scalar", "batch")
 
-BATCH_SEEDS = 256
+BATCH_SEEDS = 128
 """The fewest seeds of one configuration that "auto" plays on the batched engine: the
-measured crossover on the 2-core build machine (``benchmarks/engine_crossover.py``),
-where one batch process passes the scalar engine's worker processes over the whole
-group, end to end."""
+measured crossover on the 2-core build machine (``benchmarks/engine_crossover.py``, end
+to end, one batch process against the scalar engine on two worker processes). Scalar
+time over batch time: Vamplew's line follower (10 episodes) 0.79 at 32 seeds, 1.03 at
+64, 1.38 at 128; SOQ on the beacon (100 episodes) 0.84, 0.94, 1.32 and 2.75 at 256. So
+from 128 seeds the batch wins at both; the reproductions' and the demo's default sizes
+(20, 10 and 3 seeds) stay scalar."""
 
 
 def group_key(config):
