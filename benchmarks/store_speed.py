@@ -21,7 +21,7 @@ sys.path.insert(0, "src")
 
 from brickrl.core import SOQ, LinearSarsa, QLearning, Random  # noqa: E402
 from brickrl.core.fs import Files, MemoryFS  # noqa: E402
-from brickrl.core.store import STRATEGIES, Store, _diff_floats  # noqa: E402
+from brickrl.core.store import STRATEGIES, Store, _diff  # noqa: E402
 
 MICRO = sys.implementation.name == "micropython"
 STATES, ACTIONS, FEATURES, EPISODES = 1000, 8, 128, 40
@@ -92,7 +92,7 @@ def measure(root=None):
     saved = list(agent.table.values)
     start = _clock()
     for _ in range(10):
-        _diff_floats(agent.table.values, saved)
+        _diff(agent.table.values, saved, True)
     results["scan q-table, chunked (ms)"] = 100 * (_clock() - start)
     start = _clock()
     for _ in range(10):
