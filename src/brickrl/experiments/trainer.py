@@ -103,9 +103,10 @@ episodes. Between saves nothing is lost but time: the store's values are rounded
 every episode as a save rounds them (``Store.settle``), so a run resumed from its last
 save plays the episodes after it again exactly. 100,000 steps are about 0.4 s of play
 at 2x CartPole, what a kill costs again at most (with the episode it cut), while a save
-(log sync, database commit, store write) costs about 2 ms on a quiet disk and 14 ms on
-a contended one (issue 15): under 1% and 4% of it. A robot run saves after every
-episode: a robot's episode cannot be played again."""
+(log sync, database commit, store write) costs 4-6 ms on the shared build machine
+loaded (``benchmarks/train_io.py``) and about 14 ms on a contended disk (issue 15):
+1-2% and 4% of it. A robot run saves after every episode: a robot's episode cannot be
+played again."""
 
 
 def _due(config, before, after):
