@@ -17,9 +17,10 @@ BATCH_SEEDS = 128
 measured crossover on the 2-core build machine (``benchmarks/engine_crossover.py``, end
 to end, one batch process against the scalar engine on two worker processes). Scalar
 time over batch time: Vamplew's line follower (10 episodes) 0.79 at 32 seeds, 1.03 at
-64, 1.38 at 128; SOQ on the beacon (100 episodes) 0.84, 0.94, 1.32 and 2.75 at 256. So
-from 128 seeds the batch wins at both; the reproductions' and the demo's default sizes
-(20, 10 and 3 seeds) stay scalar."""
+64, 1.38 at 128; SOQ on the beacon (100 episodes) 0.84, 0.94, 1.32 and 2.75 at 256. At
+128 seeds the batch won at every budget tried (2 to 100 episodes: 1.3 to 2.6), so the
+rule counts seeds only; the reproductions' and the demo's default sizes (20, 10 and 3
+seeds) stay scalar."""
 
 
 def group_key(config):
