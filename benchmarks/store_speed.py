@@ -130,7 +130,9 @@ def main():
     micro = None
     exe = shutil.which("micropython", path=sys.prefix + "/bin") or shutil.which("micropython")
     if exe:
-        out = subprocess.run([exe, __file__], capture_output=True, text=True, check=True).stdout
+        # The unix port's default heap runs out decoding the Q-table's snapshot (a MemoryError).
+        out = subprocess.run([exe, "-X", "heapsize=16M", __file__], capture_output=True, text=True,
+                             check=True).stdout
         micro = json.loads(out.strip().splitlines()[-1])
     _print("store speed, {} saves of ~30 changed states each, in memory".format(EPISODES), cpython, micro)
     with tempfile.TemporaryDirectory() as root:
