@@ -24,11 +24,12 @@ def _line(seed, agent="linear-sarsa", **kw):
 def test_auto_batches_supported_groups_of_enough_seeds_and_nothing_else(monkeypatch):
     monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 3)
     configs = ([_line(s) for s in range(3)] + [RunConfig("beacon", "soq", seed=s) for s in range(2)]
-               + [_line(s, agent="sarsa") for s in range(3)])
+               + [_line(s, agent="sarsa") for s in range(3)]
+               + [RunConfig(task, "heuristic", seed=s) for task in ("beacon", "line-follow") for s in range(3)])
     engines = [c.engine for c in choose(configs)]
-    assert engines == ["batch"] * 3 + ["scalar"] * 2 + ["scalar"] * 3  # sarsa: not the batch's
+    assert engines == ["batch"] * 3 + ["scalar"] * 2 + ["scalar"] * 9  # sarsa, heuristics: not the batch's
     assert choose(configs, "scalar") == configs
-    assert [c.engine for c in choose(configs, "batch")] == ["batch"] * 5 + ["scalar"] * 3
+    assert [c.engine for c in choose(configs, "batch")] == ["batch"] * 5 + ["scalar"] * 9
     # Seeds are counted once; a group marked by its user stays as it is.
     assert {c.engine for c in choose([_line(0), _line(0), _line(1)])} == {"scalar"}
     with pytest.raises(ValueError, match="engine must be one of auto, scalar, batch"):
