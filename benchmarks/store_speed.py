@@ -21,7 +21,7 @@ sys.path.insert(0, "src")
 
 from brickrl.core import SOQ, LinearSarsa, QLearning, Random  # noqa: E402
 from brickrl.core.fs import Files, MemoryFS  # noqa: E402
-from brickrl.core.store import STRATEGIES, Store, _diff_floats  # noqa: E402
+from brickrl.core.store import STRATEGIES, Store, _diff  # noqa: E402
 
 MICRO = sys.implementation.name == "micropython"
 STATES, ACTIONS, FEATURES, EPISODES = 1000, 8, 128, 40
@@ -92,7 +92,7 @@ def measure(root=None):
     saved = list(agent.table.values)
     start = _clock()
     for _ in range(10):
-        _diff_floats(agent.table.values, saved)
+        _diff(agent.table.values, saved, True)
     results["scan q-table, chunked (ms)"] = 100 * (_clock() - start)
     start = _clock()
     for _ in range(10):
@@ -130,7 +130,9 @@ def main():
     micro = None
     exe = shutil.which("micropython", path=sys.prefix + "/bin") or shutil.which("micropython")
     if exe:
-        out = subprocess.run([exe, __file__], capture_output=True, text=True, check=True).stdout
+        # The unix port's default heap runs out decoding the Q-table's snapshot (a MemoryError).
+        out = subprocess.run([exe, "-X", "heapsize=16M", __file__], capture_output=True, text=True,
+                             check=True).stdout
         micro = json.loads(out.strip().splitlines()[-1])
     _print("store speed, {} saves of ~30 changed states each, in memory".format(EPISODES), cpython, micro)
     with tempfile.TemporaryDirectory() as root:
