@@ -31,13 +31,14 @@ from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
 from brickrl.core.qlearning import QLearning
 from brickrl.core.soq import SOQ
 from brickrl.core.tables import NO_ACTION as _NO_ACTION
-from brickrl.core.tasks.beacon import COMMANDS
+from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
 from brickrl.sim.track import CELL_MM
 
 _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
 _HALF_PI = math.pi / 2
+_RAD_TO_DEG = 180.0 / math.pi
 
 
 def _ideal_world(world):
@@ -435,6 +436,63 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     return total, steps, terminated
 
 
+def _word(g0, g1, g2, g3):
+    """``core.rng.Random``'s next output on whole 32-bit words (the stream of its 16-bit
+    halves): (output, g0, g1, g2, g3), the state after it."""
+    r = (g1 * 5) & _M32
+    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+    t = (g1 << 9) & _M32
+    g2 ^= g0
+    g3 ^= g1
+    g1 ^= g2
+    g0 ^= g3
+    g2 ^= t
+    return r, g0, g1, g2, ((g3 << 11) | (g3 >> 21)) & _M32
+
+
+def _below(n, g0, g1, g2, g3):
+    """``Random.randrange(n)`` on whole words: (index, state after). Its rejection on the
+    halves (``hi == 0xFFFF and 0xFFFF - lo < 2**32 % n``) is ``r >= 2**32 - 2**32 % n``
+    on the word, and ``((hi % n) * (2**16 % n) + lo) % n`` is ``r % n``."""
+    limit = 4294967296 - 4294967296 % n
+    r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+    while r >= limit:
+        r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+    return r % n, g0, g1, g2, g3
+
+
+def _greedy(values, g0, g1, g2, g3):
+    """``policies.greedy(values, rng)`` on whole words: (index, state after)."""
+    best, ties = values[0], [0]
+    for a in range(1, len(values)):
+        v = values[a]
+        if v > best:
+            best, ties = v, [a]
+        elif v == best:
+            ties.append(a)
+    if len(ties) == 1:
+        return ties[0], g0, g1, g2, g3
+    i, g0, g1, g2, g3 = _below(len(ties), g0, g1, g2, g3)
+    return ties[i], g0, g1, g2, g3
+
+
+_CELLS = {}
+
+
+def _reading_cells(index, arrive_distance, arrive_heading):
+    """For every IR reading a step can give (distance 0..100, heading -25..25), at
+    ``distance * 51 + heading + 25``: (state, arrived, last side), by the task's own
+    ``StateIndex.index`` and ``arrived_by_reading``; built once per discretization."""
+    key = (tuple((p.low, p.high, p.bins, p.missing) for p in index.parts), arrive_distance, arrive_heading)
+    cells = _CELLS.get(key)
+    if cells is None:
+        cells = _CELLS[key] = [(index.index([heading, distance]),
+                                arrived_by_reading((distance, heading), arrive_distance, arrive_heading),
+                                0 if heading < 0 else 1)
+                               for distance in range(101) for heading in range(-25, 26)]
+    return cells
+
+
 def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
     ``SimBrick``, the slipping tracks' sub-steps, ``InfraredModel.read``, the arrival
@@ -445,7 +503,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     period = task.period_ms
     targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
     powers = [(float(left), float(right)) for left, right in COMMANDS]
-    cos, sin, hypot, atan2, degrees, pi = math.cos, math.sin, math.hypot, math.atan2, math.degrees, math.pi
+    cos, sin, hypot, atan2, pi = math.cos, math.sin, math.hypot, math.atan2, math.pi
     slip = r.slip
     n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
     dt = period / 1000.0 / n_sub
@@ -458,16 +516,14 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     ir = world.infrared
     stick, max_range, fov, full_scale, per_unit = (ir.stick_after_ms, ir.max_range_cm, ir.fov_deg,
                                                    ir.full_scale_cm, ir.degrees_per_unit)
-    near, d_noise, h_noise = ir.near_quirk_cm, ir.distance_noise, ir.heading_noise
-    index = task.index
-    n_seen = index.n_states
-    (hpart, dpart) = index.parts
-    h_low, h_scale, h_bins = hpart.low, hpart._scale, hpart.bins
-    d_low, d_scale, d_bins, d_size = dpart.low, dpart._scale, dpart.bins, dpart.size
-    arrive_d, arrive_h = sim.arrive_distance, sim.arrive_heading
+    # The noise's (u - 0.5) * 2 * dn is (u - 0.5) * (2 * dn) exactly: doubling is exact.
+    near, d_noise, h_noise = ir.near_quirk_cm, 2 * ir.distance_noise, 2 * ir.heading_noise
+    d_near, h_near = 2 * (ir.distance_noise * 5), 2 * (ir.heading_noise * 4)
+    cells = _reading_cells(task.index, sim.arrive_distance, sim.arrive_heading)
+    n_seen = task.index.n_states
     walls, body = world.mat.walls, r.body_radius_mm
-    mat_w, mat_h = world.mat.width, world.mat.height
-    arrival, step_cost, crash_cost = task.arrival_reward, task.step_cost, task.crash_cost
+    x_high, y_high = world.mat.width - body, world.mat.height - body
+    arrival, step_reward, crash_reward = task.arrival_reward, -task.step_cost, -task.crash_cost
     # The agent (its own code for anything but a constant step size's update).
     table = agent.table
     soq = type(agent) is SOQ
@@ -477,13 +533,15 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     alpha = agent.step_size(1)
     update = agent._update
     eps = 0 if greedy_mode else agent.epsilon
+    # random() < eps is word / 2**32 < eps, which is word < eps * 2**32: both scalings are exact.
+    eps_words = eps * 4294967296.0
     rng = agent.rng
-    randrange = rng.randrange
     learn = not greedy_mode
     values = table.values
     if soq:
         actions, tried = table.actions, table.tried
         track_tried, mask_bytes = table.track_tried, table.mask_bytes
+        all_actions = list(range(n_actions))
         initial, one_step = table.initial, agent.challenger == "one-step"
         action = agent.policy.select_best(table, state, eps, rng)
     else:
@@ -493,7 +551,8 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     a0, a1 = world.angles
     time_ms = world.time_ms
     last_side = task.last_side
-    reading = task.reading
+    distance, heading = task.reading
+    # The agent's generator inline on whole words (see ``_word``), written back at the end.
     g0, g1, g2, g3 = rng.getstate()
     total = 0.0
     steps = 0
@@ -510,18 +569,18 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     sr = dr_mm * (1.0 - slip * wrand())
                 else:
                     sl, sr = dl_mm, dr_mm
-                ds = (sl + sr) / 2.0
                 if radius_skid and sr != sl:
                     loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
                     dth = (sr - sl) / axle * (1.0 - loss)
                 else:
                     dth = (sr - sl) / axle * eff
                 if -1e-9 < dth < 1e-9:  # abs(dth) < 1e-9, without the call
+                    ds = (sl + sr) / 2.0
                     x += ds * cos(th)
                     y += ds * sin(th)
                 else:
-                    h = dth / 2.0
-                    chord = 2.0 * ds / dth * sin(h)
+                    h = dth * 0.5  # dth / 2.0, the same float
+                    chord = 2.0 * ((sl + sr) / 2.0) / dth * sin(h)
                     h += th
                     x += chord * cos(h)
                     y += chord * sin(h)
@@ -530,84 +589,88 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
             c, s = cos(th), sin(th)
             time_ms += period
             # BeaconTask.observe: one IR reading (InfraredModel.read), into a state.
-            dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
             if stick and time_ms >= stick:
                 distance, heading = 100, 0
             else:
+                dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
                 d_cm = hypot(dx, dy) / 10.0
-                bearing = (degrees(atan2(dy, dx) - th) + 180.0) % 360.0 - 180.0
-                if d_cm > max_range or abs(bearing) > fov:
+                # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
+                bearing = ((atan2(dy, dx) - th) * _RAD_TO_DEG + 180.0) % 360.0 - 180.0
+                if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
                     distance = heading = None
+                elif near and d_cm < near:
+                    distance = round(d_cm * 100.0 / full_scale + (wrand() - 0.5) * d_near)
+                    heading = round(-bearing / per_unit + (wrand() - 0.5) * h_near)
                 else:
-                    dn, hn = d_noise, h_noise
-                    if near and d_cm < near:
-                        dn, hn = dn * 5, hn * 4
-                    distance = d_cm * 100.0 / full_scale + (wrand() - 0.5) * 2 * dn
-                    heading = -bearing / per_unit + (wrand() - 0.5) * 2 * hn
-                    distance = round(distance)  # an int; then clamped as min(100, max(0, .))
-                    distance = 0 if distance < 0 else (100 if distance > 100 else distance)
-                    heading = round(heading)
-                    heading = -25 if heading < -25 else (25 if heading > 25 else heading)
-            reading = (distance, heading)
+                    distance = round(d_cm * 100.0 / full_scale + (wrand() - 0.5) * d_noise)
+                    heading = round(-bearing / per_unit + (wrand() - 0.5) * h_noise)
+                if distance is not None:
+                    if distance < 0:
+                        distance = 0
+                    elif distance > 100:
+                        distance = 100
+                    if heading < -25:
+                        heading = -25
+                    elif heading > 25:
+                        heading = 25
             if distance is None:
                 next_state = n_seen + last_side
                 arrived = False
             else:
-                last_side = 0 if heading < 0 else 1
-                i = int((heading - h_low) * h_scale)
-                i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
-                j = int((distance - d_low) * d_scale)
-                j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
-                next_state = i * d_size + j
-                arrived = distance <= arrive_d and abs(heading) <= arrive_h
-            crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
+                next_state, arrived, last_side = cells[distance * 51 + heading + 25]
             if arrived:
                 reward = arrival
-            elif crashed:
-                reward = -crash_cost
+                terminated = True
+            elif walls and not (body <= x <= x_high and body <= y <= y_high):
+                reward = crash_reward
+                terminated = True
             else:
-                reward = -step_cost
-            terminated = arrived or crashed
+                reward = step_reward
+                terminated = False
             steps += 1
             total += reward
             # The agent acts on the next state (UntriedFirst or EpsilonGreedy, inline).
             if terminated:
                 next_action = None
+            elif soq:
+                next_action = actions[next_state]
+                if next_action == _NO_ACTION:
+                    explore = True
+                elif eps:
+                    q, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+                    explore = q < eps_words
+                else:
+                    explore = False
+                if explore:
+                    if track_tried:
+                        base, untried = next_state * mask_bytes, []
+                        for a in all_actions:
+                            if not tried[base + (a >> 3)] & (1 << (a & 7)):
+                                untried.append(a)
+                    else:
+                        untried = all_actions
+                    if untried:
+                        next_action, g0, g1, g2, g3 = _below(len(untried), g0, g1, g2, g3)
+                        next_action = untried[next_action]
+                    else:
+                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
             else:
                 explore = False
-                best_a = actions[next_state] if soq else 0
-                if eps and not (soq and best_a == _NO_ACTION):
-                    q = (g1 * 5) & _M32
-                    q = (((q << 7) | (q >> 25)) & _M32) * 9 & _M32
-                    tt = (g1 << 9) & _M32
-                    g2 ^= g0
-                    g3 ^= g1
-                    g1 ^= g2
-                    g0 ^= g3
-                    g2 ^= tt
-                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
-                    explore = q / 4294967296.0 < eps
-                if soq:
-                    if best_a != _NO_ACTION and not explore:
-                        next_action = best_a
-                    else:
-                        untried = table.untried(next_state)
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = rng.choice(untried) if untried else randrange(n_actions)
-                        g0, g1, g2, g3 = rng.getstate()
+                if eps:
+                    q, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+                    explore = q < eps_words
+                start = next_state * n_actions
+                row = values[start:start + n_actions]
+                top = max(row)
+                if explore:
+                    next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                elif top == top and row.count(top) == 1:  # one best, no NaN: greedy draws nothing
+                    next_action = row.index(top)
                 else:
-                    start = next_state * n_actions
-                    row = values[start:start + n_actions]
-                    top = max(row)
-                    if not explore and top == top and row.count(top) == 1:
-                        next_action = row.index(top)
-                    else:
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = randrange(n_actions) if explore else greedy(row, rng)
-                        g0, g1, g2, g3 = rng.getstate()
+                    next_action, g0, g1, g2, g3 = _greedy(row, g0, g1, g2, g3)
             if learn:
                 if not inline_update:
-                    update(state, action, reward, next_state, next_action, bool(terminated))
+                    update(state, action, reward, next_state, next_action, terminated)
                 elif soq:
                     if track_tried:
                         tried[state * mask_bytes + (action >> 3)] |= 1 << (action & 7)
@@ -643,6 +706,6 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
             world.time_ms = time_ms
             world.powers = powers[last]
             world._target = world._dps = targets[last]
-            task.reading, task.last_side = reading, last_side
+            task.reading, task.last_side = (distance, heading), last_side
             view.raw_obs = next_state
     return total, steps, terminated
