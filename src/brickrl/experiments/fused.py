@@ -20,6 +20,7 @@ user's reward callable is called as the task calls it. The agent's generator
 steps are fused. The walker, the heuristic and a real robot keep the layered loop.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -39,6 +40,7 @@ _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
 _HALF_PI = math.pi / 2
 _RAD_TO_DEG = 180.0 / math.pi
+_BEACON_POWERS = tuple((float(left), float(right)) for left, right in COMMANDS)
 
 
 def _ideal_world(world):
@@ -61,12 +63,19 @@ def fused_loop(view, agent):
                 and kind in ("raw", "tiles"):
             return _line_follow_sarsa
     if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity" \
-            and type(task.world.infrared) is InfraredModel:
+            and type(task.world.infrared) is InfraredModel and _beacon_exact(task):
         if type(agent) is QLearning and type(agent.policy) in (EpsilonGreedy, Greedy):
             return _beacon_tabular
         if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
             return _beacon_tabular
     return None
+
+
+def _beacon_exact(sim):
+    """Whether the beacon loop's shortened chord is exact for this world (``_beacon_moves``)."""
+    world = sim.world
+    r = world.robot
+    return _beacon_moves(r.motors, sim.task.period_ms, world.substep_ms, r.slip, world._mm_per_deg)[3]
 
 
 def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
@@ -493,6 +502,26 @@ def _reading_cells(index, arrive_distance, arrive_heading):
     return cells
 
 
+@functools.lru_cache(maxsize=16)
+def _beacon_moves(motors, period, substep_ms, slip, mm_per_deg):
+    """What ``World.drive`` then ``World.advance(period)`` take from each of the beacon
+    task's commands: (target speeds, sub-steps, per sub-step (wheel angles dl, dr and
+    travels before slip dl_mm, dr_mm)), and whether the loop's shortened chord is exact.
+
+    ``World.advance`` takes a chord as ``2.0 * ds / dth`` with ``ds = (sl + sr) / 2.0``,
+    which is ``(sl + sr) / dth`` unless halving ``sl + sr`` rounds: only below 2**-1021,
+    which a sum of two travels, each 0 or of at least 2**-1000, never is (slip below 1
+    keeps a side's travel above (1 - slip) times its travel before slip).
+    """
+    targets = tuple(motors.speeds(left, right) for left, right in COMMANDS)
+    n_sub = max(1, int(math.ceil(period / substep_ms))) if slip else 1
+    dt = period / 1000.0 / n_sub
+    sub = tuple((t[0] * dt, t[1] * dt, t[0] * dt * mm_per_deg, t[1] * dt * mm_per_deg) for t in targets)
+    exact = 0 <= slip < 1 and all(v == 0 or abs(v) * (1 - slip) >= 2.0 ** -1000
+                                  for _, _, left, right in sub for v in (left, right))
+    return targets, n_sub, sub, exact
+
+
 def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
     ``SimBrick``, the slipping tracks' sub-steps, ``InfraredModel.read``, the arrival
@@ -501,15 +530,12 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     task, world = sim.task, sim.world
     r = world.robot
     period = task.period_ms
-    targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
-    powers = [(float(left), float(right)) for left, right in COMMANDS]
-    cos, sin, hypot, atan2, pi = math.cos, math.sin, math.hypot, math.atan2, math.pi
     slip = r.slip
-    n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
-    dt = period / 1000.0 / n_sub
-    mm = world._mm_per_deg
+    targets, n_sub, sub, _ = _beacon_moves(r.motors, period, world.substep_ms, slip, world._mm_per_deg)
+    subs = (None,) * n_sub
+    cos, sin, hypot, atan2, pi = math.cos, math.sin, math.hypot, math.atan2, math.pi
+    two_pi, rad_to_deg = _TWO_PI, _RAD_TO_DEG
     axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
-    sub = [(t[0] * dt, t[1] * dt, t[0] * dt * mm, t[1] * dt * mm) for t in targets]
     wrand = world.rng.random
     ir_f, ir_l = r.ir_sensor
     bx, by = world.beacon_at
@@ -554,6 +580,8 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     distance, heading = task.reading
     # The agent's generator inline on whole words (see ``_word``), written back at the end.
     g0, g1, g2, g3 = rng.getstate()
+    m32, no_action = _M32, _NO_ACTION
+    updates = agent.updates
     total = 0.0
     steps = 0
     terminated = False
@@ -561,7 +589,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
         while steps < max_steps:
             last = action
             dl, dr, dl_mm, dr_mm = sub[action]
-            for _ in range(n_sub):
+            for _ in subs:
                 a0 += dl
                 a1 += dr
                 if slip:
@@ -580,12 +608,12 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     y += ds * sin(th)
                 else:
                     h = dth * 0.5  # dth / 2.0, the same float
-                    chord = 2.0 * ((sl + sr) / 2.0) / dth * sin(h)
+                    chord = (sl + sr) / dth * sin(h)  # exact: see _beacon_moves
                     h += th
                     x += chord * cos(h)
                     y += chord * sin(h)
                 th += dth
-            th = (th + pi) % _TWO_PI - pi
+            th = (th + pi) % two_pi - pi
             c, s = cos(th), sin(th)
             time_ms += period
             # BeaconTask.observe: one IR reading (InfraredModel.read), into a state.
@@ -595,7 +623,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                 dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
                 d_cm = hypot(dx, dy) / 10.0
                 # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
-                bearing = ((atan2(dy, dx) - th) * _RAD_TO_DEG + 180.0) % 360.0 - 180.0
+                bearing = ((atan2(dy, dx) - th) * rad_to_deg + 180.0) % 360.0 - 180.0
                 if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
                     distance = heading = None
                 elif near and d_cm < near:
@@ -634,10 +662,19 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                 next_action = None
             elif soq:
                 next_action = actions[next_state]
-                if next_action == _NO_ACTION:
+                if next_action == no_action:
                     explore = True
                 elif eps:
-                    q, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+                    # _word inline: a call here costs about 2% of the step (measured).
+                    q = (g1 * 5) & m32
+                    q = (((q << 7) | (q >> 25)) & m32) * 9 & m32
+                    t = (g1 << 9) & m32
+                    g2 ^= g0
+                    g3 ^= g1
+                    g1 ^= g2
+                    g0 ^= g3
+                    g2 ^= t
+                    g3 = ((g3 << 11) | (g3 >> 21)) & m32
                     explore = q < eps_words
                 else:
                     explore = False
@@ -683,7 +720,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                         values[state] = v + alpha * (target - v)
                     else:
                         estimate = initial + alpha * (target - initial) if one_step else target
-                        if best_a == _NO_ACTION or estimate > values[state]:
+                        if best_a == no_action or estimate > values[state]:
                             actions[state] = action
                             values[state] = estimate
                 else:
@@ -694,17 +731,18 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     k = state * n_actions + action
                     v = values[k]
                     values[k] = v + alpha * (target - v)
-                agent.updates += 1
+                updates += 1
             if terminated:
                 break
             state, action = next_state, next_action
     finally:
         rng.setstate([g0, g1, g2, g3])
+        agent.updates = updates
         if steps:
             world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
             world.angles[0], world.angles[1] = a0, a1
             world.time_ms = time_ms
-            world.powers = powers[last]
+            world.powers = _BEACON_POWERS[last]
             world._target = world._dps = targets[last]
             task.reading, task.last_side = (distance, heading), last_side
             view.raw_obs = next_state
