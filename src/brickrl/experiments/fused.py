@@ -34,6 +34,9 @@ from brickrl.core.soq import SOQ
 from brickrl.core.tables import NO_ACTION as _NO_ACTION
 from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+from brickrl.sim.beacon import BeaconSim
+from brickrl.sim.line_follow import LineFollowSim
+from brickrl.sim.sensors import InfraredModel
 from brickrl.sim.track import CELL_MM
 
 _M32 = 0xFFFFFFFF
@@ -51,10 +54,6 @@ def _ideal_world(world):
 
 def fused_loop(view, agent):
     """The fused loop for this task view and agent, or None when there is none."""
-    from brickrl.sim.beacon import BeaconSim
-    from brickrl.sim.line_follow import LineFollowSim
-    from brickrl.sim.sensors import InfraredModel
-
     task = view.task
     kind = view.spec.get("kind")
     if type(task) is LineFollowSim and task.track is not None and _ideal_world(task.world) \
@@ -86,8 +85,7 @@ def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
     agent.reset_episode()
     obs = view.reset(rng)
     try:
-        with np.errstate(over="ignore", invalid="ignore"):  # Python floats overflow quietly too
-            total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
+        total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
     finally:
         agent.greedy = False
     return {"return": total, "steps": steps, "terminated": terminated}
@@ -216,6 +214,11 @@ class _Learner:
 def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     """The line follower's steps with linear Sarsa (``LineFollowTask.step`` over
     ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``)."""
+    with np.errstate(over="ignore", invalid="ignore"):  # _Learner's floats overflow quietly, as Python's do
+        return _line_follow_steps(view, agent, obs, max_steps, greedy_mode)
+
+
+def _line_follow_steps(view, agent, obs, max_steps, greedy_mode):
     sim = view.task
     task, world, track = sim.task, sim.world, sim.track
     period = task.period_ms
@@ -449,7 +452,7 @@ def _word(g0, g1, g2, g3):
     """``core.rng.Random``'s next output on whole 32-bit words (the stream of its 16-bit
     halves): (output, g0, g1, g2, g3), the state after it."""
     r = (g1 * 5) & _M32
-    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+    r = ((r << 7) | (r >> 25)) * 9 & _M32  # bits above 32 before * 9 drop out
     t = (g1 << 9) & _M32
     g2 ^= g0
     g3 ^= g1
@@ -492,7 +495,8 @@ def _reading_cells(index, arrive_distance, arrive_heading):
     """For every IR reading a step can give (distance 0..100, heading -25..25), at
     ``distance * 51 + heading + 25``: (state, arrived, last side), by the task's own
     ``StateIndex.index`` and ``arrived_by_reading``; built once per discretization."""
-    key = (tuple((p.low, p.high, p.bins, p.missing) for p in index.parts), arrive_distance, arrive_heading)
+    h, d = index.parts
+    key = (h.low, h.high, h.bins, h.missing, d.low, d.high, d.bins, d.missing, arrive_distance, arrive_heading)
     cells = _CELLS.get(key)
     if cells is None:
         cells = _CELLS[key] = [(index.index([heading, distance]),
@@ -667,7 +671,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                 elif eps:
                     # _word inline: a call here costs about 2% of the step (measured).
                     q = (g1 * 5) & m32
-                    q = (((q << 7) | (q >> 25)) & m32) * 9 & m32
+                    q = ((q << 7) | (q >> 25)) * 9 & m32  # bits above 32 before * 9 drop out
                     t = (g1 << 9) & m32
                     g2 ^= g0
                     g3 ^= g1
