@@ -23,7 +23,8 @@ from brickrl.core.tasks.beacon import COMMANDS
 from brickrl.sim.beacon import START_CLEAR_MM, BeaconSim
 from brickrl.sim.sensors import InfraredModel
 
-from .rows import EpisodeRow
+from .batch_plans import Plans
+from .fused import reading_cells
 
 
 def why_not(run):
@@ -56,9 +57,7 @@ class BatchBeacon:
         sim, world, robot = run.task, run.task.world, run.task.world.robot
         self.n = len(runs)
         self.max_steps = run.options["max_steps"]
-        c0 = configs[0]
-        self.plan = [(e, m) for e in range(c0.episodes)
-                     for m in (["train"] + (["test"] if (e + 1) % c0.test_every == 0 else []))]
+        self.plans = Plans(configs, run.spec, run.agent.policy)
         period = sim.task.period_ms
         self.n_sub = max(1, int(math.ceil(period / world.substep_ms))) if robot.slip else 1
         dt = period / 1000.0 / self.n_sub
@@ -71,10 +70,8 @@ class BatchBeacon:
         self.ir = world.infrared
         index = sim.task.index
         self.n_seen = index.n_states
-        h, d = index.parts
-        self.h, self.d = (h.low, h._scale, h.bins), (d.low, d._scale, d.bins)
-        self.d_size = d.size
-        self.arrive = (sim.arrive_distance, sim.arrive_heading)
+        cells = reading_cells(index, sim.arrive_distance, sim.arrive_heading)
+        self.cell_state, self.cell_arrived, self.cell_side = (np.array(column) for column in zip(*cells))
         self.walls, self.body = world.mat.walls, robot.body_radius_mm
         self.mat_size = (world.mat.width, world.mat.height)
         task = sim.task
@@ -82,9 +79,10 @@ class BatchBeacon:
         agent = run.agent
         self.soq = type(agent) is SOQ
         self.agents = [r.agent for r in runs]
-        self.alpha, self.gamma, self.policy = agent.step_size(1), agent.gamma, agent.policy
+        self.alpha, self.gamma = agent.step_size(1), agent.gamma
         n_states, n_actions = agent.n_states, agent.n_actions
-        self.n_actions = n_actions
+        self.n_states, self.n_actions = n_states, n_actions
+        self.base = np.arange(self.n) * n_states  # each robot's table in the flat arrays
         if self.soq:
             self.V = np.array([r.agent.table.values for r in runs], dtype=float)
             self.B = np.array([list(r.agent.table.actions) for r in runs], dtype=np.int64)
@@ -96,59 +94,125 @@ class BatchBeacon:
             self.Q = self.Q.reshape(self.n, n_states, n_actions)
         self.rng = np.random.default_rng([c.seed for c in configs] + [0xBEAC0])
 
-    def _observe(self, who, x, y, th, last_side):
-        """(state, distance, heading, seen) of each robot's IR reading, and its last side."""
-        ir, rng = self.ir, self.rng
-        c, s = np.cos(th), np.sin(th)
+    def _observe(self, x, y, th, last_side):
+        """(state, distance, heading, seen, arrived) of each robot's IR reading; updates
+        ``last_side`` where the beacon is seen. The state and arrival come from the
+        scalar loop's table of readings (``fused.reading_cells``)."""
+        ir = self.ir
         f, l = self.ir_at
+        c, s = np.cos(th), np.sin(th)
         dx = self.beacon_at[0] - (x + c * f - s * l)
         dy = self.beacon_at[1] - (y + s * f + c * l)
-        d_cm = np.hypot(dx, dy) / 10.0
+        d_cm = np.hypot(dx, dy) * 0.1
         bearing = (np.degrees(np.arctan2(dy, dx) - th) + 180.0) % 360.0 - 180.0
         seen = (d_cm <= ir.max_range_cm) & (np.abs(bearing) <= ir.fov_deg)
-        near = (d_cm < ir.near_quirk_cm) if ir.near_quirk_cm else np.zeros(len(x), dtype=bool)
-        dn = np.where(near, ir.distance_noise * 5, ir.distance_noise)
-        hn = np.where(near, ir.heading_noise * 4, ir.heading_noise)
-        u = rng.random((2, len(x)))
-        distance = np.clip(np.round(d_cm * 100.0 / ir.full_scale_cm + (u[0] - 0.5) * 2 * dn), 0, 100)
-        heading = np.clip(np.round(-bearing / ir.degrees_per_unit + (u[1] - 0.5) * 2 * hn), -25, 25)
-        last_side = np.where(seen, (heading >= 0).astype(np.int64), last_side)
-        (hl, hs, hb), (dl, ds, db) = self.h, self.d
-        i = np.clip(((heading - hl) * hs).astype(np.int64), 0, hb - 1)
-        j = np.clip(((distance - dl) * ds).astype(np.int64), 0, db - 1)
-        state = np.where(seen, i * self.d_size + j, self.n_seen + last_side)
-        return state, distance, heading, seen, last_side
+        u = self.rng.random((2, len(x)))
+        u -= 0.5
+        if ir.near_quirk_cm:
+            near = d_cm < ir.near_quirk_cm
+            u[0] *= np.where(near, 2 * (ir.distance_noise * 5), 2 * ir.distance_noise)
+            u[1] *= np.where(near, 2 * (ir.heading_noise * 4), 2 * ir.heading_noise)
+        else:
+            u[0] *= 2 * ir.distance_noise
+            u[1] *= 2 * ir.heading_noise
+        distance = np.rint(d_cm * (100.0 / ir.full_scale_cm) + u[0])
+        heading = np.rint(bearing * (-1.0 / ir.degrees_per_unit) + u[1])
+        np.clip(distance, 0, 100, out=distance)
+        np.clip(heading, -25, 25, out=heading)
+        cell = distance.astype(np.int64) * 51 + heading.astype(np.int64) + 25
+        np.copyto(last_side, self.cell_side[cell], where=seen)
+        state = np.where(seen, self.cell_state[cell], self.n_seen + last_side)
+        return state, distance, heading, seen, seen & self.cell_arrived[cell]
 
-    def _choose(self, who, state, eps):
-        n, rng = len(who), self.rng
+    def _choose(self, state, eps):
+        """Each robot's action in ``state``: ``UntriedFirst`` (SOQ) or epsilon-greedy."""
+        rng, n_actions = self.rng, self.n_actions
+        n = len(state)
         explore = rng.random(n) < eps
+        at = self.base + state
         if self.soq:
-            best = self.B[who, state]
-            untried = ~self.T[who, state] if self.track_tried else np.ones((n, self.n_actions), dtype=bool)
-            pick = np.where(untried, rng.random((n, self.n_actions)), -1.0).argmax(axis=1)
-            other = np.where(untried.any(axis=1), pick, rng.integers(0, self.n_actions, n))
-            return np.where((best != NO_ACTION) & ~explore, best, other)
-        values = self.Q[who, state]
+            act = self.B.reshape(-1)[at]
+            need = np.flatnonzero(explore | (act == NO_ACTION))
+            if len(need):
+                untried = (~self.T.reshape(-1, n_actions)[at[need]] if self.track_tried
+                           else np.ones((len(need), n_actions), dtype=bool))
+                pick = np.where(untried, rng.random(untried.shape), -1.0).argmax(axis=1)
+                act[need] = np.where(untried.any(axis=1), pick, rng.integers(0, n_actions, len(need)))
+            return act
+        values = self.Q.reshape(-1, n_actions)[at]
         top = values.max(axis=1, keepdims=True)
         greedy = np.where(values == top, rng.random(values.shape), -1.0).argmax(axis=1)
-        return np.where(explore, rng.integers(0, self.n_actions, n), greedy)
+        return np.where(explore, rng.integers(0, n_actions, n), greedy)
 
     def _learn(self, who, s, a, r, s2, terminated):
+        """One update of each robot in ``who`` from (s, a, r, s2, terminated)."""
         alpha, gamma = self.alpha, self.gamma
+        at, at2 = who * self.n_states + s, who * self.n_states + s2
         if self.soq:
+            V, B = self.V.reshape(-1), self.B.reshape(-1)
             if self.track_tried:
-                self.T[who, s, a] = True
-            target = r + np.where(terminated, 0.0, gamma * self.V[who, s2])
-            best, v = self.B[who, s], self.V[who, s]
+                self.T.reshape(-1)[at * self.n_actions + a] = True
+            target = r + np.where(terminated, 0.0, gamma * V[at2])
+            best, v = B[at], V[at]
             same = a == best
             estimate = self.initial + alpha * (target - self.initial) if self.one_step else target
             replace = ~same & ((best == NO_ACTION) | (estimate > v))
-            self.V[who, s] = np.where(same, v + alpha * (target - v), np.where(replace, estimate, v))
-            self.B[who, s] = np.where(replace, a, best)
+            V[at] = np.where(same, v + alpha * (target - v), np.where(replace, estimate, v))
+            B[at] = np.where(replace, a, best)
             return
-        target = r + np.where(terminated, 0.0, gamma * self.Q[who, s2].max(axis=1))
-        q = self.Q[who, s, a]
-        self.Q[who, s, a] = q + alpha * (target - q)
+        Q = self.Q.reshape(-1, self.n_actions)
+        target = r + np.where(terminated, 0.0, gamma * Q[at2].max(axis=1))
+        q = Q[at, a]
+        Q[at, a] = q + alpha * (target - q)
+
+    def _move(self, x, y, th, action):
+        """Every robot's decision period: the sub-steps' slipping exact arcs, at once."""
+        travel = self.sub_mm[action].T  # (2, N)
+        if self.slip:
+            u = self.rng.random((2, self.n_sub, len(x)))
+            sides = travel[:, None, :] * (1.0 - self.slip * u)  # (2, sub-steps, N)
+        else:
+            sides = travel[:, None, :]
+        sl, sr = sides
+        half = (sr - sl) * (0.5 * self.eff / self.axle)  # half of each sub-step's turn
+        turned = half * 2.0
+        for k in range(1, self.n_sub):  # the turn after each sub-step (faster than np.cumsum here)
+            turned[k] += turned[k - 1]
+        # Each sub-step's chord is ds * sin(h) / h (ds when straight), at th + h after the
+        # sub-steps before it.
+        ratio = np.sin(half)
+        np.divide(ratio, half, out=ratio, where=half != 0)
+        ratio[half == 0] = 1.0
+        chord = (sl + sr) * 0.5 * ratio
+        mid = th + (turned - half)
+        x += (chord * np.cos(mid)).sum(axis=0)
+        y += (chord * np.sin(mid)).sum(axis=0)
+        th += turned[-1]
+        th += math.pi
+        th %= 2 * math.pi
+        th -= math.pi
+
+    def _start(self, who, x, y, th, last_side):
+        """Each robot in ``who`` at a random start clear of the walls and START_CLEAR_MM
+        from the beacon (``BeaconSim.reset``), with a random last side."""
+        rng = self.rng
+        w_, h_ = self.mat_size
+        margin = self.body + 50.0
+        f, l = self.ir_at
+        todo = who
+        while len(todo):  # four candidates each: nearly always one pass
+            u = rng.random((3, len(todo), 4))
+            cx = margin + u[0] * (w_ - 2 * margin)
+            cy = margin + u[1] * (h_ - 2 * margin)
+            ct = (u[2] - 0.5) * 2 * math.pi
+            c, s = np.cos(ct), np.sin(ct)
+            clear = np.hypot(self.beacon_at[0] - (cx + c * f - s * l),
+                             self.beacon_at[1] - (cy + s * f + c * l)) >= START_CLEAR_MM
+            first, ok = clear.argmax(axis=1), clear.any(axis=1)
+            pick = np.arange(len(todo))[ok], first[ok]
+            x[todo[ok]], y[todo[ok]], th[todo[ok]] = cx[pick], cy[pick], ct[pick]
+            todo = todo[~ok]
+        last_side[who] = rng.integers(0, 2, len(who))
 
     def run(self):
         """Play every seed's plan; returns one list of ``EpisodeRow`` per seed."""
@@ -157,89 +221,53 @@ class BatchBeacon:
         return self.rows
 
     def stepper(self):
-        """As ``BatchLineFollow.stepper``."""
-        n, plan, rng = self.n, self.plan, self.rng
-        rows = self.rows = [[] for _ in range(n)]
-        pos, trained = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        """As ``BatchLineFollow.stepper``. A robot whose episode ends is put at its next
+        start at once and reads its first state with the others' next readings (so a
+        reset costs no NumPy calls of its own); that step it only reads, and is not
+        counted as stepping."""
+        n, plans = self.n, self.plans
+        self.rows = plans.rows
         x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
-        last_side, state, action = (np.zeros(n, dtype=np.int64) for _ in range(3))
+        last_side = np.zeros(n, dtype=np.int64)
+        state, action = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
         steps, ret = np.zeros(n, dtype=np.int64), np.zeros(n)
-        eps, learning = np.zeros(n), np.zeros(n, dtype=bool)
-        w_, h_ = self.mat_size
-        margin = self.body + 50.0
-
-        def reset(who):
-            for i in who:
-                learning[i] = plan[pos[i]][1] == "train"
-                eps[i] = self.policy.epsilon_at(trained[i]) if learning[i] else 0.0
-                trained[i] += learning[i]
-            todo = who
-            while len(todo):  # a start clear of the walls and START_CLEAR_MM from the beacon
-                u = rng.random((len(todo), 3))
-                x[todo] = margin + u[:, 0] * (w_ - 2 * margin)
-                y[todo] = margin + u[:, 1] * (h_ - 2 * margin)
-                th[todo] = (u[:, 2] - 0.5) * 2 * math.pi
-                f, l = self.ir_at
-                sx = x[todo] + np.cos(th[todo]) * f - np.sin(th[todo]) * l
-                sy = y[todo] + np.sin(th[todo]) * f + np.cos(th[todo]) * l
-                todo = todo[np.hypot(self.beacon_at[0] - sx, self.beacon_at[1] - sy) < START_CLEAR_MM]
-            last_side[who] = rng.integers(0, 2, len(who))
-            state[who], _, _, _, last_side[who] = self._observe(who, x[who], y[who], th[who], last_side[who])
-            steps[who], ret[who] = 0, 0.0
-            action[who] = self._choose(who, state[who], eps[who])
-
+        fresh = np.ones(n, dtype=bool)  # at a start: this step reads the first state
         every = np.arange(n)
-        reset(every)
-        live = np.ones(n, dtype=bool)
-        n_live = n
+        plans.start(every)
+        self._start(every, x, y, th, last_side)
+        w_, h_ = self.mat_size
+        b = self.body
         arrival, crash_cost, step_cost = self.rewards
-        while live.any():
-            stepped = n_live
-            travel = self.sub_mm[action]
-            for _ in range(self.n_sub):
-                sl, sr = travel[:, 0], travel[:, 1]
-                if self.slip:
-                    u = rng.random((2, n))
-                    sl, sr = sl * (1.0 - self.slip * u[0]), sr * (1.0 - self.slip * u[1])
-                ds = (sl + sr) / 2.0
-                dth = (sr - sl) / self.axle * self.eff
-                straight = np.abs(dth) < 1e-9
-                safe = np.where(straight, 1.0, dth)
-                chord = np.where(straight, ds, 2.0 * ds / safe * np.sin(safe / 2.0))
-                heading = th + np.where(straight, 0.0, dth / 2.0)
-                x += chord * np.cos(heading)
-                y += chord * np.sin(heading)
-                th += dth
-            th[:] = (th + math.pi) % (2 * math.pi) - math.pi
-            s2, distance, hdg, seen, last_side[:] = self._observe(every, x, y, th, last_side)
-            arrived = seen & (distance <= self.arrive[0]) & (np.abs(hdg) <= self.arrive[1])
-            b = self.body
+        n_fresh = n
+        while plans.live.any():
+            stepped = plans.n_live - n_fresh
+            s2, distance, hdg, seen, arrived = self._observe(x, y, th, last_side)
             crashed = self.walls & ~((x >= b) & (x <= w_ - b) & (y >= b) & (y <= h_ - b))
             reward = np.where(arrived, arrival, np.where(crashed, -crash_cost, -step_cost))
             terminated = arrived | crashed
-            steps += 1
-            ret += reward
-            truncated = ~terminated & (steps >= self.max_steps)
-            next_action = self._choose(every, s2, eps)
-            who = np.flatnonzero(learning & live)
+            going = ~fresh
+            steps += going
+            np.add(ret, reward, out=ret, where=going)
+            next_action = self._choose(s2, plans.eps)
+            who = np.flatnonzero(plans.learning & plans.live & going)
             if len(who):
                 self._learn(who, state[who], action[who], reward[who], s2[who], terminated[who])
-            state, action = s2, next_action
-            ended = np.flatnonzero((terminated | truncated) & live)
+            ended = np.flatnonzero((terminated | (steps >= self.max_steps)) & plans.live & going)
+            again = ended
             if len(ended):
-                for i in ended:
-                    episode, mode = plan[pos[i]]
-                    metrics = self.spec.metrics({"arrived": bool(arrived[i]), "crashed": bool(crashed[i])})
-                    metrics["truncated"] = not terminated[i]
-                    rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
-                    pos[i] += 1
-                live = pos < len(plan)
-                again = ended[live[ended]]
-                if len(again):
-                    reset(again)
-                n_live = int(live.sum())
+                again = plans.end(ended, ret, steps, terminated,
+                                  lambda i: {"arrived": bool(arrived[i]), "crashed": bool(crashed[i])})
+            state, action = s2, next_action
+            self._move(x, y, th, action)
+            fresh[:] = False
+            n_fresh = len(again)
+            if n_fresh:
+                plans.start(again)
+                self._start(again, x, y, th, last_side)
+                fresh[again] = True
+                steps[again], ret[again] = 0, 0.0
             yield stepped
-        self._finish(trained)
+        self._finish(plans.trained)
 
     def _finish(self, trained):
         """Leave each seed's agent with its learned table and counters."""

@@ -491,7 +491,7 @@ def _greedy(values, g0, g1, g2, g3):
 _CELLS = {}
 
 
-def _reading_cells(index, arrive_distance, arrive_heading):
+def reading_cells(index, arrive_distance, arrive_heading):
     """For every IR reading a step can give (distance 0..100, heading -25..25), at
     ``distance * 51 + heading + 25``: (state, arrived, last side), by the task's own
     ``StateIndex.index`` and ``arrived_by_reading``; built once per discretization."""
@@ -549,7 +549,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     # The noise's (u - 0.5) * 2 * dn is (u - 0.5) * (2 * dn) exactly: doubling is exact.
     near, d_noise, h_noise = ir.near_quirk_cm, 2 * ir.distance_noise, 2 * ir.heading_noise
     d_near, h_near = 2 * (ir.distance_noise * 5), 2 * (ir.heading_noise * 4)
-    cells = _reading_cells(task.index, sim.arrive_distance, sim.arrive_heading)
+    cells = reading_cells(task.index, sim.arrive_distance, sim.arrive_heading)
     n_seen = task.index.n_states
     walls, body = world.mat.walls, r.body_radius_mm
     x_high, y_high = world.mat.width - body, world.mat.height - body

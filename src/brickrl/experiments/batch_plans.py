@@ -1,0 +1,65 @@
+"""The episodes of a batch's robots: each seed's plan, where each robot is in it, its
+exploration and its rows; the auto-reset bookkeeping every batched engine shares.
+
+A seed's plan is the trainer's: its ``episodes`` training episodes, a greedy test after
+every ``test_every`` of them. A robot whose episode ends starts its next one at once.
+"""
+
+import numpy as np
+
+from .rows import EpisodeRow
+
+
+class Plans:
+    """The plans of N robots, one per config (``RunConfig`` s equal but for their seeds).
+
+    Args:
+        configs: the batch's configs.
+        spec: the task's ``TaskSpec`` (its ``metrics``).
+        policy: the agents' exploration policy (its ``epsilon_at``).
+
+    Attributes:
+        rows: one list of ``EpisodeRow`` per robot, the episodes it has finished.
+        eps, learning: each robot's exploration rate and whether its episode trains.
+        trained: training episodes each robot has started.
+        live, n_live: which robots have episodes left, and how many.
+    """
+
+    def __init__(self, configs, spec, policy):
+        c0 = configs[0]
+        self.plan = [(e, m) for e in range(c0.episodes)
+                     for m in (["train"] + (["test"] if (e + 1) % c0.test_every == 0 else []))]
+        n = len(configs)
+        self.spec, self.policy = spec, policy
+        self.rows = [[] for _ in range(n)]
+        self.pos = np.zeros(n, dtype=np.int64)  # each robot's place in the plan
+        self.trained = np.zeros(n, dtype=np.int64)
+        self.eps, self.learning = np.zeros(n), np.zeros(n, dtype=bool)
+        self.live = np.ones(n, dtype=bool)
+        self.n_live = n
+
+    def start(self, who):
+        """Begin each robot's next planned episode; a training one advances its
+        exploration schedule, as ``Agent.reset_episode`` does."""
+        for i in who:
+            learning = self.plan[self.pos[i]][1] == "train"
+            self.learning[i] = learning
+            if learning:
+                self.eps[i] = self.policy.epsilon_at(self.trained[i])
+                self.trained[i] += 1
+            else:
+                self.eps[i] = 0.0
+
+    def end(self, ended, ret, steps, terminated, info):
+        """Record the episodes the robots ``ended`` have finished (return, steps, whether
+        terminated, per robot; ``info(i)`` is robot i's task info for the spec's
+        metrics); returns those of them with episodes left."""
+        for i in ended:
+            episode, mode = self.plan[self.pos[i]]
+            metrics = self.spec.metrics(info(i))
+            metrics["truncated"] = not terminated[i]
+            self.rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
+            self.pos[i] += 1
+        self.live = self.pos < len(self.plan)
+        self.n_live = int(self.live.sum())
+        return ended[self.live[ended]]
