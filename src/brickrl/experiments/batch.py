@@ -34,8 +34,8 @@ from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track,
 from brickrl.sim.line_follow import LineFollowSim
 from brickrl.sim.track import CELL_MM
 
+from .batch_plans import Plans
 from .lock import lock_dir
-from .rows import EpisodeRow
 from .run import Run, resolved, summarize
 from .rundir import atomic_json, check_dir, new_identity, prepare_dir, write_rows
 
@@ -110,13 +110,11 @@ class BatchLineFollow:
         world, track = sim.world, sim.track
         self.n = len(runs)
         self.max_steps = run.options["max_steps"]
-        c0 = configs[0]
-        self.plan = [(e, m) for e in range(c0.episodes)
-                     for m in (["train"] + (["test"] if (e + 1) % c0.test_every == 0 else []))]
         # The task: motion per action, the mat, the sensors, each seed's calibration.
         period = sim.task.period_ms
         dps = [world.robot.motors.speeds(l, r) for l, r in sim.task.commands]
-        mm = world._mm_per_deg
+        seen, truth = world.arrays(), track.arrays()
+        mm = seen["mm_per_deg"]
         rob = world.robot
         dth, half, chord = [], [], []
         for left, right in dps:
@@ -128,19 +126,20 @@ class BatchLineFollow:
             else:
                 dth.append(d), half.append(d / 2.0), chord.append(2.0 * ds / d * math.sin(d / 2.0))
         self.dth, self.half, self.chord = np.array(dth), np.array(half), np.array(chord)
-        self.mat = np.frombuffer(b"".join(world._rows), dtype=np.uint8).reshape(world._n_rows, world._n_cols)
+        self.mat = seen["light"]
         self.flat_mat = self.mat.reshape(-1)
-        self.px = world._px
-        self.lights = [world._lights["left"], world._lights["right"]]
-        self.noise = world._noise
-        self.mid = np.array([r.task.calibration._mid for r in runs])
-        self.span = np.array([r.task.calibration._span for r in runs])
+        self.px = seen["px_per_mm"]
+        self.lights = [seen["light_sensors_px"]["left"], seen["light_sensors_px"]["right"]]
+        self.noise = seen["light_noise"]
+        # Calibration.scale's (raw - mid) / span, from each seed's samples.
+        self.mid = np.array([(r.task.calibration.light + r.task.calibration.dark) / 2.0 for r in runs])
+        self.span = np.array([float(r.task.calibration.light - r.task.calibration.dark) for r in runs])
         self.clip = sim.task.calibration.clip
         (f1, l1), (f2, l2) = rob.light_sensors["left"], rob.light_sensors["right"]
         self.truth_at = ((f1 + f2) / 2.0, (l1 + l2) / 2.0)
-        self.arc = track._arc.reshape(-1)
-        self.dist = track._dist.reshape(-1)
-        self.t_rows, self.t_cols = track._rows, track._cols
+        self.arc = truth["arc"].reshape(-1)
+        self.dist = truth["dist"].reshape(-1)
+        self.t_rows, self.t_cols = truth["arc"].shape
         self.width, self.length = track.width, track.length
         self.mat_size = (world.mat.width, world.mat.height)
         self.start = sim._start_pose()
@@ -226,29 +225,20 @@ class BatchLineFollow:
     def stepper(self):
         """Play the plans one lockstep step per ``next``, which returns the robots that
         stepped; the rows so far are ``self.rows``."""
-        n, plan = self.n, self.plan
-        rows = self.rows = [[] for _ in range(n)]
-        pos = np.zeros(n, dtype=np.int64)  # index into the plan
-        trained = np.zeros(n, dtype=np.int64)
+        n = self.n
+        plans = Plans(self.configs, self.spec, self.policy)
+        self.rows = plans.rows
         x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
         progress, best, at_s, at_x, at_y, start_s = (np.zeros(n) for _ in range(6))
         on_line, lap = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
         steps, ret = np.zeros(n, dtype=np.int64), np.zeros(n)
-        eps, learning = np.zeros(n), np.zeros(n, dtype=bool)
         feats = None
         action = np.zeros(n, dtype=np.int64)
         L, width = self.length, self.width
 
         def reset(who):
             nonlocal feats
-            for i in who:
-                episode, mode = plan[pos[i]]
-                learning[i] = mode == "train"
-                if learning[i]:
-                    eps[i] = self.policy.epsilon_at(trained[i])
-                    trained[i] += 1
-                else:
-                    eps[i] = 0.0
+            plans.start(who)
             x0, y0, th0 = self.start
             mm, deg = self.jitter
             u = self.rng.random((len(who), 3))
@@ -267,17 +257,15 @@ class BatchLineFollow:
             if feats is None:
                 feats = np.zeros((n,) + f.shape[1:], dtype=f.dtype)
             feats[who] = f
-            action[who] = self._choose(self._values(f, who), eps[who])
+            action[who] = self._choose(self._values(f, who), plans.eps[who])
 
         reset(np.arange(n))
         # Every robot steps every time (whole arrays, no gathers); one whose plan is
         # done is no longer recorded and no longer learns.
-        live = np.ones(n, dtype=bool)
         every = np.arange(n)
         w_, h_ = self.mat_size
-        n_live = n
-        while live.any():
-            stepped = n_live
+        while plans.live.any():
+            stepped = plans.n_live
             a = action
             x += self.chord[a] * np.cos(th + self.half[a])
             y += self.chord[a] * np.sin(th + self.half[a])
@@ -305,28 +293,19 @@ class BatchLineFollow:
             # The learners: act on the next features, then learn (the Sarsa order).
             nf = self._features(obs)
             q_next = self._values(nf, every)
-            next_action = self._choose(q_next, eps)
-            self._learn(learning & live, feats, a, reward, q_next[every, next_action], terminated)
+            next_action = self._choose(q_next, plans.eps)
+            self._learn(plans.learning & plans.live, feats, a, reward, q_next[every, next_action], terminated)
             feats[:] = nf
             action = next_action
-            ended = np.flatnonzero((terminated | truncated) & live)
+            ended = np.flatnonzero((terminated | truncated) & plans.live)
             if len(ended):
-                for i in ended:
-                    episode, mode = plan[pos[i]]
-                    info = {"progress": progress[i] / L, "best_progress": best[i] / L,
-                            "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])),
-                            "lap": bool(lap[i])}
-                    metrics = self.spec.metrics(info)
-                    metrics["truncated"] = not terminated[i]
-                    rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
-                    pos[i] += 1
-                live = pos < len(plan)
-                again = ended[live[ended]]
+                again = plans.end(ended, ret, steps, terminated, lambda i: {
+                    "progress": progress[i] / L, "best_progress": best[i] / L,
+                    "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])), "lap": bool(lap[i])})
                 if len(again):
                     reset(again)
-                n_live = int(live.sum())
             yield stepped
-        self._finish(trained)
+        self._finish(plans.trained)
 
     def _learn(self, learn, feats, a, reward, q_next, terminated):
         """One update of each robot where ``learn``."""

@@ -57,12 +57,11 @@ class BatchBeacon:
         sim, world, robot = run.task, run.task.world, run.task.world.robot
         self.n = len(runs)
         self.max_steps = run.options["max_steps"]
-        self.plans = Plans(configs, run.spec, run.agent.policy)
         period = sim.task.period_ms
         self.n_sub = max(1, int(math.ceil(period / world.substep_ms))) if robot.slip else 1
         dt = period / 1000.0 / self.n_sub
         speeds = np.array([robot.motors.speeds(l, r) for l, r in COMMANDS])
-        self.sub_mm = speeds * dt * world._mm_per_deg  # (actions, 2) travel per sub-step
+        self.sub_mm = speeds * dt * world.arrays()["mm_per_deg"]  # (actions, 2) travel per sub-step
         self.slip, self.axle, self.eff = robot.slip, robot.axle_mm, robot.turn_efficiency
         self.period = period
         self.ir_at = robot.ir_sensor
@@ -79,7 +78,7 @@ class BatchBeacon:
         agent = run.agent
         self.soq = type(agent) is SOQ
         self.agents = [r.agent for r in runs]
-        self.alpha, self.gamma = agent.step_size(1), agent.gamma
+        self.alpha, self.gamma, self.policy = agent.step_size(1), agent.gamma, agent.policy
         n_states, n_actions = agent.n_states, agent.n_actions
         self.n_states, self.n_actions = n_states, n_actions
         self.base = np.arange(self.n) * n_states  # each robot's table in the flat arrays
@@ -225,7 +224,8 @@ class BatchBeacon:
         start at once and reads its first state with the others' next readings (so a
         reset costs no NumPy calls of its own); that step it only reads, and is not
         counted as stepping."""
-        n, plans = self.n, self.plans
+        n = self.n
+        plans = Plans(self.configs, self.spec, self.policy)
         self.rows = plans.rows
         x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
         last_side = np.zeros(n, dtype=np.int64)

@@ -64,6 +64,23 @@ class Track:
             self._flat = (memoryview(self._arc.reshape(-1)), memoryview(self._dist.reshape(-1)))
 
 
+    def arrays(self):
+        """The truth maps as NumPy, for engines that locate many robots at once
+        (``experiments.batch``); copies, so writing to them changes nothing here.
+
+        Returns:
+            A dict of two (rows, cols) float arrays over ``CELL_MM`` cells (cell
+            ``(int(y / CELL_MM), int(x / CELL_MM))``, clamped to the map, as ``locate``
+            reads them): ``arc``, the arc length along the line of the centerline point
+            nearest the cell (NaN far from the line), and ``dist``, the cell's distance
+            to the centerline in mm.
+        """
+        import numpy as np
+
+        shape = (self._rows, self._cols)
+        return {"arc": np.array(self._arc, dtype=float).reshape(shape),
+                "dist": np.array(self._dist, dtype=float).reshape(shape)}
+
     def __reduce_ex__(self, protocol):
         """The circuit of a built-in mat is copied as that mat's (``Mat.__reduce_ex__``):
         its truth maps are rebuilt, not carried."""

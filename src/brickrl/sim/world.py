@@ -71,6 +71,25 @@ class World:
     def __setstate__(self, state):
         self.__dict__.update(state)
         self._rows = self.mat.blurred_rows(self._footprint_mm)
+    def arrays(self):
+        """The world's data as NumPy, for engines that step many robots at once
+        (``experiments.batch``); copies, so writing to them changes nothing here.
+
+        Returns:
+            A dict: ``light``, a (rows, cols) uint8 array, the mat as the light sensors
+            see it (what ``light()`` reads at row ``int(y * px_per_mm)`` and column
+            ``int(x * px_per_mm)`` of a sensor's spot, before noise; 0 off the mat);
+            ``px_per_mm`` (float); ``light_sensors_px``, each light sensor's (forward,
+            left) offset from the robot's centre in pixels, by role; ``light_noise``,
+            the width of the readings' uniform noise; ``mm_per_deg``, the track a wheel
+            degree moves.
+        """
+        import numpy as np
+
+        light = np.frombuffer(b"".join(self._rows), dtype=np.uint8).reshape(self._n_rows, self._n_cols)
+        return {"light": light.copy(), "px_per_mm": self._px, "light_sensors_px": dict(self._lights),
+                "light_noise": self._noise, "mm_per_deg": self._mm_per_deg}
+
     def set_pose(self, x, y, theta):
         """Place the robot (mm, mm, radians), motors stopped, encoders and clock at 0."""
         self.x, self.y, self.theta = float(x), float(y), float(theta)
