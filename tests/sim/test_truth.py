@@ -107,3 +107,25 @@ def test_the_heuristic_still_laps_in_the_same_decisions():
         assert sim.info()["lap"] and sim.info()["bends"] == 10
         laps.append(n)
     assert laps == [2267, 2228, 2199, 2194, 2238]
+
+
+def test_track_arrays_are_what_locate_reads():
+    """``Track.arrays()``: the truth maps as NumPy, cell (int(y / CELL_MM), int(x / CELL_MM))
+    clamped to the map, as ``locate`` reads them; a copy."""
+    import math
+    import random
+
+    from brickrl.sim.track import CELL_MM
+
+    track = LineFollowSim(seed=0).track
+    maps = track.arrays()
+    arc, dist = maps["arc"], maps["dist"]
+    rows, cols = arc.shape
+    pick = random.Random(2)
+    for _ in range(500):
+        x, y = pick.uniform(-100, cols * CELL_MM + 100), pick.uniform(-100, rows * CELL_MM + 100)
+        cy, cx = min(max(int(y / CELL_MM), 0), rows - 1), min(max(int(x / CELL_MM), 0), cols - 1)
+        s, d = track.locate(x, y)
+        assert d == dist[cy, cx] and (s is None if math.isnan(arc[cy, cx]) else s == arc[cy, cx])
+    dist[:] = -1.0
+    assert (track.arrays()["dist"] >= 0).all()

@@ -89,3 +89,24 @@ def test_bad_commands_and_robots_are_refused():
         _world(RobotSpec("bad", 56, 120, 100, light_sensors={"left": (300, 0)}))
     with pytest.raises(ValueError, match="unknown robot"):
         _world("walker9000")
+
+
+def test_arrays_are_what_the_light_sensors_read():
+    """``World.arrays()``: the map a reading comes from, the sensors' pixel offsets and
+    the constants, as the batched engine takes them; a copy."""
+    w = World(make_mat("vamplew"), ROVERBOT, random.Random(0), light=LightModel(noise=0.0))
+    view = w.arrays()
+    light, px = view["light"], view["px_per_mm"]
+    assert light.dtype.name == "uint8" and view["light_noise"] == 0.0
+    assert view["mm_per_deg"] == pytest.approx(math.pi * ROVERBOT.wheel_diameter_mm / 360.0)
+    pose = random.Random(3)
+    for _ in range(300):
+        w.set_pose(pose.uniform(-50, w.mat.width + 50), pose.uniform(-50, w.mat.height + 50), pose.uniform(-4, 4))
+        for role, (f, l) in view["light_sensors_px"].items():
+            col = int(w.x * px + math.cos(w.theta) * f - math.sin(w.theta) * l)
+            row = int(w.y * px + math.sin(w.theta) * f + math.cos(w.theta) * l)
+            inside = 0 <= row < light.shape[0] and 0 <= col < light.shape[1]
+            assert w.light(role) == (int(light[row, col]) if inside else 0)
+    light[:] = 0
+    w.set_pose(*w.mat.track.points[0], 0.0)
+    assert w.arrays()["light"].any()
