@@ -5,6 +5,7 @@ import math
 import pytest
 
 from brickrl.core.policies import EpsilonGreedy
+from brickrl.experiments.fused import fused_loop
 from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
 
@@ -138,3 +139,61 @@ def test_the_loop_is_chosen_again_each_episode():
     rows = [run.episode(0, "train")[0] for run in runs]
     assert _same(rows[0], rows[1])
     assert _same(_state(runs[0]), _state(runs[1]))
+
+
+def test_the_generator_on_whole_words_is_random_s_stream():
+    """``_word``, ``_below`` and ``_greedy`` step ``core.rng.Random``'s state exactly as
+    ``random``, ``randrange`` and ``policies.greedy`` do, rejections included (ranges
+    above 2**31 reject about half their draws)."""
+    from brickrl.core import Random
+    from brickrl.core.policies import greedy
+    from brickrl.experiments.fused import _below, _greedy, _word
+
+    for seed in range(60):
+        rng = Random(seed)
+        for n in (1, 2, 3, 7, 8, 100, 2 ** 14, 2 ** 14 + 1, 2 ** 31 + 1, 2 ** 32 - 1):
+            state = rng.getstate()
+            r, *after = _word(*state)
+            assert r / 4294967296.0 == rng.random() and after == rng.getstate()
+            state = rng.getstate()
+            i, *after = _below(n, *state)
+            assert i == rng.randrange(n) and after == rng.getstate()
+        for values in ([1.0, 1.0, 0.5], [0.0] * 8, [2.0, 3.0, 3.0, 1.0, 3.0], [float("nan"), 1.0], [0.5]):
+            state = rng.getstate()
+            i, *after = _greedy(values, *state)
+            assert i == greedy(values, rng) and after == rng.getstate()
+
+
+BEACON_WORLDS = [
+    ("near quirk off, sticking IR", {"near_quirk_cm": 0.0, "stick_after_ms": 1500.0}, {}),
+    ("noisier IR, narrow view", {"distance_noise": 6.0, "heading_noise": 3.0, "fov_deg": 30.0}, {}),
+    ("radius skid", {}, {"radius_skid": True}),
+    ("no slip", {}, {"slip": 0.0}),
+]
+
+
+@pytest.mark.parametrize("name, infrared, world", BEACON_WORLDS, ids=[w[0] for w in BEACON_WORLDS])
+@pytest.mark.parametrize("agent", ["soq", "q-learning"])
+def test_fused_beacon_in_other_worlds(name, infrared, world, agent):
+    """The beacon loop's other branches (sticking and quirk-free IR, misses, radius skid,
+    no slip), over enough episodes that the tables fill: the layered loop's episodes."""
+    import dataclasses
+
+    from brickrl.sim.sensors import InfraredModel
+
+    runs = []
+    for fused in (True, False):
+        run = _run("beacon", agent, {"epsilon": 0.2}, {"max_steps": 120}, 5, fused)
+        w = run.task.world
+        w.infrared = InfraredModel(**infrared)
+        w.radius_skid = world.get("radius_skid", False)
+        if "slip" in world:
+            w.robot = dataclasses.replace(w.robot, slip=world["slip"])
+        assert fused_loop(run.view, run.agent) is not None  # a case the loop covers
+        runs.append(run)
+    for episode in range(25):
+        for mode in ("train",) + (("test",) if episode % 5 == 4 else ()):
+            rows = [run.episode(episode, mode)[0] for run in runs]
+            assert _same(rows[0], rows[1]), (episode, mode)
+            assert _same(_state(runs[0]), _state(runs[1])), (episode, mode)
+    assert runs[0].agent.to_dict() == runs[1].agent.to_dict()

@@ -274,9 +274,10 @@ def _line_follow_steps(view, agent, obs, max_steps, greedy_mode):
         action = randrange(n_actions)
     else:
         action = greedy(values, rng)
-    # The agent's generator inline (``rng.Random``'s stream on whole words), written
-    # back before any other draw (randrange, ties) and at the end.
+    # The agent's generator inline (``rng.Random``'s stream on whole words, ``_word``),
+    # written back at the end.
     g0, g1, g2, g3 = rng.getstate()
+    eps_words = eps * 4294967296.0  # random() < eps, on the word (see _beacon_tabular)
     total = 0.0
     steps = 0
     terminated = False
@@ -351,8 +352,10 @@ def _line_follow_steps(view, agent, obs, max_steps, greedy_mode):
             else:
                 explore = False
                 if eps:
+                    # _word inline: a call here costs 2-4% of the step (measured), so this
+                    # and _beacon_tabular's copy stay; rarer draws call _below and _greedy.
                     r = (g1 * 5) & _M32
-                    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+                    r = ((r << 7) | (r >> 25)) * 9 & _M32
                     tt = (g1 << 9) & _M32
                     g2 ^= g0
                     g3 ^= g1
@@ -360,7 +363,7 @@ def _line_follow_steps(view, agent, obs, max_steps, greedy_mode):
                     g0 ^= g3
                     g2 ^= tt
                     g3 = ((g3 << 11) | (g3 >> 21)) & _M32
-                    explore = r / 4294967296.0 < eps
+                    explore = r < eps_words
                 if fast:
                     v0 = w_a[2] + w_a[0] * o0 + w_a[1] * o1
                     v1 = w_b[2] + w_b[0] * o0 + w_b[1] * o1
@@ -376,15 +379,17 @@ def _line_follow_steps(view, agent, obs, max_steps, greedy_mode):
                     else:
                         next_action = -1
                     if next_action < 0:  # explore, or a tie: the generator's other draws
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = randrange(3) if explore else greedy([v0, v1, v2], rng)
-                        g0, g1, g2, g3 = rng.getstate()
+                        if explore:
+                            next_action, g0, g1, g2, g3 = _below(3, g0, g1, g2, g3)
+                        else:
+                            next_action, g0, g1, g2, g3 = _greedy([v0, v1, v2], g0, g1, g2, g3)
                         q_next = (v0, v1, v2)[next_action]
                 else:
                     next_values = learner.values(next_feats)
-                    rng.setstate([g0, g1, g2, g3])
-                    next_action = randrange(n_actions) if explore else greedy(next_values, rng)
-                    g0, g1, g2, g3 = rng.getstate()
+                    if explore:
+                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                    else:
+                        next_action, g0, g1, g2, g3 = _greedy(next_values, g0, g1, g2, g3)
             if learn:
                 if fast:
                     w = w_a if action == 0 else (w_b if action == 1 else w_c)
@@ -669,7 +674,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                 if next_action == no_action:
                     explore = True
                 elif eps:
-                    # _word inline: a call here costs about 2% of the step (measured).
+                    # _word inline, as in _line_follow_steps (a call costs about 2% here).
                     q = (g1 * 5) & m32
                     q = ((q << 7) | (q >> 25)) * 9 & m32  # bits above 32 before * 9 drop out
                     t = (g1 << 9) & m32
