@@ -128,7 +128,7 @@ def test_batch_tables_follow_the_scalar_agents_rules(agent, params):
             assert list(batch.B[i]) == list(agents[i].table.actions)
             if batch.track_tried:
                 assert [bool(agents[i].table.is_tried(st, ac)) for st in range(n_states) for ac in range(8)] == \
-                    batch.T[i].reshape(-1).tolist()
+                    [bool(batch.tried[i][st] >> ac & 1) for st in range(n_states) for ac in range(8)]
         else:
             np.testing.assert_allclose(batch.Q[i].reshape(-1), np.array(agents[i].table.values), rtol=1e-12)
 
@@ -191,3 +191,16 @@ def test_train_batch_keeps_runs_as_the_trainer_does(tmp_path, task, agent):
         train_batch(configs, dirs, None)
     with pytest.raises(ValueError, match="cannot be resumed"):
         train_batch(configs, dirs, None, resume=True)
+
+
+def test_batch_beacon_picks_uniformly_among_the_untried():
+    """``_one_of``: a uniform pick among a row's set bits (SOQ's untried actions, a
+    Q row's tied best), and any action where none is set."""
+    from brickrl.experiments.batch import make_batch
+
+    batch = make_batch([RunConfig("beacon", "soq", episodes=1, seed=0)])
+    rows = np.array([0b10010110] * 40000 + [0] * 8000, dtype=np.uint8)
+    picks = batch._one_of(rows)
+    counts = np.bincount(picks[:40000], minlength=8)
+    assert set(np.flatnonzero(counts)) == {1, 2, 4, 7} and counts[[1, 2, 4, 7]].min() > 9000
+    assert set(np.unique(picks[40000:])) == set(range(8))

@@ -26,6 +26,10 @@ from brickrl.sim.sensors import InfraredModel
 from .batch_plans import Plans
 from .fused import reading_cells
 
+# For every byte of action bits: how many are set, and the r-th set one (r < count).
+_COUNT = np.array([bin(m).count("1") for m in range(256)])
+_NTH = np.array([[a for a in range(8) if m >> a & 1] + [0] * (8 - bin(m).count("1")) for m in range(256)])
+
 
 def why_not(run):
     """Why the batched beacon cannot play this run, or None."""
@@ -40,6 +44,8 @@ def why_not(run):
         return "an IR model of its own or the sticking quirk"
     if agent.step_size.counts:
         return "a step size that counts visits"
+    if agent.n_actions > 8:
+        return "more than 8 actions"
     if type(agent) is QLearning and type(agent.policy) is EpsilonGreedy:
         return None
     if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
@@ -81,12 +87,15 @@ class BatchBeacon:
         self.alpha, self.gamma, self.policy = agent.step_size(1), agent.gamma, agent.policy
         n_states, n_actions = agent.n_states, agent.n_actions
         self.n_states, self.n_actions = n_states, n_actions
+        self.all_bits = np.uint8((1 << n_actions) - 1)
         self.base = np.arange(self.n) * n_states  # each robot's table in the flat arrays
         if self.soq:
             self.V = np.array([r.agent.table.values for r in runs], dtype=float)
             self.B = np.array([list(r.agent.table.actions) for r in runs], dtype=np.int64)
             self.track_tried = agent.table.track_tried
-            self.T = np.zeros((self.n, n_states, n_actions), dtype=bool)
+            # The tried mask as one byte of bits per state (8 actions at most: why_not).
+            self.tried = np.array([np.frombuffer(bytes(r.agent.table.tried), dtype=np.uint8)
+                                   if self.track_tried else np.zeros(n_states, dtype=np.uint8) for r in runs])
             self.initial, self.one_step = agent.table.initial, agent.challenger == "one-step"
         else:
             self.Q = np.array([r.agent.table.values for r in runs], dtype=float)
@@ -123,25 +132,26 @@ class BatchBeacon:
         state = np.where(seen, self.cell_state[cell], self.n_seen + last_side)
         return state, distance, heading, seen, seen & self.cell_arrived[cell]
 
+    def _one_of(self, bits):
+        """A uniformly random action among each row's set bits (any action where none is set)."""
+        count = _COUNT[bits]
+        u = self.rng.random(len(bits))
+        return np.where(count > 0, _NTH[bits, (u * count).astype(np.int64)], (u * self.n_actions).astype(np.int64))
+
     def _choose(self, state, eps):
         """Each robot's action in ``state``: ``UntriedFirst`` (SOQ) or epsilon-greedy."""
         rng, n_actions = self.rng, self.n_actions
-        n = len(state)
-        explore = rng.random(n) < eps
+        explore = rng.random(len(state)) < eps
         at = self.base + state
         if self.soq:
             act = self.B.reshape(-1)[at]
             need = np.flatnonzero(explore | (act == NO_ACTION))
             if len(need):
-                untried = (~self.T.reshape(-1, n_actions)[at[need]] if self.track_tried
-                           else np.ones((len(need), n_actions), dtype=bool))
-                pick = np.where(untried, rng.random(untried.shape), -1.0).argmax(axis=1)
-                act[need] = np.where(untried.any(axis=1), pick, rng.integers(0, n_actions, len(need)))
+                act[need] = self._one_of(~self.tried.reshape(-1)[at[need]] & self.all_bits)
             return act
         values = self.Q.reshape(-1, n_actions)[at]
-        top = values.max(axis=1, keepdims=True)
-        greedy = np.where(values == top, rng.random(values.shape), -1.0).argmax(axis=1)
-        return np.where(explore, rng.integers(0, n_actions, n), greedy)
+        best = np.packbits(values == values.max(axis=1, keepdims=True), axis=1, bitorder="little")[:, 0]
+        return np.where(explore, rng.integers(0, n_actions, len(state)), self._one_of(best))
 
     def _learn(self, who, s, a, r, s2, terminated):
         """One update of each robot in ``who`` from (s, a, r, s2, terminated)."""
@@ -150,7 +160,7 @@ class BatchBeacon:
         if self.soq:
             V, B = self.V.reshape(-1), self.B.reshape(-1)
             if self.track_tried:
-                self.T.reshape(-1)[at * self.n_actions + a] = True
+                self.tried.reshape(-1)[at] |= (1 << a).astype(np.uint8)
             target = r + np.where(terminated, 0.0, gamma * V[at2])
             best, v = B[at], V[at]
             same = a == best
@@ -277,10 +287,7 @@ class BatchBeacon:
                 table.values[:] = self.V[i].tolist()
                 table.actions[:] = bytes(self.B[i].astype(np.uint8))
                 if table.track_tried:
-                    bits = (self.T[i].astype(np.int64) << np.arange(self.n_actions)).sum(axis=1)
-                    for s in np.flatnonzero(bits):
-                        for k in range(table.mask_bytes):
-                            table.tried[s * table.mask_bytes + k] |= int(bits[s] >> (8 * k)) & 0xFF
+                    table.tried[:] = bytes(self.tried[i])
             else:
                 table.values[:] = self.Q[i].reshape(-1).tolist()
             agent.episodes = int(trained[i])
