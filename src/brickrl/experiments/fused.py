@@ -9,7 +9,10 @@ what those layers do: the same draws from the same generators, the same world an
 truth, the same agent updates. The arguments are checked once, at the episode
 boundary, by choosing the loop (``fused_loop``): anything a loop does not cover
 exactly (motor ramps, I/O time, height terms, other agents or policies, a real
-robot, recording a trace) is played by ``core.run_episode`` instead.
+robot, recording a trace) is played by ``core.run_episode`` instead. Where a loop
+computes a value another way, the comment there says why it is the same float (for
+example ``math.degrees(v)`` as ``v * (180 / pi)``, and the beacon's readings mapped
+to states by a table built once from the task's own ``StateIndex`` and arrival test).
 
 Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
 tile-coded readings; raw readings with a constant step size wholly inline, the rest
