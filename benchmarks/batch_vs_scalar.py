@@ -11,11 +11,12 @@ import json
 import sys
 import time
 
-from brickrl.experiments.batch import make_batch
-from brickrl.experiments.reproduce import BEACON_AGENTS, PAPER_AGENT
+from brickrl.experiments.batch import make_batch, supports
+from brickrl.experiments.reproduce import PAPER_AGENT
 from brickrl.experiments.rows import split
 from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
+from brickrl.experiments.soq_beacon import AGENTS
 from brickrl.experiments.stats import describe
 from brickrl.experiments.tasks import task_spec
 
@@ -58,9 +59,11 @@ def main():
         recent = split(rows)[1][-5:]
         return sum(r.metrics["arrived"] for r in recent) / len(recent)
 
-    for agent, params in BEACON_AGENTS:
-        compare("beacon " + agent, [RunConfig("beacon", agent, episodes=200, seed=s, params=params, test_every=10)
-                                    for s in range(seeds)], {"arrival_rate": arrival})
+    for name, agent, params in AGENTS:  # those the batch plays (not untried-first Q-learning)
+        configs = [RunConfig("beacon", agent, episodes=200, seed=s, params=params, test_every=10)
+                   for s in range(seeds)]
+        if supports(configs[0]):
+            compare("beacon " + name, configs, {"arrival_rate": arrival})
 
 
 if __name__ == "__main__":
