@@ -103,7 +103,7 @@ class BatchBeacon:
         self.rng = np.random.default_rng([c.seed for c in configs] + [0xBEAC0])
 
     def _observe(self, x, y, th, last_side):
-        """(state, distance, heading, seen, arrived) of each robot's IR reading; updates
+        """(state, arrived) by each robot's IR reading; updates
         ``last_side`` where the beacon is seen. The state and arrival come from the
         scalar loop's table of readings (``fused.reading_cells``)."""
         ir = self.ir
@@ -130,7 +130,7 @@ class BatchBeacon:
         cell = distance.astype(np.int64) * 51 + heading.astype(np.int64) + 25
         np.copyto(last_side, self.cell_side[cell], where=seen)
         state = np.where(seen, self.cell_state[cell], self.n_seen + last_side)
-        return state, distance, heading, seen, seen & self.cell_arrived[cell]
+        return state, seen & self.cell_arrived[cell]
 
     def _one_of(self, bits):
         """A uniformly random action among each row's set bits (any action where none is set)."""
@@ -251,7 +251,7 @@ class BatchBeacon:
         n_fresh = n
         while plans.live.any():
             stepped = plans.n_live - n_fresh
-            s2, distance, hdg, seen, arrived = self._observe(x, y, th, last_side)
+            s2, arrived = self._observe(x, y, th, last_side)
             crashed = self.walls & ~((x >= b) & (x <= w_ - b) & (y >= b) & (y <= h_ - b))
             reward = np.where(arrived, arrival, np.where(crashed, -crash_cost, -step_cost))
             terminated = arrived | crashed
