@@ -9,7 +9,10 @@ what those layers do: the same draws from the same generators, the same world an
 truth, the same agent updates. The arguments are checked once, at the episode
 boundary, by choosing the loop (``fused_loop``): anything a loop does not cover
 exactly (motor ramps, I/O time, height terms, other agents or policies, a real
-robot, recording a trace) is played by ``core.run_episode`` instead.
+robot, recording a trace) is played by ``core.run_episode`` instead. Where a loop
+computes a value another way, the comment there says why it is the same float (for
+example ``math.degrees(v)`` as ``v * (180 / pi)``, and the beacon's readings mapped
+to states by a table built once from the task's own ``StateIndex`` and arrival test).
 
 Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
 tile-coded readings; raw readings with a constant step size wholly inline, the rest
@@ -21,6 +24,7 @@ steps are fused. The walker, the heuristic and a real robot keep the layered loo
 """
 
 import contextlib
+import functools
 import math
 
 from brickrl.core import checks
@@ -30,13 +34,18 @@ from brickrl.core.policies import EpsilonGreedy, Greedy, UntriedFirst, greedy
 from brickrl.core.qlearning import QLearning
 from brickrl.core.soq import SOQ
 from brickrl.core.tables import NO_ACTION as _NO_ACTION
-from brickrl.core.tasks.beacon import COMMANDS
+from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
+from brickrl.sim.beacon import BeaconSim
+from brickrl.sim.line_follow import LineFollowSim
+from brickrl.sim.sensors import InfraredModel
 from brickrl.sim.track import CELL_MM
 
 _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
 _HALF_PI = math.pi / 2
+_RAD_TO_DEG = 180.0 / math.pi
+_BEACON_POWERS = tuple((float(left), float(right)) for left, right in COMMANDS)
 
 
 def _ideal_world(world):
@@ -47,10 +56,6 @@ def _ideal_world(world):
 
 def fused_loop(view, agent):
     """The fused loop for this task view and agent, or None when there is none."""
-    from brickrl.sim.beacon import BeaconSim
-    from brickrl.sim.line_follow import LineFollowSim
-    from brickrl.sim.sensors import InfraredModel
-
     task = view.task
     kind = view.spec.get("kind")
     if type(task) is LineFollowSim and task.track is not None and _ideal_world(task.world) \
@@ -59,12 +64,19 @@ def fused_loop(view, agent):
                 and kind in ("raw", "tiles"):
             return _line_follow_sarsa
     if type(task) is BeaconSim and _ideal_world(task.world) and kind == "identity" \
-            and type(task.world.infrared) is InfraredModel:
+            and type(task.world.infrared) is InfraredModel and _beacon_exact(task):
         if type(agent) is QLearning and type(agent.policy) in (EpsilonGreedy, Greedy):
             return _beacon_tabular
         if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
             return _beacon_tabular
     return None
+
+
+def _beacon_exact(sim):
+    """Whether the beacon loop's shortened chord is exact for this world (``_beacon_moves``)."""
+    world = sim.world
+    r = world.robot
+    return _beacon_moves(r.motors, sim.task.period_ms, world.substep_ms, r.slip, world._mm_per_deg)[3]
 
 
 def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
@@ -224,7 +236,8 @@ class _Learner:
 
 def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     """The line follower's steps with linear Sarsa (``LineFollowTask.step`` over
-    ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``)."""
+    ``SimBrick``, ``LineFollowSim``'s truth, ``LinearSarsa.act`` and ``learn``);
+    ``play_fused`` quiets ``_Learner``'s NumPy overflows, as Python's floats are quiet."""
     sim = view.task
     task, world, track = sim.task, sim.world, sim.track
     period = task.period_ms
@@ -280,9 +293,10 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
         action = randrange(n_actions)
     else:
         action = greedy(values, rng)
-    # The agent's generator inline (``rng.Random``'s stream on whole words), written
-    # back before any other draw (randrange, ties) and at the end.
+    # The agent's generator inline (``rng.Random``'s stream on whole words, ``_word``),
+    # written back at the end.
     g0, g1, g2, g3 = rng.getstate()
+    eps_words = eps * 4294967296.0  # random() < eps, on the word (see _beacon_tabular)
     total = 0.0
     steps = 0
     terminated = False
@@ -357,8 +371,10 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             else:
                 explore = False
                 if eps:
+                    # _word inline: a call here costs 2-4% of the step (measured), so this
+                    # and _beacon_tabular's copy stay; rarer draws call _below and _greedy.
                     r = (g1 * 5) & _M32
-                    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
+                    r = ((r << 7) | (r >> 25)) * 9 & _M32
                     tt = (g1 << 9) & _M32
                     g2 ^= g0
                     g3 ^= g1
@@ -366,7 +382,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                     g0 ^= g3
                     g2 ^= tt
                     g3 = ((g3 << 11) | (g3 >> 21)) & _M32
-                    explore = r / 4294967296.0 < eps
+                    explore = r < eps_words
                 if fast:
                     v0 = w_a[2] + w_a[0] * o0 + w_a[1] * o1
                     v1 = w_b[2] + w_b[0] * o0 + w_b[1] * o1
@@ -382,15 +398,17 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                     else:
                         next_action = -1
                     if next_action < 0:  # explore, or a tie: the generator's other draws
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = randrange(3) if explore else greedy([v0, v1, v2], rng)
-                        g0, g1, g2, g3 = rng.getstate()
+                        if explore:
+                            next_action, g0, g1, g2, g3 = _below(3, g0, g1, g2, g3)
+                        else:
+                            next_action, g0, g1, g2, g3 = _greedy([v0, v1, v2], g0, g1, g2, g3)
                         q_next = (v0, v1, v2)[next_action]
                 else:
                     next_values = learner.values(next_feats)
-                    rng.setstate([g0, g1, g2, g3])
-                    next_action = randrange(n_actions) if explore else greedy(next_values, rng)
-                    g0, g1, g2, g3 = rng.getstate()
+                    if explore:
+                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                    else:
+                        next_action, g0, g1, g2, g3 = _greedy(next_values, g0, g1, g2, g3)
             if learn:
                 if fast:
                     w = w_a if action == 0 else (w_b if action == 1 else w_c)
@@ -454,6 +472,84 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     return total, steps, terminated
 
 
+def _word(g0, g1, g2, g3):
+    """``core.rng.Random``'s next output on whole 32-bit words (the stream of its 16-bit
+    halves): (output, g0, g1, g2, g3), the state after it."""
+    r = (g1 * 5) & _M32
+    r = ((r << 7) | (r >> 25)) * 9 & _M32  # bits above 32 before * 9 drop out
+    t = (g1 << 9) & _M32
+    g2 ^= g0
+    g3 ^= g1
+    g1 ^= g2
+    g0 ^= g3
+    g2 ^= t
+    return r, g0, g1, g2, ((g3 << 11) | (g3 >> 21)) & _M32
+
+
+def _below(n, g0, g1, g2, g3):
+    """``Random.randrange(n)`` on whole words: (index, state after). Its rejection on the
+    halves (``hi == 0xFFFF and 0xFFFF - lo < 2**32 % n``) is ``r >= 2**32 - 2**32 % n``
+    on the word, and ``((hi % n) * (2**16 % n) + lo) % n`` is ``r % n``."""
+    limit = 4294967296 - 4294967296 % n
+    r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+    while r >= limit:
+        r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+    return r % n, g0, g1, g2, g3
+
+
+def _greedy(values, g0, g1, g2, g3):
+    """``policies.greedy(values, rng)`` on whole words: (index, state after)."""
+    best, ties = values[0], [0]
+    for a in range(1, len(values)):
+        v = values[a]
+        if v > best:
+            best, ties = v, [a]
+        elif v == best:
+            ties.append(a)
+    if len(ties) == 1:
+        return ties[0], g0, g1, g2, g3
+    i, g0, g1, g2, g3 = _below(len(ties), g0, g1, g2, g3)
+    return ties[i], g0, g1, g2, g3
+
+
+_CELLS = {}
+
+
+def reading_cells(index, arrive_distance, arrive_heading):
+    """For every IR reading a step can give (distance 0..100, heading -25..25), at
+    ``distance * 51 + heading + 25``: (state, arrived, last side), by the task's own
+    ``StateIndex.index`` and ``arrived_by_reading``; built once per discretization."""
+    h, d = index.parts
+    key = (h.low, h.high, h.bins, h.missing, d.low, d.high, d.bins, d.missing, arrive_distance, arrive_heading)
+    cells = _CELLS.get(key)
+    if cells is None:
+        cells = _CELLS[key] = [(index.index([heading, distance]),
+                                arrived_by_reading((distance, heading), arrive_distance, arrive_heading),
+                                0 if heading < 0 else 1)
+                               for distance in range(101) for heading in range(-25, 26)]
+    return cells
+
+
+@functools.lru_cache(maxsize=16)
+def _beacon_moves(motors, period, substep_ms, slip, mm_per_deg):
+    """What ``World.drive`` then ``World.advance(period)`` take from each of the beacon
+    task's commands: (target speeds, sub-steps, per sub-step (wheel angles dl, dr and
+    travels before slip dl_mm, dr_mm)), and whether the loop's shortened chord is exact.
+
+    ``World.advance`` takes a chord as ``2.0 * ds / dth`` with ``ds = (sl + sr) / 2.0``,
+    which is ``(sl + sr) / dth`` unless halving ``sl + sr`` rounds: only below 2**-1021,
+    which a sum of two travels, each 0 or of at least 2**-1000, never is (slip below 1
+    keeps a side's travel above (1 - slip) times its travel before slip).
+    """
+    targets = tuple(motors.speeds(left, right) for left, right in COMMANDS)
+    n_sub = max(1, int(math.ceil(period / substep_ms))) if slip else 1
+    dt = period / 1000.0 / n_sub
+    sub = tuple((t[0] * dt, t[1] * dt, t[0] * dt * mm_per_deg, t[1] * dt * mm_per_deg) for t in targets)
+    exact = 0 <= slip < 1 and all(v == 0 or abs(v) * (1 - slip) >= 2.0 ** -1000
+                                  for _, _, left, right in sub for v in (left, right))
+    return targets, n_sub, sub, exact
+
+
 def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     """The beacon search's steps with Q-learning or SOQ (``BeaconTask.step`` over
     ``SimBrick``, the slipping tracks' sub-steps, ``InfraredModel.read``, the arrival
@@ -462,31 +558,26 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     task, world = sim.task, sim.world
     r = world.robot
     period = task.period_ms
-    targets = [r.motors.speeds(left, right) for left, right in COMMANDS]
-    powers = [(float(left), float(right)) for left, right in COMMANDS]
-    cos, sin, hypot, atan2, degrees, pi = math.cos, math.sin, math.hypot, math.atan2, math.degrees, math.pi
     slip = r.slip
-    n_sub = max(1, int(math.ceil(period / world.substep_ms))) if slip else 1
-    dt = period / 1000.0 / n_sub
-    mm = world._mm_per_deg
+    targets, n_sub, sub, _ = _beacon_moves(r.motors, period, world.substep_ms, slip, world._mm_per_deg)
+    subs = (None,) * n_sub
+    cos, sin, hypot, atan2, pi = math.cos, math.sin, math.hypot, math.atan2, math.pi
+    two_pi, rad_to_deg = _TWO_PI, _RAD_TO_DEG
     axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
-    sub = [(t[0] * dt, t[1] * dt, t[0] * dt * mm, t[1] * dt * mm) for t in targets]
     wrand = world.rng.random
     ir_f, ir_l = r.ir_sensor
     bx, by = world.beacon_at
     ir = world.infrared
     stick, max_range, fov, full_scale, per_unit = (ir.stick_after_ms, ir.max_range_cm, ir.fov_deg,
                                                    ir.full_scale_cm, ir.degrees_per_unit)
-    near, d_noise, h_noise = ir.near_quirk_cm, ir.distance_noise, ir.heading_noise
-    index = task.index
-    n_seen = index.n_states
-    (hpart, dpart) = index.parts
-    h_low, h_scale, h_bins = hpart.low, hpart._scale, hpart.bins
-    d_low, d_scale, d_bins, d_size = dpart.low, dpart._scale, dpart.bins, dpart.size
-    arrive_d, arrive_h = sim.arrive_distance, sim.arrive_heading
+    # The noise's (u - 0.5) * 2 * dn is (u - 0.5) * (2 * dn) exactly: doubling is exact.
+    near, d_noise, h_noise = ir.near_quirk_cm, 2 * ir.distance_noise, 2 * ir.heading_noise
+    d_near, h_near = 2 * (ir.distance_noise * 5), 2 * (ir.heading_noise * 4)
+    cells = reading_cells(task.index, sim.arrive_distance, sim.arrive_heading)
+    n_seen = task.index.n_states
     walls, body = world.mat.walls, r.body_radius_mm
-    mat_w, mat_h = world.mat.width, world.mat.height
-    arrival, step_cost, crash_cost = task.arrival_reward, task.step_cost, task.crash_cost
+    x_high, y_high = world.mat.width - body, world.mat.height - body
+    arrival, step_reward, crash_reward = task.arrival_reward, -task.step_cost, -task.crash_cost
     # The agent (its own code for anything but a constant step size's update).
     table = agent.table
     soq = type(agent) is SOQ
@@ -496,13 +587,15 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     alpha = agent.step_size(1)
     update = agent._update
     eps = 0 if greedy_mode else agent.epsilon
+    # random() < eps is word / 2**32 < eps, which is word < eps * 2**32: both scalings are exact.
+    eps_words = eps * 4294967296.0
     rng = agent.rng
-    randrange = rng.randrange
     learn = not greedy_mode
     values = table.values
     if soq:
         actions, tried = table.actions, table.tried
         track_tried, mask_bytes = table.track_tried, table.mask_bytes
+        all_actions = list(range(n_actions))
         initial, one_step = table.initial, agent.challenger == "one-step"
         action = agent.policy.select_best(table, state, eps, rng)
     else:
@@ -512,8 +605,11 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     a0, a1 = world.angles
     time_ms = world.time_ms
     last_side = task.last_side
-    reading = task.reading
+    distance, heading = task.reading
+    # The agent's generator inline on whole words (see ``_word``), written back at the end.
     g0, g1, g2, g3 = rng.getstate()
+    m32, no_action = _M32, _NO_ACTION
+    updates = agent.updates
     total = 0.0
     steps = 0
     terminated = False
@@ -521,7 +617,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
         while steps < max_steps:
             last = action
             dl, dr, dl_mm, dr_mm = sub[action]
-            for _ in range(n_sub):
+            for _ in subs:
                 a0 += dl
                 a1 += dr
                 if slip:
@@ -529,104 +625,117 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     sr = dr_mm * (1.0 - slip * wrand())
                 else:
                     sl, sr = dl_mm, dr_mm
-                ds = (sl + sr) / 2.0
                 if radius_skid and sr != sl:
                     loss = (1.0 - eff) * abs(sr - sl) / (abs(sr - sl) + abs(sl + sr))
                     dth = (sr - sl) / axle * (1.0 - loss)
                 else:
                     dth = (sr - sl) / axle * eff
                 if -1e-9 < dth < 1e-9:  # abs(dth) < 1e-9, without the call
+                    ds = (sl + sr) / 2.0
                     x += ds * cos(th)
                     y += ds * sin(th)
                 else:
-                    h = dth / 2.0
-                    chord = 2.0 * ds / dth * sin(h)
+                    h = dth * 0.5  # dth / 2.0, the same float
+                    chord = (sl + sr) / dth * sin(h)  # exact: see _beacon_moves
                     h += th
                     x += chord * cos(h)
                     y += chord * sin(h)
                 th += dth
-            th = (th + pi) % _TWO_PI - pi
+            th = (th + pi) % two_pi - pi
             c, s = cos(th), sin(th)
             time_ms += period
             # BeaconTask.observe: one IR reading (InfraredModel.read), into a state.
-            dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
             if stick and time_ms >= stick:
                 distance, heading = 100, 0
             else:
+                dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
                 d_cm = hypot(dx, dy) / 10.0
-                bearing = (degrees(atan2(dy, dx) - th) + 180.0) % 360.0 - 180.0
-                if d_cm > max_range or abs(bearing) > fov:
+                # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
+                bearing = ((atan2(dy, dx) - th) * rad_to_deg + 180.0) % 360.0 - 180.0
+                if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
                     distance = heading = None
+                elif near and d_cm < near:
+                    distance = round(d_cm * 100.0 / full_scale + (wrand() - 0.5) * d_near)
+                    heading = round(-bearing / per_unit + (wrand() - 0.5) * h_near)
                 else:
-                    dn, hn = d_noise, h_noise
-                    if near and d_cm < near:
-                        dn, hn = dn * 5, hn * 4
-                    distance = d_cm * 100.0 / full_scale + (wrand() - 0.5) * 2 * dn
-                    heading = -bearing / per_unit + (wrand() - 0.5) * 2 * hn
-                    distance = round(distance)  # an int; then clamped as min(100, max(0, .))
-                    distance = 0 if distance < 0 else (100 if distance > 100 else distance)
-                    heading = round(heading)
-                    heading = -25 if heading < -25 else (25 if heading > 25 else heading)
-            reading = (distance, heading)
+                    distance = round(d_cm * 100.0 / full_scale + (wrand() - 0.5) * d_noise)
+                    heading = round(-bearing / per_unit + (wrand() - 0.5) * h_noise)
+                if distance is not None:
+                    if distance < 0:
+                        distance = 0
+                    elif distance > 100:
+                        distance = 100
+                    if heading < -25:
+                        heading = -25
+                    elif heading > 25:
+                        heading = 25
             if distance is None:
                 next_state = n_seen + last_side
                 arrived = False
             else:
-                last_side = 0 if heading < 0 else 1
-                i = int((heading - h_low) * h_scale)
-                i = 0 if i < 0 else (h_bins - 1 if i >= h_bins else i)
-                j = int((distance - d_low) * d_scale)
-                j = 0 if j < 0 else (d_bins - 1 if j >= d_bins else j)
-                next_state = i * d_size + j
-                arrived = distance <= arrive_d and abs(heading) <= arrive_h
-            crashed = walls and not (body <= x <= mat_w - body and body <= y <= mat_h - body)
+                next_state, arrived, last_side = cells[distance * 51 + heading + 25]
             if arrived:
                 reward = arrival
-            elif crashed:
-                reward = -crash_cost
+                terminated = True
+            elif walls and not (body <= x <= x_high and body <= y <= y_high):
+                reward = crash_reward
+                terminated = True
             else:
-                reward = -step_cost
-            terminated = arrived or crashed
+                reward = step_reward
+                terminated = False
             steps += 1
             total += reward
             # The agent acts on the next state (UntriedFirst or EpsilonGreedy, inline).
             if terminated:
                 next_action = None
-            else:
-                explore = False
-                best_a = actions[next_state] if soq else 0
-                if eps and not (soq and best_a == _NO_ACTION):
-                    q = (g1 * 5) & _M32
-                    q = (((q << 7) | (q >> 25)) & _M32) * 9 & _M32
-                    tt = (g1 << 9) & _M32
+            elif soq:
+                next_action = actions[next_state]
+                if next_action == no_action:
+                    explore = True
+                elif eps:
+                    # _word inline, as in _line_follow_sarsa (a call costs about 2% here).
+                    q = (g1 * 5) & m32
+                    q = ((q << 7) | (q >> 25)) * 9 & m32  # bits above 32 before * 9 drop out
+                    t = (g1 << 9) & m32
                     g2 ^= g0
                     g3 ^= g1
                     g1 ^= g2
                     g0 ^= g3
-                    g2 ^= tt
-                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
-                    explore = q / 4294967296.0 < eps
-                if soq:
-                    if best_a != _NO_ACTION and not explore:
-                        next_action = best_a
-                    else:
-                        untried = table.untried(next_state)
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = rng.choice(untried) if untried else randrange(n_actions)
-                        g0, g1, g2, g3 = rng.getstate()
+                    g2 ^= t
+                    g3 = ((g3 << 11) | (g3 >> 21)) & m32
+                    explore = q < eps_words
                 else:
-                    start = next_state * n_actions
-                    row = values[start:start + n_actions]
-                    top = max(row)
-                    if not explore and top == top and row.count(top) == 1:
-                        next_action = row.index(top)
+                    explore = False
+                if explore:
+                    if track_tried:
+                        base, untried = next_state * mask_bytes, []
+                        for a in all_actions:
+                            if not tried[base + (a >> 3)] & (1 << (a & 7)):
+                                untried.append(a)
                     else:
-                        rng.setstate([g0, g1, g2, g3])
-                        next_action = randrange(n_actions) if explore else greedy(row, rng)
-                        g0, g1, g2, g3 = rng.getstate()
+                        untried = all_actions
+                    if untried:
+                        next_action, g0, g1, g2, g3 = _below(len(untried), g0, g1, g2, g3)
+                        next_action = untried[next_action]
+                    else:
+                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+            else:
+                explore = False
+                if eps:
+                    q, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+                    explore = q < eps_words
+                start = next_state * n_actions
+                row = values[start:start + n_actions]
+                top = max(row)
+                if explore:
+                    next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                elif top == top and row.count(top) == 1:  # one best, no NaN: greedy draws nothing
+                    next_action = row.index(top)
+                else:
+                    next_action, g0, g1, g2, g3 = _greedy(row, g0, g1, g2, g3)
             if learn:
                 if not inline_update:
-                    update(state, action, reward, next_state, next_action, bool(terminated))
+                    update(state, action, reward, next_state, next_action, terminated)
                 elif soq:
                     if track_tried:
                         tried[state * mask_bytes + (action >> 3)] |= 1 << (action & 7)
@@ -639,7 +748,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                         values[state] = v + alpha * (target - v)
                     else:
                         estimate = initial + alpha * (target - initial) if one_step else target
-                        if best_a == _NO_ACTION or estimate > values[state]:
+                        if best_a == no_action or estimate > values[state]:
                             actions[state] = action
                             values[state] = estimate
                 else:
@@ -650,18 +759,19 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     k = state * n_actions + action
                     v = values[k]
                     values[k] = v + alpha * (target - v)
-                agent.updates += 1
+                updates += 1
             if terminated:
                 break
             state, action = next_state, next_action
     finally:
         rng.setstate([g0, g1, g2, g3])
+        agent.updates = updates
         if steps:
             world.x, world.y, world.theta, world._cos, world._sin = x, y, th, c, s
             world.angles[0], world.angles[1] = a0, a1
             world.time_ms = time_ms
-            world.powers = powers[last]
+            world.powers = _BEACON_POWERS[last]
             world._target = world._dps = targets[last]
-            task.reading, task.last_side = reading, last_side
+            task.reading, task.last_side = (distance, heading), last_side
             view.raw_obs = next_state
     return total, steps, terminated
