@@ -42,6 +42,8 @@ def why_not(run):
         return "I/O time, ramps or radius skid"
     if type(w.infrared) is not InfraredModel or w.infrared.stick_after_ms:
         return "an IR model of its own or the sticking quirk"
+    if not isinstance(agent, (QLearning, SOQ)):
+        return "not Q-learning or SOQ"
     if agent.step_size.counts:
         return "a step size that counts visits"
     if agent.n_actions > 8:

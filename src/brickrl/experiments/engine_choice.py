@@ -10,8 +10,6 @@ engine by default), so its results are exactly what they would be without the ru
 import dataclasses
 import json
 
-from . import registry
-
 CHOICES = ("auto", "scalar", "batch")
 
 BATCH_SEEDS = 128
@@ -44,12 +42,9 @@ def choose(configs, engine="auto"):
         return list(configs)
     from .batch import supports
 
-    def batchable(config):  # the batch plays learners: the heuristic is never its
-        return config.agent != registry.HEURISTIC and supports(config)
-
     groups = {}
     for config in configs:
         groups.setdefault(group_key(config), []).append(config)
     chosen = {key for key, members in groups.items() if members[0].engine != "batch"
-              and (engine == "batch" or len({c.seed for c in members}) >= BATCH_SEEDS) and batchable(members[0])}
+              and (engine == "batch" or len({c.seed for c in members}) >= BATCH_SEEDS) and supports(members[0])}
     return [dataclasses.replace(c, engine="batch") if group_key(c) in chosen else c for c in configs]
