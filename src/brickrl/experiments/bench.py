@@ -13,7 +13,9 @@ policy. The figures, each as steps/s and as a ratio to the reference:
   as a separate process, end to end (start, run directory, records, store), its
   steps over its wall time;
 - ``first_step_s``: from starting a process to its first line-follow step, once the
-  truth maps are cached (a first process fills the cache).
+  truth maps and the compiled modules are cached (a first process fills both caches;
+  the child may write ``.pyc`` files even where ``PYTHONDONTWRITEBYTECODE`` is set
+  here, as an installed package has them).
 
 Machines here are shared and noisy, so the workloads are measured in ``rounds``
 rounds, each round the reference then every workload moments apart; a rate is the
@@ -89,10 +91,11 @@ print("stepped", flush=True)
 
 def first_step_s():
     """Seconds from starting a Python process to its first line-follow step (cache warm)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     times = []
-    for _ in range(3):  # the first fills the cache if it is cold
+    for _ in range(3):  # the first fills the caches if they are cold
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", FIRST_STEP], check=True, capture_output=True)
+        subprocess.run([sys.executable, "-c", FIRST_STEP], check=True, capture_output=True, env=env)
         times.append(time.perf_counter() - start)
     return min(times[1:])
 
