@@ -1,17 +1,15 @@
 """An episode's row: what the trainer logs, the database keeps and summaries read."""
 
-from typing import NamedTuple
+import collections
 
 
-class EpisodeRow(NamedTuple):
-    """One training or test episode: its 0-based number, mode ("train" or "test"),
-    return, steps, and the task's figures (``TaskSpec.metrics`` plus ``truncated``)."""
+class EpisodeRow(collections.namedtuple("EpisodeRow", "episode mode ret steps metrics")):
+    """One training or test episode: its 0-based number (int), mode ("train" or
+    "test"), return (float), steps (int), and the task's figures, a dict
+    (``TaskSpec.metrics`` plus ``truncated``). A plain named tuple: ``typing`` costs a
+    process's start 4 ms."""
 
-    episode: int
-    mode: str
-    ret: float
-    steps: int
-    metrics: dict
+    __slots__ = ()
 
     def flat(self):
         """The row as one dict (``return`` beside the metrics), as plots and JSON read it."""
