@@ -103,3 +103,57 @@ def test_same_seed_same_episode():
             trace.append(tuple(obs))
         runs.append((trace, sim.info()))
     assert runs[0] == runs[1]
+
+
+def _straight_off(margin):
+    """Drive forward from the start until the episode ends: (decisions, how far the
+    centre was beyond the circuit's box at each of them)."""
+    sim = LineFollowSim(surface_margin=margin)
+    sim.reset(Random(0))
+    low, high = sim.track.points.min(axis=0), sim.track.points.max(axis=0)
+    beyond, off = [], []
+    for n in range(1, 3000):
+        _, _, done = sim.step(FORWARD)
+        x, y = sim.world.x, sim.world.y
+        beyond.append(max(low[0] - x, x - high[0], low[1] - y, y - high[1]))
+        off.append(not (0 <= x <= sim.mat.width and 0 <= y <= sim.mat.height))
+        if done:
+            assert not sim.info()["lap"] and sim.info()["off_mat"]
+            return n, beyond, off, sim
+    raise AssertionError("never left the surface")
+
+
+def test_driving_straight_off_ends_the_episode_when_it_crosses_the_margin_not_before():
+    ends = {}
+    for margin in (100.0, 300.0):
+        n, beyond, off, sim = _straight_off(margin)
+        # The sheet is the circuit's box plus the margin (rounded up to whole mm).
+        low, high = sim.track.points.min(axis=0), sim.track.points.max(axis=0)
+        assert 0 <= sim.mat.width - (high[0] - low[0] + 2 * margin) < 1
+        assert off[-1] and not any(off[:-1])  # ends on the first decision past the edge
+        assert margin < beyond[-1] and all(b <= margin + 1 for b in beyond[:-1])
+        ends[margin] = n
+    forward = sim.world.robot.motors.speeds(15, 15)[0] * sim.world._mm_per_deg * 0.030  # mm per decision
+    assert abs(ends[300.0] - ends[100.0] - 200.0 / forward) <= 2
+
+
+def test_on_track_decisions_count_what_the_on_track_reward_pays():
+    import random
+
+    sim = LineFollowSim(reward="on-track", seed=3)
+    choose = random.Random(1)
+    obs = sim.reset(Random(0))
+    paid = 0.0
+    for n in range(1, 800):
+        obs, reward, done = sim.step(choose.randrange(3) if n > 150 else sim.heuristic(obs))
+        paid += reward
+        if done:
+            break
+    assert sim.info()["on_track_decisions"] == paid and 0 < paid < n
+    sim.reset(Random(0))
+    assert sim.info()["on_track_decisions"] == 0
+
+
+def test_the_surface_margin_is_checked():
+    with pytest.raises(ValueError, match="surface_margin is for a mat given by name"):
+        LineFollowSim(mat=LineFollowSim().mat, surface_margin=100.0)

@@ -92,3 +92,18 @@ def test_bad_mats_are_refused(tmp_path):
             load_mat(tmp_path / "g.png", w, h)
     with pytest.raises(ValueError, match="2-D"):
         Mat(np.zeros(5))
+
+
+def test_a_vamplew_sheet_of_another_margin_copies_by_its_name_and_margin():
+    import pickle
+
+    from brickrl.sim.mats import SURFACE_MARGIN_MM, make_mat
+
+    default = make_mat("vamplew")
+    assert make_mat("vamplew", SURFACE_MARGIN_MM) is default and (default.width, default.height) == (1360, 1506)
+    wide = make_mat("vamplew", 300)
+    assert (wide.width, wide.height) == (1520, 1666)
+    copy = pickle.loads(pickle.dumps(wide))
+    assert copy is wide and len(pickle.dumps(wide)) < 200
+    with pytest.raises(ValueError, match="margin is for the vamplew mat"):
+        make_mat("arena", 100)

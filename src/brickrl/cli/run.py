@@ -1,5 +1,6 @@
 """The commands that train, test, compare and show runs: a thin layer over ``experiments``."""
 
+import inspect
 import json
 import os
 from dataclasses import fields
@@ -264,26 +265,41 @@ def report(source, out):
 @click.option("--out", default=None, help="Output folder (default out/reproduce-NAME).")
 @click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run (soq-beacon: at least 20, a full window of greedy tests).")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
+@click.option("--protocol", default=None, help="vamplew-line: every (a greedy test after every training episode, "
+              "the default) or paper (only after signs of improvement, as Vamplew tested).")
+@click.option("--timing", default=None, help="vamplew-line: the simulated brick's timing, ideal (default), ev3dev "
+              "or pybricks (task option timing).")
+@click.option("--surface-margin", default=None, type=float, help="vamplew-line: the sheet's margin around the "
+              "circuit, mm (task option surface_margin; default 220).")
+@click.option("--table1", "table1_seed", default=0, show_default=True, type=click.IntRange(min=0),
+              help="vamplew-line: the seed whose episodes are printed beside Table 1.")
 @friendly
-def reproduce(name, seeds, out, episodes, as_json):
+def reproduce(name, seeds, out, episodes, as_json, protocol, timing, surface_margin, table1_seed):
     """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage."""
     from brickrl.experiments.names import unknown_name
     from brickrl.experiments.reproduce import REPRODUCTIONS
 
     if name not in REPRODUCTIONS:
         raise unknown_name("reproduction", name, REPRODUCTIONS)
-    kwargs = {}
+    line = {"protocol": protocol, "timing": timing, "surface_margin": surface_margin}
+    kwargs = {k: v for k, v in line.items() if v is not None}
+    if name != "vamplew-line" and (kwargs or table1_seed):
+        raise ValueError("--{} is for vamplew-line".format(
+            next(iter(kwargs), "table1").replace("_", "-")))
+    reproduction, text = REPRODUCTIONS[name]
+    n_seeds = seeds or inspect.signature(reproduction).parameters["seeds"].default
+    if table1_seed >= n_seeds:
+        raise ValueError("--table1 {} is not one of the {} seeds (0-{})".format(table1_seed, n_seeds, n_seeds - 1))
     if seeds is not None:
         kwargs["seeds"] = seeds
     if episodes is not None:
         kwargs["episodes"] = episodes
     kwargs["out_dir"] = out or os.path.join(OUT, "reproduce-" + name)
-    reproduction, text = REPRODUCTIONS[name]
     result = reproduction(**kwargs)
     if as_json:
         echo_json(result)
     else:
-        click.echo(text(result))
+        click.echo(text(result, table1_seed) if name == "vamplew-line" else text(result))
 
 
 @click.command()

@@ -81,6 +81,8 @@ def _why_not(run):
     t = sim.world.timing
     if t.read_ms or t.drive_ms or t.ramp_dps2 or sim.world.robot.slip or sim.world._height_gain:
         return "I/O time, ramps, slip or height"
+    if run.config.test_after != "every":
+        return "tests after signs of improvement (a plan known only as it is played)"
     if sim.task.reward not in (on_track, forward_on_track):
         return "a reward of its own"
     if type(agent) is not LinearSarsa or type(agent.policy) is not EpsilonGreedy or agent.step_size.counts:
@@ -234,6 +236,7 @@ class BatchLineFollow:
         progress, best, at_s, at_x, at_y, start_s = (np.zeros(n) for _ in range(6))
         on_line, lap = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
         steps, ret = np.zeros(n, dtype=np.int64), np.zeros(n)
+        sensed = np.zeros(n, dtype=np.int64)  # decisions on the line by the robot's test
         eps, learning = np.zeros(n), np.zeros(n, dtype=bool)
         feats = None
         action = np.zeros(n, dtype=np.int64)
@@ -260,7 +263,7 @@ class BatchLineFollow:
             progress[who] = best[who] = 0.0
             on_line[who], lap[who] = True, False
             at_s[who], at_x[who], at_y[who], start_s[who] = arc, px, py, arc
-            steps[who], ret[who] = 0, 0.0
+            steps[who], ret[who], sensed[who] = 0, 0.0, 0
             if self.Z is not None:
                 self.Z[who] = 0.0
             f = self._features(self._read(who, x[who], y[who], c, s))
@@ -285,6 +288,7 @@ class BatchLineFollow:
             c, s = np.cos(th), np.sin(th)
             obs = self._read(every, x, y, c, s)
             on = obs.sum(axis=1) < ON_TRACK_THRESHOLD
+            sensed += on
             reward = (on & (a == 0) if self.forward_only else on).astype(float)
             # The truth (LineFollowSim._update_truth), for every robot at once.
             px, py, arc, d = self._locate(x, y, c, s)
@@ -315,7 +319,7 @@ class BatchLineFollow:
                     episode, mode = plan[pos[i]]
                     info = {"progress": progress[i] / L, "best_progress": best[i] / L,
                             "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])),
-                            "lap": bool(lap[i])}
+                            "lap": bool(lap[i]), "on_track_decisions": int(sensed[i])}
                     metrics = self.spec.metrics(info)
                     metrics["truncated"] = not terminated[i]
                     rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))

@@ -253,6 +253,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     time_ms = world.time_ms
     progress, best, on_line, lap = sim.progress, sim.best_progress, sim.on_track, sim.lap
     at_s, (at_x, at_y) = sim._s, sim._at
+    on_count = sim.on_track_decisions
     prev = task.obs
     f0, f1 = (obs[0], obs[1]) if raw else (None, None)
     feats = learner.features(prev[0], prev[1]) if learner else obs  # from the readings, not obs
@@ -300,10 +301,13 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             if clip:
                 o0 = -0.5 if o0 < -0.5 else (0.5 if o0 > 0.5 else o0)
                 o1 = -0.5 if o1 < -0.5 else (0.5 if o1 > 0.5 else o1)
+            sensed = o0 + o1 < ON_TRACK_THRESHOLD
+            if sensed:
+                on_count += 1  # LineFollowSim.step's count
             if builtin == 2:
-                reward = 1.0 if action == 0 and o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+                reward = 1.0 if action == 0 and sensed else 0.0
             elif builtin == 1:
-                reward = 1.0 if o0 + o1 < ON_TRACK_THRESHOLD else 0.0
+                reward = 1.0 if sensed else 0.0
             else:
                 next_obs = [o0, o1]
                 reward = reward_fn(prev, action, next_obs)
@@ -430,6 +434,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             world._target = world._dps = moves[last][0]
             task.obs = view.raw_obs = prev if builtin == 0 else [o0, o1]
             sim.progress, sim.best_progress, sim.on_track, sim.lap = progress, best, on_line, lap
+            sim.on_track_decisions = on_count
             sim._looked_ms = time_ms
             sim._s, sim._at = at_s, (at_x, at_y)
     return total, steps, terminated

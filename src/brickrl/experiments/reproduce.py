@@ -8,8 +8,9 @@ returns a JSON-ready dict whose fields the README documents.
 import json
 import os
 
-from . import registry
+from . import registry, table1
 from .groups import run_all
+from .names import unknown_name
 from .report import report
 from .rows import split
 from .runconfig import RunConfig
@@ -37,40 +38,85 @@ def line_seed(rows, heuristic_steps):
     return out
 
 
-def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None, engine="auto"):
+PROTOCOLS = {"every": "every", "paper": "improvement"}
+"""``vamplew_line``'s protocols -> ``RunConfig.test_after``: a greedy test after every
+training episode (the default: every seed's learning curve is then measured at the
+same episodes, so medians over seeds compare like with like), or, as Vamplew tested,
+only after a training episode with signs of improvement (``tasks.line_follow.improved``)."""
+
+
+def _line_options(timing, surface_margin):
+    """The task options the reproduction was asked for (none: the task's defaults), checked."""
+    given = {k: v for k, v in (("timing", timing), ("surface_margin", surface_margin)) if v is not None}
+    task_spec("line-follow").resolve(given)
+    return given
+
+
+def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None, engine="auto",
+                 protocol="every", timing=None, surface_margin=None):
     """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
 
-    Fields: ``heuristic_lap_steps`` (mean over seeds); per variant, ``per_seed`` (first
-    training and first greedy test episode with a lap, 1-based; the first and the final
-    greedy lap steps; ratio of the final greedy lap to the heuristic; mean true
-    progress of training episodes; training episodes that ended going backwards), and
-    ``stats`` of each figure (median, quartiles, bootstrap 95% CI of the median, n),
-    ``success_rate`` (seeds with a greedy lap within the budget) and ``paper`` (Table
-    1's figures for comparison). ``engine``: see ``run_all``; batched variants say so in
-    their ``config``.
+    Fields: ``heuristic_lap_steps`` (mean over seeds), ``floor_lap_decisions`` (a lap
+    driven wholly forward: the circuit over the forward action's travel per decision),
+    ``protocol``, ``task_options`` (those given: ``timing``, ``surface_margin``); per
+    variant, ``per_seed`` (first training and first greedy test episode with a lap,
+    1-based; the first and the final greedy lap steps; ratio of the final greedy lap to
+    the heuristic; mean true progress of training episodes; training episodes that
+    ended going backwards), and ``stats`` of each figure (median, quartiles, bootstrap
+    95% CI of the median, n), ``success_rate`` (seeds with a greedy lap within the
+    budget), ``table1`` (per seed, Table 1's columns of every episode: ``table1.rows``),
+    ``before_first_lap`` (per seed, ``table1.before_first_lap``) and its
+    ``before_first_lap_stats``; and ``paper`` (Table 1's figures and rows for
+    comparison). ``engine``: see ``run_all``; batched variants say so in their
+    ``config``. ``protocol``: a key of ``PROTOCOLS``.
     """
-    jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s))
+    if protocol not in PROTOCOLS:
+        raise unknown_name("protocol", protocol, PROTOCOLS)
+    given = _line_options(timing, surface_margin)
+    test_after = PROTOCOLS[protocol]
+    jobs = [("heuristic", RunConfig("line-follow", registry.HEURISTIC, episodes=1, seed=s, task_params=given))
             for s in range(seeds)]
     for name, agent, params, task_params, reward in LINE_VARIANTS:
         jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
-                                  task_params=task_params, reward=reward)) for s in range(seeds)]
+                                  task_params=dict(task_params, **given), reward=reward, test_after=test_after))
+                 for s in range(seeds)]
     grouped = run_all(jobs, out_dir, workers, engine=engine)
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
-    out = {"seeds": seeds, "episodes": episodes, "heuristic_lap_steps": heuristic_steps,
+    paper_table = table1.paper_rows()
+    out = {"seeds": seeds, "episodes": episodes, "protocol": protocol, "task_options": given,
+           "heuristic_lap_steps": heuristic_steps, "floor_lap_decisions": _floor(given),
            "paper": {"first_lap_episode": "12-17", "greedy_lap_steps": 1710, "heuristic_lap_steps": 2300,
-                     "ratio": 0.74}, "variants": {}}
+                     "ratio": 0.74, "table1": paper_table,
+                     "before_first_lap": table1.before_first_lap(paper_table, 2300)},
+           "variants": {}}
     for name, runs in grouped.items():
         per_seed = [line_seed(rows, heuristic_steps) for _, rows in runs]
+        tables = [table1.rows(rows) for _, rows in runs]
+        before = [table1.before_first_lap(t, heuristic_steps) for t in tables]
         keys = per_seed[0].keys()
         out["variants"][name] = {
             "config": runs[0][0].to_dict(),
             "per_seed": per_seed,
             "stats": {k: describe([p[k] for p in per_seed]) for k in keys},
             "success_rate": sum(1 for p in per_seed if p["first_test_lap_episode"]) / len(per_seed),
+            "table1": tables,
+            "before_first_lap": before,
+            "before_first_lap_stats": {k: describe([b[k] for b in before]) for k in table1.FIGURES},
         }
     out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
     return out
+
+
+def _floor(options):
+    """Decisions in a lap driven wholly forward: the circuit's length over the forward
+    action's travel per decision (no simulator noise or slip enters it)."""
+    spec = task_spec("line-follow")
+    sim = spec.make_sim(spec.resolve(options), 0, None)
+    world, task = sim.world, sim.task
+    left, right = world.robot.motors.speeds(*task.commands[0])
+    mm_per_decision = (left + right) / 2 * world._mm_per_deg * task.period_ms / 1000.0
+    return sim.track.length / mm_per_decision
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
@@ -119,10 +165,16 @@ def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
     return out
 
 
-def format_line(result):
-    """vamplew-line as a short text table (medians [quartiles] over seeds)."""
-    lines = ["vamplew-line: {} seeds x {} episodes; heuristic lap {:.0f} steps (paper: ~2300)".format(
-        result["seeds"], result["episodes"], result["heuristic_lap_steps"])]
+def format_line(result, table1_seed=0):
+    """vamplew-line as text: per variant, medians [quartiles] over seeds; the experience
+    before the first laps beside Table 1's; and one seed's episodes as Table 1's columns
+    beside the paper's (``table1_seed``, of the ``paper`` variant). A function of the
+    JSON result alone (it renders a saved one)."""
+    options = ", ".join("{}={}".format(k, v) for k, v in sorted(result.get("task_options", {}).items()))
+    lines = ["vamplew-line: {} seeds x {} episodes, tests {}{}; heuristic lap {:.0f} steps (paper: ~2300)".format(
+        result["seeds"], result["episodes"],
+        "after signs of improvement (paper)" if result.get("protocol") == "paper" else "after every episode",
+        "; " + options if options else "", result["heuristic_lap_steps"])]
     lines.append("{:<16} {:>8} {:>16} {:>20} {:>18} {:>14}".format(
         "variant", "success", "first test lap", "final lap steps", "x heuristic", "train progress"))
     for variant, v in result["variants"].items():
@@ -130,7 +182,12 @@ def format_line(result):
         lines.append("{:<16} {:>8.0%} {:>16} {:>20} {:>18} {:>14}".format(
             variant, v["success_rate"], quartiles_text(st["first_test_lap_episode"]), quartiles_text(st["final_test_lap_steps"]),
             quartiles_text(st["ratio_to_heuristic"], 2), quartiles_text(st["mean_train_progress"], 2)))
-    lines.append("paper (Table 1): first lap in training around episode 12-17, greedy lap 1710 steps, x0.74")
+    lines.append("(first test lap: 1-based; paper (Table 1): first training lap at episode 12, first greedy lap at "
+                 "17, from 0, 1710 steps, x0.74)")
+    if "before_first_lap_stats" in next(iter(result["variants"].values()), {}):
+        lines += ["", table1.comparison_text(result)]
+        if "paper" in result["variants"] and table1_seed < result["seeds"]:
+            lines += ["", table1.table_text(result, table1_seed)]
     return "\n".join(lines)
 
 

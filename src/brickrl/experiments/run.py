@@ -38,6 +38,10 @@ class Run:
         else:
             self.agent = registry.make_agent(config.agent, self.view.size, self.view.n_actions,
                                              self.rng, **config.params)
+        if config.test_after == "improvement" and (self.spec.improved is None or config.robot is not None):
+            raise ValueError("test_after=improvement judges training episodes by the simulator's figures, which {} "
+                             "has not; use test_after=every".format(
+                                 "a real robot" if self.spec.improved else "the {} task".format(config.task)))
         self.engine = Engine(self.spec, self.view, self.agent, self.options["max_steps"], config.seed,
                              simulated=config.robot is None)
 
@@ -54,11 +58,13 @@ class Run:
     def records(self, episode, mode):
         """Whether episode ``episode`` of ``mode`` is traced. ``record="last"`` traces the
         last greedy test: the run's final one, known in advance, or, when a time limit may
-        stop the run sooner, each test in turn, replacing the one before (``superseded``)."""
+        stop the run sooner or the tests follow signs of improvement, each test in turn,
+        replacing the one before (``superseded``)."""
         config = self.config
         if config.record == "last":
             last = (config.episodes // config.test_every) * config.test_every - 1
-            return mode == "test" and (episode == last or config.time_limit_s is not None)
+            unknown = config.time_limit_s is not None or config.test_after != "every"
+            return mode == "test" and (episode == last or unknown)
         return config.record == "all" or (config.record == "test" and mode == "test")
 
     def superseded(self, mode):

@@ -16,6 +16,11 @@ ENGINES = ("scalar", "batch")
 """How episodes are played: one at a time (``engine.Engine``, fused loops where they
 apply), or many seeds of one configuration in lockstep (``batch.py``)."""
 
+TEST_AFTER = ("every", "improvement")
+"""When a greedy test follows a training episode (``schedule.test_due``): after every
+``test_every`` of them, or after one that shows signs of improved performance, as
+Vamplew tested (Section 5.2; the sign is the task's own, ``TaskSpec.improved``)."""
+
 RECORD = ("none", "last", "test", "all")
 """Which episodes' step-by-step traces a run directory keeps (``traces.py``): none, the
 last greedy test (what the replay shows), every greedy test, or every episode (what the
@@ -47,6 +52,9 @@ class RunConfig:
     reward: str = setting(None, "A reward name or file.py:function (default: the task's).", option="--reward")
     test_every: int = setting(1, "A greedy test episode after every this many training episodes.", low=1,
                               option="--test-every")
+    test_after: str = setting("every", "When a greedy test follows a training episode: every --test-every "
+                              "episodes, or improvement: after one with signs of improved performance (the "
+                              "task's own test, as Vamplew tested).", choices=TEST_AFTER, option="--test-after")
     time_limit_s: float = setting(None, "Stop starting episodes after this many seconds (the run stays complete).",
                                   low=0, low_open=True, option="--time-limit", resumable=True)
     store: str = setting("journal", "How the learned values are kept on flash (core.store).", choices=STRATEGIES,
@@ -67,6 +75,9 @@ class RunConfig:
             _check(f, getattr(self, f.name))
         if self.task is None or self.agent is None:
             raise ValueError("a run needs a task and an agent")
+        if self.test_after != "every" and self.test_every != 1:
+            raise ValueError("test_every is for test_after=every; with test_after={} the task's sign of improvement "
+                             "decides".format(self.test_after))
         if self.agent != registry.HEURISTIC:
             registry.agent_class(self.agent)
         elif self.params:

@@ -21,6 +21,7 @@ import zlib
 
 from .rows import EpisodeRow
 from .runconfig import RunConfig, resumable
+from .schedule import test_due
 
 STATUSES = ("running", "complete", "failed")
 META = ("identity", "reward_sha256")
@@ -209,7 +210,7 @@ def read_rows(run_dir):
     if not os.path.exists(path):
         return []
     config_path = os.path.join(run_dir, "config.json")
-    test_every = read_config(run_dir)[0].test_every if os.path.isfile(config_path) else None
+    config = read_config(run_dir)[0] if os.path.isfile(config_path) else None
     text = _text(path)
     lines = text.split("\n")
     rows, seen = [], set()
@@ -231,18 +232,18 @@ def read_rows(run_dir):
         if (row.mode == "train" and row.episode != trained) or (row.mode == "test" and row.episode != trained - 1):
             raise RunDamaged("{} line {}: {} episode {} out of order (after {} training episodes)".format(
                 path, number, row.mode, row.episode, trained))
-        if row.mode == "train" and _test_due(rows, test_every):
+        if row.mode == "train" and _test_due(rows, config):
             raise RunDamaged("{} line {}: the test of episode {} is missing".format(path, number, row.episode - 1))
         seen.add((row.episode, row.mode))
         rows.append(row)
-    if _test_due(rows, test_every):
+    if _test_due(rows, config):
         rows.pop()
     return rows
 
 
-def _test_due(rows, test_every):
+def _test_due(rows, config):
     """Whether the last row is a training episode whose test row should follow it."""
-    return bool(test_every and rows and rows[-1].mode == "train" and (rows[-1].episode + 1) % test_every == 0)
+    return config is not None and test_due(config, rows)
 
 
 def load_run(run_dir):

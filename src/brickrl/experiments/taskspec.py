@@ -92,6 +92,9 @@ class TaskSpec:
         policy_grid: the observation is two readings in -0.5..0.5, so a learned policy
             can be drawn as a grid over them (``learned.policy_grid``).
         gym_id: the registered Gymnasium id.
+        improved: ``improved(train_rows)`` -> whether the last training episode shows
+            signs of improved performance over the earlier ones (``test_after =
+            "improvement"``); None: the task has no such test.
     """
 
     name: str
@@ -114,6 +117,7 @@ class TaskSpec:
     truth_charts: tuple = ()
     policy_grid: bool = False
     gym_id: str = None
+    improved: object = None
 
     @property
     def default_reward(self):

@@ -1,8 +1,8 @@
 """Training and testing runs: the papers' train and test modes, with results kept.
 
 A run trains for ``episodes`` training episodes (exploring and learning) and, every
-``test_every`` of them, runs a greedy test episode (no exploration, no updates), as
-Vamplew did with the RCX buttons. Episodes are played by ``engine.Engine``, so the
+``test_every`` of them (or after signs of improvement: ``schedule.test_due``), runs a
+greedy test episode (no exploration, no updates), as Vamplew did with the RCX buttons. Episodes are played by ``engine.Engine``, so the
 agent's own generator (kept by the store) is the only state carried between them: a
 run resumed after a crash continues exactly as if it had never stopped, and the same
 seed gives the same run on any backend.
@@ -39,6 +39,7 @@ from .rundir import (
     read_rows,
     write_rows,
 )
+from .schedule import test_due
 from .tasks import task_spec
 from .traces import write_trace
 
@@ -200,9 +201,10 @@ def _train_loop(run, store, rows, run_dir, db, run_id, show_progress):
         for episode in range(done, config.episodes):
             if config.time_limit_s and time.time() - start > config.time_limit_s:
                 break
-            modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
             new = []
-            for mode in modes:
+            for mode in ("train", "test"):
+                if mode == "test" and not test_due(config, rows + new):
+                    break
                 row, trace = run.episode(episode, mode, record=run_dir is not None and run.records(episode, mode))
                 new.append(row)
                 if trace is not None:

@@ -4,17 +4,22 @@
 and also tracks what the robot cannot sense (``info()``): its signed progress along
 the circuit, the bends negotiated, and whether it is on the line. That is what makes
 reward hacking visible: a robot that reverses down a straight earns ``on-track``
-reward while its progress falls.
+reward while its progress falls. It also counts the decisions after which the robot
+senses itself on the line (the paper's on-track test): Table 1's "cycles for which the
+robot remained on the track".
 
 An episode ends when the robot leaves the mat or completes a lap (Vamplew ended
-episodes by hand when the robot left the prepared surface or finished).
+episodes by hand "whenever the robot left the surface prepared for the task", or
+when it finished): the mat is that surface, a sheet ``surface_margin`` mm beyond the
+box around the circuit, and the robot has left it once its centre (the drive axle's
+middle) is past the sheet's edge.
 """
 
 import math
 import random
 
 from brickrl.core.features import Calibration
-from brickrl.core.tasks.line_follow import DEFAULT_REWARD, LineFollowTask
+from brickrl.core.tasks.line_follow import DEFAULT_REWARD, ON_TRACK_THRESHOLD, LineFollowTask
 
 from .brick import SimBrick
 from .mats import make_mat
@@ -38,12 +43,16 @@ class LineFollowSim:
         light: the light sensors' ``LightModel``.
         start_jitter: random start offset, (mm, degrees), per episode.
         timing, radius_skid: see ``world.World``.
+        surface_margin: the sheet's margin around the circuit in mm, for a mat given
+            by name (None: the mat's default, ``mats.SURFACE_MARGIN_MM``).
     """
 
     def __init__(self, mat="vamplew", robot="roverbot", reward=DEFAULT_REWARD, period_ms=30,
                  seed=0, light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, powers=(15, 15, 6),
-                 timing="ideal", radius_skid=False):
-        self.mat = make_mat(mat) if isinstance(mat, str) else mat
+                 timing="ideal", radius_skid=False, surface_margin=None):
+        if surface_margin is not None and not isinstance(mat, str):
+            raise ValueError("surface_margin is for a mat given by name; a Mat brings its own size")
+        self.mat = make_mat(mat, surface_margin) if isinstance(mat, str) else mat
         self.track = self.mat.track
         self.world = World(self.mat, robot, random.Random(seed), light=light, substep_ms=substep_ms,
                            timing=timing, radius_skid=radius_skid)
@@ -100,11 +109,15 @@ class LineFollowSim:
         return self.task.reset(rng)
 
     def step(self, action):
-        return self.task.step(action)
+        obs, reward, done = self.task.step(action)
+        if obs[0] + obs[1] < ON_TRACK_THRESHOLD:
+            self.on_track_decisions += 1
+        return obs, reward, done
 
     # -- the truth ------------------------------------------------------------------
 
     def reset_truth(self):
+        self.on_track_decisions = 0  # sensed, as the robot's own on-track test (Table 1's count)
         self.progress = 0.0
         self.best_progress = 0.0
         self.on_track = True
@@ -167,6 +180,7 @@ class LineFollowSim:
             "best_progress": self.best_progress / L,
             "bends": self.track.bends_before(self.best_progress, self._start_s) if self.track else 0,
             "on_track": self.on_track,
+            "on_track_decisions": self.on_track_decisions,
             "lap": self.lap,
             "off_mat": self.world.off_mat(),
             "x": self.world.x,

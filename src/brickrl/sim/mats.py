@@ -6,7 +6,8 @@ tape about ``BLACK`` in the EV3's reflected-light mode. Built in:
 
 - ``vamplew``: a closed black circuit on white with 10 left and right bends of varying
   sharpness, the line 40 mm wide so that both light sensors fit over it (Vamplew,
-  Section 3.2);
+  Section 3.2), on a sheet that extends ``SURFACE_MARGIN_MM`` beyond the circuit
+  (``make_mat("vamplew", margin=MM)`` for another sheet);
 - ``gradient``: a smooth sheet from black (x = 0) to white, for the walking task
   (Vamplew, Section 3.1);
 - ``arena``: a plain floor with walls on its four edges, for the beacon task.
@@ -30,6 +31,9 @@ MAT_VERSION = 1
 WHITE = 75
 BLACK = 8
 LINE_WIDTH_MM = 40.0
+SURFACE_MARGIN_MM = 220.0
+"""The vamplew sheet's margin beyond the box around the circuit's centreline (1.36 x
+1.51 m in all); why this default: ``experiments/tasks/line_follow.py``, surface_margin."""
 MAT_NAMES = ("vamplew", "gradient", "arena")
 
 
@@ -61,12 +65,13 @@ class Mat:
             track.mat = self
         self.walls = walls
         self.cache_key = None  # a built-in mat's digest: its blurred images are cached on disk
+        self.made = ()  # a built-in mat's ``make_mat`` arguments after its name
 
     def __reduce_ex__(self, protocol):
         """A built-in mat is copied (pickled) by its name: ``make_mat`` rebuilds it, from the
         disk cache, so a simulator or env copy carries no image."""
         if self.cache_key is not None and self.name in MAT_NAMES:
-            return make_mat, (self.name,)
+            return make_mat, (self.name,) + self.made
         return object.__reduce_ex__(self, protocol)
 
     def contains(self, x, y, margin=0.0):
@@ -102,11 +107,20 @@ class Mat:
         Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path, format="PNG")
 
 
-@functools.lru_cache(maxsize=4)
-def make_mat(name):
-    """A built-in mat by name (cached: mats are read-only)."""
+def make_mat(name, margin=None):
+    """A built-in mat by name (cached: mats are read-only); ``margin``: the vamplew
+    sheet's margin around its circuit in mm (default ``SURFACE_MARGIN_MM``)."""
+    if margin is not None and name != "vamplew":
+        raise ValueError("a margin is for the vamplew mat (its circuit), not {!r}".format(name))
+    if margin is not None and float(margin) == SURFACE_MARGIN_MM:
+        margin = None  # one cached copy of the default sheet
+    return _made(name, None if margin is None else float(margin))
+
+
+@functools.lru_cache(maxsize=8)
+def _made(name, margin):
     if name == "vamplew":
-        return _vamplew()
+        return _vamplew(SURFACE_MARGIN_MM if margin is None else margin)
     if name == "gradient":
         return _gradient()
     if name == "arena":
@@ -114,7 +128,7 @@ def make_mat(name):
     raise ValueError("unknown mat {!r}; choose from: {}".format(name, ", ".join(MAT_NAMES)))
 
 
-def _vamplew(margin=220.0):
+def _vamplew(margin):
     probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
     low = probe.points.min(axis=0)
     high = probe.points.max(axis=0)
@@ -136,6 +150,7 @@ def _vamplew(margin=220.0):
     image = truth_cache.cached("mat", key, {"image": ((int(size[1]), int(size[0])), np.uint8)}, draw)["image"]
     mat = Mat(image, 1.0, "vamplew", track=track)
     mat.cache_key = key
+    mat.made = () if margin == SURFACE_MARGIN_MM else (margin,)
     return mat
 
 

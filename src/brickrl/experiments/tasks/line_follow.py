@@ -2,6 +2,20 @@
 
 Its figures come from the simulator's truth (progress along the track, bends, laps);
 over a real robot they are None, and every figure built from them is None too.
+
+The surface (``surface_margin``): Vamplew ended an episode "whenever the robot left the
+surface prepared for the task" (Section 4) and gives no size for it. The default sheet
+reaches 220 mm beyond the box around the circuit's centreline (1.36 x 1.51 m, the
+sheet the simulator has always drawn), and the robot has left it when its centre
+(the drive axle's middle) is past the edge. Assumed, from the Roverbot's size (body
+reaching 130 mm from its axle, light sensors 100 mm ahead of it): the sheet holds the
+whole robot while it follows the line (its centre stays within the box: the heuristic's
+does, on every seed tried, since the axle trails the sensors inside each bend), which
+needs at least 130 mm plus half the 40 mm line, 150 mm; the rest leaves a robot that
+drives straight out from the line about 95 decisions (220 mm at 2.31 mm per
+decision, 15% power) before it has left. 50 mm is the least accepted (the dark beyond
+the sheet then borders the line), 500 mm the most (the mat's image and truth maps
+grow with it). Beyond the sheet nothing reflects, as off any mat.
 """
 
 from brickrl.core.tasks.line_follow import ACTION_NAMES, DEFAULT_REWARD, REWARDS
@@ -17,6 +31,10 @@ OPTIONS = (
     Option("tiles", 4, "tiles per reading per tiling (features=tiles)", low=2, high=64, only="linear"),
     Option("tilings", 4, "offset tilings (features=tiles)", low=1, high=32, only="linear"),
     Option("mat", "vamplew", "the mat with the circuit", choices=("vamplew",), only="sim"),
+    Option("surface_margin", 220.0, "the prepared sheet's margin beyond the box around the circuit, mm: an "
+           "episode ends when the robot's centre leaves it (220: a Roverbot on the line stays wholly on the "
+           "sheet, with room to wander; experiments/tasks/line_follow.py says why)",
+           low=50.0, high=500.0, only="sim"),
     Option("robot", "roverbot", "the simulated robot: the EV3 Roverbot, or rcx (the paper's RCX motors, a "
            "hypothesis: sim.motors)", choices=("roverbot", "rcx"), only="sim"),
     Option("timing", "ideal", "the simulated brick's I/O time and motor ramp (sim.timing)",
@@ -30,7 +48,8 @@ def make_sim(options, seed, reward):
     from brickrl.sim import LineFollowSim
 
     return LineFollowSim(mat=options["mat"], robot=options["robot"], reward=reward or SPEC.default_reward,
-                         period_ms=options["period_ms"], seed=seed, timing=options["timing"])
+                         period_ms=options["period_ms"], seed=seed, timing=options["timing"],
+                         surface_margin=options["surface_margin"])
 
 
 READINGS = (("light", "left"), ("light", "right"), ("buttons",))
@@ -57,7 +76,7 @@ def make_robot(robot, options, reward):
 
 def metrics(info):
     return {"progress": info["progress"], "best_progress": info["best_progress"], "bends": info["bends"],
-            "lap": flag(info["lap"])}
+            "lap": flag(info["lap"]), "on_track_decisions": info.get("on_track_decisions")}
 
 
 def _lapped(row):
@@ -80,6 +99,21 @@ def summarize(train, test):
         "mean_train_progress": mean(progress),
         "train_episodes_backwards": sum(1 for p in progress if p < 0) if progress else None,
     }
+
+
+def improved(train):
+    """Signs of improved performance in the last training episode (Vamplew tested only
+    after those, Section 5.2): it lapped, or it stayed on the track for more decisions,
+    or negotiated more bends, than every earlier training episode (the first has none
+    to beat). Over Table 1's training rows this tests after episodes 1, 3, 4, 8, 12 and
+    17: each of the paper's four tests (1, 4, 12, 17) and two more."""
+    last, earlier = train[-1].metrics, [r.metrics for r in train[:-1]]
+    if last["lap"]:
+        return True
+    if not earlier:
+        return False
+    return (last["on_track_decisions"] > max(m["on_track_decisions"] for m in earlier)
+            or last["bends"] > max(m["bends"] for m in earlier))
 
 
 def evaluate(rows):
@@ -113,4 +147,4 @@ SPEC = register(TaskSpec(
     action_names=ACTION_NAMES, make_sim=make_sim, metrics=metrics, summarize=summarize, evaluate=evaluate,
     test_figure=test_figure, success="lap", test_label="lap progress", reward_files=True, ports=_ports(),
     make_robot=make_robot, outcome=outcome, obs_names=("left", "right"), truth_charts=("progress",),
-    policy_grid=True, gym_id="brickrl/LineFollow-v0"))
+    policy_grid=True, gym_id="brickrl/LineFollow-v0", improved=improved))
