@@ -52,6 +52,21 @@ def test_reproduce_command(tmp_path):
     one_line_error(run_cli("reproduce", "vamplew-lin"), "did you mean 'vamplew-line'")
 
 
+def test_reproduce_vamplew_line_protocol_timing_and_table1_options(tmp_path):
+    result = run_cli("reproduce", "vamplew-line", "--seeds", 1, "--episodes", 2, "--protocol", "paper",
+                     "--timing", "pybricks", "--table1", 0, "--out", tmp_path / "line")
+    assert result.exit_code == 0, result.output
+    assert "tests after signs of improvement (paper); timing=pybricks" in result.output
+    assert "Table 1 beside seed 0 of paper (improvement)" in result.output
+    line = ("reproduce", "vamplew-line", "--seeds", 1, "--episodes", 1, "--out", tmp_path / "bad")
+    one_line_error(run_cli(*line, "--protocol", "vamplew"), "unknown protocol 'vamplew'")
+    one_line_error(run_cli(*line, "--timing", "ev3"), "did you mean 'ev3dev'")
+    one_line_error(run_cli(*line, "--surface-margin", 20), "task option surface_margin must be in [50.0, 500.0]")
+    one_line_error(run_cli(*line, "--table1", 1), "--table1 1 is not one of the 1 seeds")
+    one_line_error(run_cli("reproduce", "soq-storage", "--protocol", "paper"), "--protocol is for vamplew-line")
+    assert not (tmp_path / "bad").exists()
+
+
 def test_bad_names_values_and_files(tmp_path):
     one_line_error(run_cli("train", "bacon", "--agent", "soq"), "did you mean 'beacon'")
     one_line_error(run_cli("train", "beacon", "--agent", "sqo", "--out", tmp_path / "a"), "did you mean 'soq'")

@@ -105,8 +105,9 @@ def improved(train):
     """Signs of improved performance in the last training episode (Vamplew tested only
     after those, Section 5.2): it lapped, or it stayed on the track for more decisions,
     or negotiated more bends, than every earlier training episode (the first has none
-    to beat). Over Table 1's training rows this tests after episodes 1, 3, 4, 8, 12 and
-    17: each of the paper's four tests (1, 4, 12, 17) and two more."""
+    to beat). Over Table 1's training rows this tests after episodes 1, 3, 4, 6, 8, 12
+    and 17: each of the paper's four tests (1, 4, 12, 17) and three more (3, 6 and 8
+    each stayed on the track longer than any before, by 4-56%)."""
     last, earlier = train[-1].metrics, [r.metrics for r in train[:-1]]
     if last["lap"]:
         return True
