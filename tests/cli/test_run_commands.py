@@ -57,7 +57,7 @@ def test_reproduce_vamplew_line_protocol_timing_and_table1_options(tmp_path):
                      "--timing", "pybricks", "--table1", 0, "--out", tmp_path / "line")
     assert result.exit_code == 0, result.output
     assert "tests after signs of improvement (paper); timing=pybricks" in result.output
-    assert "Table 1 beside seed 0 of paper (improvement)" in result.output
+    assert "Table 1 beside seed 0 of paper (tests after signs of improvement)" in result.output
     line = ("reproduce", "vamplew-line", "--seeds", 1, "--episodes", 1, "--out", tmp_path / "bad")
     one_line_error(run_cli(*line, "--protocol", "vamplew"), "unknown protocol 'vamplew'")
     one_line_error(run_cli(*line, "--timing", "ev3"), "did you mean 'ev3dev'")

@@ -94,7 +94,7 @@ def test_vamplew_line_reports_table1_and_renders_from_its_json(tmp_path):
     saved = json.loads(json.dumps(result))
     text = format_line(saved, 1)
     assert text == format_line(result, 1)
-    assert "Table 1 beside seed 1 of paper" in text and "3,176" in text and "1,507 decisions" in text
+    assert "Table 1 beside seed 1 of paper (tests after signs of improvement)" in text and "3,176" in text and "1,507 decisions" in text
     with pytest.raises(ValueError, match="unknown protocol 'papers'"):
         vamplew_line(seeds=1, episodes=1, out_dir=str(tmp_path / "bad"), protocol="papers")
     with pytest.raises(ValueError, match="timing"):

@@ -154,12 +154,13 @@ def table_text(result, seed=0, variant="paper"):
     ours = {(r["episode"], r["mode"]): r for r in table}
     episodes = sorted({e for e, _ in ours} | {e for e, _ in paper})
     line = "{:>7} | {:>9} {:>8} {:>5} | {:>9} {:>8} {:>5} || {:>8} {:>5} | {:>8} {:>5}"
-    out = ["Table 1 beside seed {} of {} ({}): decisions, of them on the track, bends".format(
-        seed, variant, v["config"].get("test_after", "every")),
-        line.format("", "train", "", "", "test", "", "", "paper", "train", "paper", "test"),
+    out = ["Table 1 beside seed {} of {} (tests after {}): decisions, those on the track, bends".format(
+        seed, variant, "signs of improvement" if v["config"].get("test_after") == "improvement" else "every episode"),
+        "{:>7} | {:^24} | {:^24} || {:^14} | {:^14}".format("", "training", "test", "paper training", "paper test"),
         line.format("episode", "decisions", "on track", "bends", "decisions", "on track", "bends",
                     "on track", "bends", "on track", "bends")]
     for e in episodes:
         out.append(line.format(e, *(cells(ours.get((e, "train"))) + cells(ours.get((e, "test")))
-                                   + cells(paper.get((e, "train")), False) + cells(paper.get((e, "test")), False))))
+                                   + cells(paper.get((e, "train")), False) + cells(paper.get((e, "test")), False)))
+                   .rstrip())
     return "\n".join(out)

@@ -128,7 +128,7 @@ def _made(name, margin):
     raise ValueError("unknown mat {!r}; choose from: {}".format(name, ", ".join(MAT_NAMES)))
 
 
-def _vamplew(margin):
+def _vamplew(margin=SURFACE_MARGIN_MM):
     probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
     low = probe.points.min(axis=0)
     high = probe.points.max(axis=0)
