@@ -6,7 +6,7 @@ import pytest
 
 from brickrl.experiments import table1
 from brickrl.experiments.batch import supports
-from brickrl.experiments.reproduce import format_line, vamplew_line
+from brickrl.experiments.reproduce import _decision, format_line, vamplew_line
 from brickrl.experiments.rows import EpisodeRow
 from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.rundir import read_rows
@@ -82,7 +82,9 @@ def test_vamplew_line_reports_table1_and_renders_from_its_json(tmp_path):
     result = vamplew_line(seeds=2, episodes=3, out_dir=str(tmp_path / "line"), workers=2, protocol="paper",
                           surface_margin=150.0)
     assert result["protocol"] == "paper" and result["task_options"] == {"surface_margin": 150.0}
-    assert 1500 < result["floor_lap_decisions"] < 1510
+    assert 1500 < result["floor_lap_decisions"] < 1510 and result["decision_ms"] == 30
+    ms, floor = _decision({"timing": "ev3dev"})  # a drive command (6 ms) and two reads (1 ms each)
+    assert ms == 38 and floor == pytest.approx(result["floor_lap_decisions"] * 30 / 38)
     paper = result["variants"]["paper"]
     assert paper["config"]["test_after"] == "improvement"
     assert paper["config"]["task_params"]["surface_margin"] == 150.0
@@ -94,7 +96,7 @@ def test_vamplew_line_reports_table1_and_renders_from_its_json(tmp_path):
     saved = json.loads(json.dumps(result))
     text = format_line(saved, 1)
     assert text == format_line(result, 1)
-    assert "Table 1 beside seed 1 of paper (tests after signs of improvement)" in text and "3,176" in text and "1,507 decisions" in text
+    assert "Table 1 beside seed 1 of paper (tests after signs of improvement)" in text and "3,176" in text and "1,507 decisions of 30 ms" in text
     with pytest.raises(ValueError, match="unknown protocol 'papers'"):
         vamplew_line(seeds=1, episodes=1, out_dir=str(tmp_path / "bad"), protocol="papers")
     with pytest.raises(ValueError, match="timing"):

@@ -56,7 +56,8 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
                  protocol="every", timing=None, surface_margin=None):
     """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
 
-    Fields: ``heuristic_lap_steps`` (mean over seeds), ``floor_lap_decisions`` (a lap
+    Fields: ``heuristic_lap_steps`` (mean over seeds), ``decision_ms`` (a decision's
+    duration: the period and the timing profile's I/O), ``floor_lap_decisions`` (a lap
     driven wholly forward: the circuit over the forward action's travel per decision),
     ``protocol``, ``task_options`` (those given: ``timing``, ``surface_margin``); per
     variant, ``per_seed`` (first training and first greedy test episode with a lap,
@@ -84,8 +85,9 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
     paper_table = table1.paper_rows()
+    decision_ms, floor = _decision(given)
     out = {"seeds": seeds, "episodes": episodes, "protocol": protocol, "task_options": given,
-           "heuristic_lap_steps": heuristic_steps, "floor_lap_decisions": _floor(given),
+           "heuristic_lap_steps": heuristic_steps, "decision_ms": decision_ms, "floor_lap_decisions": floor,
            "paper": {"first_lap_episode": "12-17", "greedy_lap_steps": 1710, "heuristic_lap_steps": 2300,
                      "ratio": 0.74, "table1": paper_table,
                      "before_first_lap": table1.before_first_lap(paper_table, 2300)},
@@ -108,15 +110,17 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     return out
 
 
-def _floor(options):
-    """Decisions in a lap driven wholly forward: the circuit's length over the forward
-    action's travel per decision (no simulator noise or slip enters it)."""
+def _decision(options):
+    """(ms per decision, decisions in a lap driven wholly forward) under the task's
+    options: the period plus the timing profile's I/O (a drive command and the two
+    light reads of ``LineFollowTask.step``), and the circuit's length over the forward
+    action's steady travel in that time (noise, slip and ramps only lengthen it)."""
     spec = task_spec("line-follow")
     sim = spec.make_sim(spec.resolve(options), 0, None)
     world, task = sim.world, sim.task
+    ms = task.period_ms + world.timing.drive_ms + 2 * world.timing.read_ms
     left, right = world.robot.motors.speeds(*task.commands[0])
-    mm_per_decision = (left + right) / 2 * world._mm_per_deg * task.period_ms / 1000.0
-    return sim.track.length / mm_per_decision
+    return ms, sim.track.length / ((left + right) / 2 * world._mm_per_deg * ms / 1000.0)
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,

@@ -132,10 +132,10 @@ def comparison_text(result):
             for row in table]
     floor = result.get("floor_lap_decisions")
     if floor:
-        out.append("a lap driven wholly forward takes {:,.0f} decisions (x{:.2f} of the heuristic's {:,.0f}); "
-                   "the paper's greedy lap was x{:.2f} of its heuristic's ~2,300".format(
-                       floor, floor / result["heuristic_lap_steps"], result["heuristic_lap_steps"],
-                       result["paper"]["ratio"]))
+        out.append("a lap driven wholly forward takes {:,.0f} decisions of {:g} ms (x{:.2f} of the heuristic's "
+                   "{:,.0f}); the paper's greedy lap was x{:.2f} of its heuristic's ~2,300".format(
+                       floor, result.get("decision_ms", 30), floor / result["heuristic_lap_steps"],
+                       result["heuristic_lap_steps"], result["paper"]["ratio"]))
     return "\n".join(out)
 
 
