@@ -1,8 +1,8 @@
 """Training and testing runs: the papers' train and test modes, with results kept.
 
 A run trains for ``episodes`` training episodes (exploring and learning) and, every
-``test_every`` of them, runs a greedy test episode (no exploration, no updates), as
-Vamplew did with the RCX buttons. Episodes are played by ``engine.Engine``, so the
+``test_every`` of them (or after signs of improvement: ``schedule.test_due``), runs a
+greedy test episode (no exploration, no updates), as Vamplew did with the RCX buttons. Episodes are played by ``engine.Engine``, so the
 agent's own generator (kept by the store) is the only state carried between them: a
 run resumed after a crash continues exactly as if it had never stopped, and the same
 seed gives the same run on any backend.
@@ -41,6 +41,7 @@ from .rundir import (
     sync_rows,
     write_rows,
 )
+from .schedule import test_due
 from .tasks import task_spec
 from .traces import write_trace
 
@@ -287,9 +288,10 @@ def _train_loop(run, keeper, rows, show_progress):
                 if config.time_limit_s and time.time() - start > config.time_limit_s:
                     break
                 keeper.between = False
-                modes = ["train"] + (["test"] if (episode + 1) % config.test_every == 0 else [])
                 new = []
-                for mode in modes:
+                for mode in ("train", "test"):
+                    if mode == "test" and not test_due(config, rows + new):
+                        break
                     row, trace = run.episode(episode, mode,
                                              record=keeper.run_dir is not None and run.records(episode, mode))
                     new.append(row)

@@ -6,7 +6,8 @@ tape about ``BLACK`` in the EV3's reflected-light mode. Built in:
 
 - ``vamplew``: a closed black circuit on white with 10 left and right bends of varying
   sharpness, the line 40 mm wide so that both light sensors fit over it (Vamplew,
-  Section 3.2);
+  Section 3.2), on a sheet that extends ``SURFACE_MARGIN_MM`` beyond the circuit
+  (``make_mat("vamplew", margin=MM)`` for another sheet);
 - ``gradient``: a smooth sheet from black (x = 0) to white, for the walking task
   (Vamplew, Section 3.1);
 - ``arena``: a plain floor with walls on its four edges, for the beacon task.
@@ -32,6 +33,9 @@ MAT_VERSION = 1
 WHITE = 75
 BLACK = 8
 LINE_WIDTH_MM = 40.0
+SURFACE_MARGIN_MM = 220.0
+"""The vamplew sheet's margin beyond the box around the circuit's centreline (1.36 x
+1.51 m in all); why this default: ``experiments/tasks/line_follow.py``, surface_margin."""
 MAT_NAMES = ("vamplew", "gradient", "arena")
 
 
@@ -79,6 +83,7 @@ class Mat:
             track.mat = self
         self.walls = walls
         self.cache_key = None  # a built-in mat's digest: its blurred images are cached on disk
+        self.made = ()  # a built-in mat's ``make_mat`` arguments after its name
 
     @property
     def reflectance(self):
@@ -98,7 +103,7 @@ class Mat:
         """A built-in mat is copied (pickled) by its name: ``make_mat`` rebuilds it, from the
         disk cache, so a simulator or env copy carries no image."""
         if self.cache_key is not None and self.name in MAT_NAMES:
-            return make_mat, (self.name,)
+            return make_mat, (self.name,) + self.made
         return object.__reduce_ex__(self, protocol)
 
     def contains(self, x, y, margin=0.0):
@@ -138,11 +143,20 @@ class Mat:
         Image.fromarray(np.clip(grey, 0, 255).astype(np.uint8)[::-1]).save(path, format="PNG")
 
 
-@functools.lru_cache(maxsize=4)
-def make_mat(name):
-    """A built-in mat by name (cached: mats are read-only)."""
+def make_mat(name, margin=None):
+    """A built-in mat by name (cached: mats are read-only); ``margin``: the vamplew
+    sheet's margin around its circuit in mm (default ``SURFACE_MARGIN_MM``)."""
+    if margin is not None and name != "vamplew":
+        raise ValueError("a margin is for the vamplew mat (its circuit), not {!r}".format(name))
+    if margin is not None and float(margin) == SURFACE_MARGIN_MM:
+        margin = None  # one cached copy of the default sheet
+    return _made(name, None if margin is None else float(margin))
+
+
+@functools.lru_cache(maxsize=8)
+def _made(name, margin):
     if name == "vamplew":
-        return _vamplew()
+        return _vamplew(SURFACE_MARGIN_MM if margin is None else margin)
     if name == "gradient":
         return _gradient()
     if name == "arena":
@@ -150,7 +164,7 @@ def make_mat(name):
     raise ValueError("unknown mat {!r}; choose from: {}".format(name, ", ".join(MAT_NAMES)))
 
 
-def _vamplew(margin=220.0):
+def _vamplew(margin=SURFACE_MARGIN_MM):
     probe = turtle_track(VAMPLEW_LAYOUT, (0.0, 0.0), 0.0, LINE_WIDTH_MM, (10.0, 10.0), maps=False)
     xs, ys = zip(*probe.points)
     low, high = (min(xs), min(ys)), (max(xs), max(ys))
@@ -177,6 +191,7 @@ def _vamplew(margin=220.0):
 
     mat = Mat._of_pixels(pixels, shape, "vamplew", track=track)
     mat.cache_key = key
+    mat.made = () if margin == SURFACE_MARGIN_MM else (margin,)
     return mat
 
 
