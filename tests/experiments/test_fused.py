@@ -104,7 +104,6 @@ def test_uncovered_cases_take_the_layered_loop():
     assert _run("line-follow", "linear-sarsa", {}, {"timing": "ev3dev"}, 0, False).engine.fused is None
     assert _run("beacon", "soq", {}, {"timing": "pybricks"}, 0, False).engine.fused is None
     assert _run("line-follow", "heuristic", {}, {}, 0, False).engine.fused is None
-    assert _run("walker", "linear-sarsa", {}, {}, 0, False).engine.fused is None
     assert _run("line-follow", "sarsa", {}, {}, 0, False).engine.fused is None
 
 

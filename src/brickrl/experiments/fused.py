@@ -17,7 +17,7 @@ through ``_Learner``), the simulated beacon search with ``QLearning`` or ``SOQ``
 user's reward callable is called as the task calls it. The agent's generator
 (``core.rng.Random``) is stepped inline on whole 32-bit words, the same stream as its
 16-bit halves. The reset (start pose, first readings) is the task's own code; only
-steps are fused. The walker, the heuristic and a real robot keep the layered loop.
+steps are fused (the walker's in ``fused_walker.py``); the heuristic and a robot are not.
 """
 
 import math
@@ -34,6 +34,8 @@ from brickrl.core.tables import NO_ACTION as _NO_ACTION
 from brickrl.core.tasks.beacon import COMMANDS
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
 from brickrl.sim.track import CELL_MM
+
+from .fused_walker import walker_loop
 
 _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
@@ -65,7 +67,7 @@ def fused_loop(view, agent):
             return _beacon_tabular
         if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
             return _beacon_tabular
-    return None
+    return walker_loop(view, agent)
 
 
 def play_fused(loop, view, agent, rng, max_steps, greedy_mode):

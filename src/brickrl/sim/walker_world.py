@@ -26,6 +26,7 @@ All randomness (light noise, motor jitter) comes from the world's one ``random.R
 """
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 from .brick import SimBrick
@@ -73,6 +74,12 @@ class WalkerSpec:
         return self
 
 
+FrontLight = namedtuple("FrontLight", "rows px forward_px left_px noise height_gain")
+FrontLight.__doc__ = """How the front light sensor reads the mat (``WalkerWorld.front_light``): the
+blurred mat as one ``bytes`` row per pixel row, pixels per mm, the sensor's offset in
+pixels, the noise span (% of range) and the height gain (fraction lost per mm)."""
+
+
 def _wrap(deg):
     """An angle in degrees into -180..180."""
     return (deg + 180.0) % 360.0 - 180.0
@@ -104,6 +111,16 @@ class WalkerWorld(World):
         World.set_pose(self, x, y, theta)
         self.cranks = [0.0, 0.0]
         self.distance_mm = 0.0
+
+    def front_light(self):
+        """The front sensor's reading model as a ``FrontLight``, for loops that read it
+        without ``light`` (the fused and batched walkers)."""
+        forward, left = self._lights["front"]
+        return FrontLight(self._rows, self._px, forward, left, self._noise, self._height_gain)
+
+    def heading(self):
+        """(cos, sin) of the body's heading: set with the pose; the walker never turns."""
+        return self._cos, self._sin
 
     def extension(self, side):
         """How far the side's feet reach below the body, 0 (rest) .. 1."""
