@@ -4,8 +4,9 @@ The reference is Gymnasium's ``CartPole-v1`` (``gym.make``) stepped with a rando
 policy. The figures, each as steps/s and as a ratio to the reference:
 
 - ``line_follow``: the line follower with linear Sarsa learning, ``beacon``: the
-  beacon search with SOQ learning, both as the trainer plays them (``Engine.play``,
-  whose fused loops give ``core.run_episode``'s episodes bit for bit);
+  beacon search with SOQ learning, ``walker``: Vamplew's walker with linear Sarsa, each
+  as the trainer plays them (``Engine.play``, whose fused loops give
+  ``core.run_episode``'s episodes bit for bit);
 - ``batch_line_follow``, ``batch_beacon``: the batched engine (``experiments.batch``)
   with ``batch_n`` robots and their learners (linear Sarsa, SOQ) in lockstep
   (robot-steps/s);
@@ -112,6 +113,7 @@ def train_rate():
 
 RATIOS = (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
           ("beacon_vs_cartpole", "beacon_soq_steps_per_s"),
+          ("walker_vs_cartpole", "walker_linear_sarsa_steps_per_s"),
           ("batch_line_follow_vs_cartpole", "batch_line_follow_steps_per_s"),
           ("batch_beacon_vs_cartpole", "batch_beacon_steps_per_s"))
 
@@ -136,7 +138,8 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     """A dict of steps/s for each workload, the ratios to CartPole and ``first_step_s``."""
     workloads = {"cartpole_random_steps_per_s": _cartpole(),
                  "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
-                 "beacon_soq_steps_per_s": _trainer("beacon", "soq")}
+                 "beacon_soq_steps_per_s": _trainer("beacon", "soq"),
+                 "walker_linear_sarsa_steps_per_s": _trainer("walker", "linear-sarsa")}
     if batch_n:
         workloads["batch_line_follow_steps_per_s"] = _batch("line-follow", "linear-sarsa", batch_n)
         workloads["batch_beacon_steps_per_s"] = _batch("beacon", "soq", batch_n)

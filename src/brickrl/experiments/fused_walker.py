@@ -94,6 +94,7 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     dead_band = reward_fn.dead_band if builtin else None
     # The agent.
     weights = agent.table.weights
+    w_a, w_b, w_c = weights  # the agent's own rows, updated in place
     q = _q3 if agent.n_features == 3 else _q9
     n1 = agent.n_features + 1
     gamma, lam = agent.gamma, agent.lam
@@ -112,7 +113,7 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     c0, c1 = task.counts
     bright = task.brightness
     feats = obs
-    values = [q(w, feats) for w in weights]
+    values = [q(w_a, feats), q(w_b, feats), q(w_c, feats)]
     if eps and rng.random() < eps:
         action = randrange(3)
     else:
@@ -146,7 +147,7 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
                 d0, d1 = m0, m1
                 if on0 and on1:
                     gap = (o0 - o1 + 180.0) % 360.0 - 180.0
-                    if abs(gap) < lock:  # phase lock: both turn together, the gap closes
+                    if -lock < gap < lock:  # phase lock: both turn together, the gap closes
                         mean = (m0 + m1) / 2.0
                         close = gap if gap < lock_step else lock_step
                         close = (close if close > -lock_step else -lock_step) / 2.0
@@ -156,11 +157,13 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
                 a1 += d1 * gear
                 e0 = (1.0 - cos((o0 + k0) / 2.0 * rad)) / 2.0
                 e1 = (1.0 - cos((o1 + k1) / 2.0 * rad)) / 2.0
+                # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
                 if e0 >= e1:
                     foot = crank_mm * (sin(k0 * rad) - sin(o0 * rad))
+                    traction = (e0 - e1) / full_traction
                 else:
                     foot = crank_mm * (sin(k1 * rad) - sin(o1 * rad))
-                traction = abs(e0 - e1) / full_traction
+                    traction = (e1 - e0) / full_traction
                 dx = -(traction if traction < 1.0 else 1.0) * foot
                 distance += dx
                 x += dx * c
@@ -173,9 +176,9 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
                 c0 += 1
             if on1:
                 c1 += 1
-            if abs((k0 + 180.0) % 360.0 - 180.0) <= contact:
+            if -contact <= (k0 + 180.0) % 360.0 - 180.0 <= contact:
                 c0 = 0
-            if abs((k1 + 180.0) % 360.0 - 180.0) <= contact:
+            if -contact <= (k1 + 180.0) % 360.0 - 180.0 <= contact:
                 c1 = 0
             col = int(x * px + cf - sl_)
             row = int(y * px + sf + cl)
@@ -221,7 +224,7 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
                     g2 ^= tt
                     g3 = ((g3 << 11) | (g3 >> 21)) & _M32
                     explore = r / 4294967296.0 < eps
-                v0, v1, v2 = values = [q(w, next_feats) for w in weights]
+                v0, v1, v2 = values = [q(w_a, next_feats), q(w_b, next_feats), q(w_c, next_feats)]
                 if explore:
                     next_action = -1
                 elif v0 > v1 and v0 > v2:
