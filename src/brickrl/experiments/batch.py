@@ -43,6 +43,7 @@ from .rundir import atomic_json, check_dir, new_identity, prepare_dir, write_row
 def supports(config):
     """Whether the batched engine can play runs of ``config`` (a ``RunConfig``)."""
     from .batch_beacon import why_not
+    from .batch_walker import why_not as walker_why_not
 
     if config.robot is not None:
         return False
@@ -50,7 +51,7 @@ def supports(config):
         run = Run(dataclasses.replace(config, engine="scalar"))
     except ValueError:
         return False
-    return _why_not(run) is None or why_not(run) is None
+    return _why_not(run) is None or why_not(run) is None or walker_why_not(run) is None
 
 
 def _runs(configs):
@@ -66,9 +67,12 @@ def _runs(configs):
 
 def make_batch(configs):
     """The batched engine for these runs: ``BatchLineFollow`` or ``batch_beacon.BatchBeacon``."""
+    from . import batch_walker
     from .batch_beacon import BatchBeacon, why_not
 
     runs = _runs(configs)
+    if batch_walker.why_not(runs[0]) is None:
+        return batch_walker.from_runs(configs, runs)
     if why_not(runs[0]) is None:
         return BatchBeacon(configs, runs)
     return BatchLineFollow(configs, runs)

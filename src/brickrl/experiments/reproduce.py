@@ -106,12 +106,12 @@ def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
     return out
 
 
-def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk"):
+def vamplew_walk(seeds=20, episodes=100, out_dir="reproduce-vamplew-walk", engine="auto"):
     """Vamplew's walker (Sections 3.1, 5.1, 6): see ``vamplew_walk.reproduce_vamplew_walk``
-    for the fields; written to ``OUT/vamplew-walk.json`` when ``out_dir`` is given."""
+    for the fields and ``engine``; written to ``OUT/vamplew-walk.json`` when ``out_dir`` is given."""
     from .vamplew_walk import reproduce_vamplew_walk
 
-    out = reproduce_vamplew_walk(seeds=seeds, episodes=episodes)
+    out = reproduce_vamplew_walk(seeds=seeds, episodes=episodes, engine=engine)
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)
         with open(os.path.join(out_dir, "vamplew-walk.json"), "w") as f:

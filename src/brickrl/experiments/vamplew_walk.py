@@ -10,9 +10,13 @@ from the noisy light signal the robot learns from:
 2. The same with the motor encoder angles in the observation (Section 6's fix).
 3. The heuristic gait (Section 3.1) for each pause length.
 
-Episodes are played by the trainer's ``engine.Engine``: each seed seeds the agent's
-``core.Random`` and, with the episode number, each episode's world (light noise,
-motor jitter), so the same arguments give the same result.
+Episodes are played by the trainer's ``engine.Engine`` (its fused loop,
+``fused_walker.py``, for the learners): each seed seeds the agent's ``core.Random``
+and, with the episode number, each episode's world (light noise, motor jitter), so
+the same arguments give the same result. With ``engine="batch"`` the learners of both
+observations, then the heuristic robots, play in lockstep (``batch_walker.py``): the
+same initial weights, other samples of the noise and exploration (one NumPy
+generator seeded by the seeds), so the figures agree over seeds, not seed by seed.
 """
 
 from brickrl.core import LinearSarsa, Random
@@ -20,6 +24,7 @@ from brickrl.core.tasks.walker import BOTH, PauseGait
 from brickrl.sim.sensors import LightModel
 from brickrl.sim.walker import LIGHT, WalkerSim
 
+from .batch_walker import BatchWalker
 from .engine import Engine
 from .registry import HeuristicAgent
 from .tasks.walker import SPEC
@@ -27,6 +32,10 @@ from .taskview import view
 
 NO_PROGRESS_MM = 10.0
 """A test episode that ends less than this far ahead made no forward progress."""
+BATCH_SEEDS = 64
+"""From this many seeds, ``engine="auto"`` plays the batch (``benchmarks/walk_speed.py``:
+on the 2-core build machine it passes the fused scalar loop between 20 and 100 seeds)."""
+ENGINES = ("auto", "scalar", "batch")
 BOTH_ON_SHARE = 0.9
 """A greedy policy that picks "both on" on at least this share of test steps has
 converged to it."""
@@ -45,17 +54,24 @@ def _test(engine, episode, test_steps):
             "both_share": actions.count(BOTH) / float(len(actions))}
 
 
-def _learner(seed, encoders, episodes, steps, test_steps, sim_options):
+def _new_learner(seed, encoders, sim_options):
     sim = WalkerSim(seed=seed, encoders=encoders, **sim_options)
-    agent = LinearSarsa(sim.n_features, sim.n_actions, rng=Random(seed), **PAPER)
-    engine = Engine(SPEC, view(sim, {}, tabular=False), agent, steps, seed)
-    for episode in range(episodes):
-        engine.play(episode, "train")
-    result = _test(engine, episodes, test_steps)
+    return sim, LinearSarsa(sim.n_features, sim.n_actions, rng=Random(seed), **PAPER)
+
+
+def _judged(result, seed):
     result["seed"] = seed
     result["both_on"] = result["both_share"] >= BOTH_ON_SHARE
     result["no_progress"] = result["distance_mm"] < NO_PROGRESS_MM
     return result
+
+
+def _learner(seed, encoders, episodes, steps, test_steps, sim_options):
+    sim, agent = _new_learner(seed, encoders, sim_options)
+    engine = Engine(SPEC, view(sim, {}, tabular=False), agent, steps, seed)
+    for episode in range(episodes):
+        engine.play(episode, "train")
+    return _judged(_test(engine, episodes, test_steps), seed)
 
 
 def _summary(runs):
@@ -83,9 +99,36 @@ def _heuristic(pause, seeds, test_steps, sim_options):
             "min_speed_mm_s": min(speeds), "max_speed_mm_s": max(speeds)}
 
 
+def _tested(row, counts):
+    """A batch's test row as ``_test`` reports it; ``counts``: its decisions per action."""
+    return {"distance_mm": row.metrics["distance_mm"], "speed_mm_s": row.metrics["speed_mm_s"],
+            "both_share": counts[BOTH] / float(sum(counts))}
+
+
+def _batched(seed_list, pauses, episodes, steps, test_steps, sim_options):
+    """The learners of both observations in one batch, then the heuristic robots in
+    another: (paper runs, encoder runs, heuristic table), as the scalar functions give."""
+    pairs = [_new_learner(s, encoders, sim_options) for encoders in (False, True) for s in seed_list]
+    plan = [(e, "train") for e in range(episodes)] + [(episodes, "test")]
+    batch = BatchWalker([p[0] for p in pairs], [p[1] for p in pairs], [plan] * len(pairs),
+                        {"train": steps, "test": test_steps}, seed_list + [len(seed_list)], SPEC)
+    rows = batch.run()
+    runs = [_judged(_tested(r[-1], a[-1]), seed) for r, a, seed in zip(rows, batch.actions, seed_list * 2)]
+    gaits = [(p, s) for p in pauses for s in seed_list]
+    batch = BatchWalker([WalkerSim(seed=s, **sim_options) for _, s in gaits], [p for p, _ in gaits],
+                        [[(0, "test")]] * len(gaits), {"test": test_steps}, seed_list + [len(gaits)], SPEC)
+    speeds = [rows[-1].metrics["speed_mm_s"] for rows in batch.run()]
+    table = []
+    for k, pause in enumerate(pauses):
+        mine = speeds[k * len(seed_list):(k + 1) * len(seed_list)]
+        table.append({"pause": pause, "mean_speed_mm_s": sum(mine) / len(mine), "min_speed_mm_s": min(mine),
+                      "max_speed_mm_s": max(mine)})
+    return runs[:len(seed_list)], runs[len(seed_list):], table
+
+
 def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
                            light_noise=LIGHT.noise, height_gain=LIGHT.height_gain, first_seed=0,
-                           **sim_options):
+                           engine="auto", **sim_options):
     """Run the three measurements and return a JSON-ready dict.
 
     Args:
@@ -97,11 +140,15 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         height_gain: fraction of the reading lost per mm the sensor rises as the body
             rocks (Section 5.1: worse with changes of height).
         first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
+        engine: "scalar" (each seed's episodes as the trainer plays them, bit for bit),
+            "batch" (all seeds in lockstep, ``batch_walker``) or "auto" (the batch from
+            ``BATCH_SEEDS`` seeds).
         sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
 
     Returns:
         dict with
-        ``settings``: the arguments, the agent's parameters, and the thresholds;
+        ``settings``: the arguments, the engine that played them, the agent's
+        parameters, and the thresholds;
         ``paper`` and ``encoders``: for the step-count and the encoder observation,
         ``both_on_no_progress_fraction`` (share of seeds whose greedy test chose
         "both on" on >= 90% of steps and ended < 10 mm ahead: the paper's failure),
@@ -121,15 +168,23 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         raise ValueError("pauses must list at least one pause length")
     for pause in pauses:
         PauseGait(pause)  # refuses a bad pause length before any work
+    if engine not in ENGINES:
+        raise ValueError("engine must be one of {}, got {!r}".format(", ".join(ENGINES), engine))
+    if engine == "auto":
+        engine = "batch" if seeds >= BATCH_SEEDS else "scalar"
     sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
     seed_list = list(range(first_seed, first_seed + seeds))
-    paper = [_learner(s, False, episodes, steps, test_steps, sim_options) for s in seed_list]
-    encoders = [_learner(s, True, episodes, steps, test_steps, sim_options) for s in seed_list]
-    table = [_heuristic(p, seed_list, test_steps, sim_options) for p in pauses]
+    if engine == "batch":
+        paper, encoders, table = _batched(seed_list, pauses, episodes, steps, test_steps, sim_options)
+    else:
+        paper = [_learner(s, False, episodes, steps, test_steps, sim_options) for s in seed_list]
+        encoders = [_learner(s, True, episodes, steps, test_steps, sim_options) for s in seed_list]
+        table = [_heuristic(p, seed_list, test_steps, sim_options) for p in pauses]
     best = max(table, key=lambda row: row["mean_speed_mm_s"])
     encoders = _summary(encoders)
     return {
-        "settings": {"seeds": seed_list, "episodes": episodes, "steps": steps, "test_steps": test_steps,
+        "settings": {"seeds": seed_list, "engine": engine, "episodes": episodes, "steps": steps,
+                     "test_steps": test_steps,
                      "light_noise": light_noise, "height_gain": height_gain, "agent": dict(PAPER),
                      "no_progress_mm": NO_PROGRESS_MM, "both_on_share": BOTH_ON_SHARE},
         "paper": _summary(paper),

@@ -43,7 +43,12 @@ class WalkerSim:
         self.n_actions = self.task.n_actions
         self.n_features = self.task.n_features
         self.steps = 0
-        self.world.set_pose(START_X_MM, self.mat.height / 2.0, 0.0)
+        self.world.set_pose(*self.start_pose())
+
+    def start_pose(self):
+        """(x, y, theta) of every episode's start: near the dark end, across the middle,
+        facing the light end."""
+        return START_X_MM, self.mat.height / 2.0, 0.0
 
     def reseed(self, seed):
         """Reseed the world's noise and slip: an episode's own randomness (the trainer's
@@ -52,7 +57,7 @@ class WalkerSim:
 
     def reset(self, rng):
         """Place the robot at rest at the start and read the first observation."""
-        self.world.set_pose(START_X_MM, self.mat.height / 2.0, 0.0)
+        self.world.set_pose(*self.start_pose())
         self.steps = 0
         return self.task.reset(rng)
 
