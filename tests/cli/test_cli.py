@@ -61,5 +61,6 @@ def test_bench_prints_figures_and_json():
     figures = json.loads(result.output)
     assert figures["line_follow_linear_sarsa_steps_per_s"] > 0
     assert figures["beacon_vs_cartpole"] == figures["beacon_soq_steps_per_s"] / figures["cartpole_random_steps_per_s"]
+    assert figures["walker_vs_cartpole"] > 0 and figures["batch_walker_vs_cartpole"] > 0
     table = _run("bench", "--steps", "2000")
     assert "x CartPole" in table.output and "beacon, SOQ learning" in table.output

@@ -92,7 +92,7 @@ def test_what_the_batch_refuses():
     assert supports(RunConfig("beacon", "soq")) and supports(RunConfig("beacon", "q-learning"))
     assert not supports(RunConfig("beacon", "soq", task_params={"timing": "pybricks"}))
     assert not supports(RunConfig("beacon", "sarsa"))
-    assert not supports(RunConfig("walker", "linear-sarsa"))
+    assert supports(RunConfig("walker", "linear-sarsa"))
     assert not supports(RunConfig("line-follow", "heuristic"))
     assert supports(RunConfig("line-follow", "linear-sarsa", reward="on-track"))
     mixed = _configs(2, params, {}) + _configs(1, {"epsilon": 0.2}, {})

@@ -304,8 +304,10 @@ def bench(as_json, steps):
     for label, key in (("CartPole-v1, random policy (reference)", "cartpole_random_steps_per_s"),
                        ("line-follow, linear Sarsa learning", "line_follow_linear_sarsa_steps_per_s"),
                        ("beacon, SOQ learning", "beacon_soq_steps_per_s"),
+                       ("walker, linear Sarsa learning", "walker_linear_sarsa_steps_per_s"),
                        ("line-follow, batch of {}".format(n), "batch_line_follow_steps_per_s"),
                        ("beacon, batch of {}".format(n), "batch_beacon_steps_per_s"),
+                       ("walker, batch of {}".format(n), "batch_walker_steps_per_s"),
                        ("train line-follow (default), end to end", "train_line_follow_steps_per_s")):
         click.echo("{:<44} {:>12,.0f} {:>8.2f}".format(label, figures[key], figures[key] / ref))
     click.echo("first step {:.2f} s after the process starts".format(figures["first_step_s"]))

@@ -281,7 +281,7 @@ class BatchWalker:
         """Play the plans one lockstep step per ``next``, which returns the robots that
         stepped; the rows so far are ``self.rows``, and per row the number of
         decisions of each action, ``self.actions``."""
-        n, plans, rng, legs = self.n, self.plans, self.rng, self.legs
+        n, plans, legs = self.n, self.plans, self.legs
         rows = self.rows = [[] for _ in range(n)]
         taken = self.actions = [[] for _ in range(n)]
         pos = np.zeros(n, dtype=np.int64)

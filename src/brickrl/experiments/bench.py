@@ -7,9 +7,9 @@ policy. The figures, each as steps/s and as a ratio to the reference:
   beacon search with SOQ learning, ``walker``: Vamplew's walker with linear Sarsa, each
   as the trainer plays them (``Engine.play``, whose fused loops give
   ``core.run_episode``'s episodes bit for bit);
-- ``batch_line_follow``, ``batch_beacon``: the batched engine (``experiments.batch``)
-  with ``batch_n`` robots and their learners (linear Sarsa, SOQ) in lockstep
-  (robot-steps/s);
+- ``batch_line_follow``, ``batch_beacon``, ``batch_walker``: the batched engine
+  (``experiments.batch``) with ``batch_n`` robots and their learners (linear Sarsa, SOQ,
+  linear Sarsa) in lockstep (robot-steps/s);
 - ``train_line_follow``: a default ``brickrl train line-follow --agent linear-sarsa``
   as a separate process, end to end (start, run directory, records, store), its
   steps over its wall time;
@@ -115,7 +115,8 @@ RATIOS = (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
           ("beacon_vs_cartpole", "beacon_soq_steps_per_s"),
           ("walker_vs_cartpole", "walker_linear_sarsa_steps_per_s"),
           ("batch_line_follow_vs_cartpole", "batch_line_follow_steps_per_s"),
-          ("batch_beacon_vs_cartpole", "batch_beacon_steps_per_s"))
+          ("batch_beacon_vs_cartpole", "batch_beacon_steps_per_s"),
+          ("batch_walker_vs_cartpole", "batch_walker_steps_per_s"))
 
 
 def _batch(task, agent, n):
@@ -143,6 +144,7 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     if batch_n:
         workloads["batch_line_follow_steps_per_s"] = _batch("line-follow", "linear-sarsa", batch_n)
         workloads["batch_beacon_steps_per_s"] = _batch("beacon", "soq", batch_n)
+        workloads["batch_walker_steps_per_s"] = _batch("walker", "linear-sarsa", batch_n)
     per_round = []
     for _ in range(rounds):
         per_round.append({key: _rate(run, steps) for key, run in workloads.items()})
