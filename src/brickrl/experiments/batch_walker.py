@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from brickrl.core import checks
 from brickrl.core.linear_sarsa import LinearSarsa
 from brickrl.core.policies import EpsilonGreedy
 from brickrl.core.tasks.walker import BOTH, FULL, LEFT_ONLY, RIGHT_ONLY, BrightnessChange
@@ -134,27 +135,40 @@ class BatchWalker:
         self.k_angle = math.pi / 180.0 / task.gear_ratio
         self.dead_band = task.reward.dead_band
         self.encoders = np.array([s.task.encoders for s in sims])
-        # The learners (rows where ``learner``); the heuristic's pauses elsewhere (-1: a learner).
+        self.rng = np.random.default_rng(list(seeds) + [0x3A1C])
+        self._take_learners(sims, agents)
+
+    def _take_learners(self, sims, agents):
+        """The learners' rows of ``W`` (their initial weights, padded to the encoder
+        observation) and their shared settings; the heuristic's pauses elsewhere."""
         self.agents = agents
         self.learner = np.array([not isinstance(a, int) for a in agents])
         self.pause = np.array([-1 if self.learner[i] else a for i, a in enumerate(agents)], dtype=np.int64)
-        learners = [a for a in agents if not isinstance(a, int)]
         self.W = np.zeros((self.n, 3, ENCODER_FEATURES + 1))
-        if learners:
-            first = learners[0]
-            for a in learners:
-                if _agent_settings(a) != _agent_settings(first):
-                    raise ValueError("a batch's learners must share their settings")
-            self.alpha, self.gamma, self.lam = first.step_size(1), first.gamma, first.lam
-            self.accumulating = first.trace == "accumulating"
-            self.policy = first.policy
-            for i, a in enumerate(agents):
-                if self.learner[i]:
-                    w = np.array(a.table.weights, dtype=float)
-                    self.W[i, :, :w.shape[1] - 1] = w[:, :-1]
-                    self.W[i, :, -1] = w[:, -1]
-        self.Z = np.zeros_like(self.W) if learners and self.lam else None
-        self.rng = np.random.default_rng(list(seeds) + [0x3A1C])
+        for a in agents:
+            if isinstance(a, int):
+                checks.count("pause", a, minimum=0)
+        learners = [(sim, a) for sim, a in zip(sims, agents) if not isinstance(a, int)]
+        for sim, a in learners:
+            why = _why_not_agent(a, {"kind": "raw"})
+            if why is not None or a.n_features != sim.n_features:
+                raise ValueError("the batched walker cannot run this agent ({})".format(
+                    why or "{} features for a task of {}".format(a.n_features, sim.n_features)))
+            if _agent_settings(a) != _agent_settings(learners[0][1]):
+                raise ValueError("a batch's learners must share their settings")
+        self.Z = None
+        if not learners:
+            return
+        first = learners[0][1]
+        self.alpha, self.gamma, self.lam = first.step_size(1), first.gamma, first.lam
+        self.accumulating = first.trace == "accumulating"
+        self.policy = first.policy
+        for i, a in enumerate(agents):
+            if self.learner[i]:
+                w = np.array(a.table.weights, dtype=float)
+                self.W[i, :, :w.shape[1] - 1] = w[:, :-1]
+                self.W[i, :, -1] = w[:, -1]
+        self.Z = np.zeros_like(self.W) if self.lam else None
 
     # -- the steps ----------------------------------------------------------------------
 
@@ -297,7 +311,11 @@ class BatchWalker:
         feats = np.zeros((n, ENCODER_FEATURES + 1))
         learner, gait, encoders = self.learner, np.flatnonzero(~self.learner), self.encoders
         rad, c, s = math.pi / 180.0, self.heading[0], self.heading[1]
+        # WalkerSim.episode_over: the centre and the front sensor both on the mat, as bounds
+        # on the centre (the body never turns).
         (pf, pl), (w_, h_) = self.sensor, self.mat_size
+        ox, oy = c * pf - s * pl, s * pf + c * pl
+        x_lo, x_hi, y_lo, y_hi = max(0.0, -ox), min(w_, w_ - ox), max(0.0, -oy), min(h_, h_ - oy)
         every = np.arange(n)
         contact = legs.contact_deg * rad
 
@@ -354,9 +372,7 @@ class BatchWalker:
             reward = np.where(change > self.dead_band, 1.0, np.where(change < -self.dead_band, -1.0, 0.0))
             bright[:] = value
             nf = self._features(C, A, encoders)
-            sx, sy = x + c * pf - s * pl, y + s * pf + c * pl
-            terminated = ~((x >= 0) & (x <= w_) & (y >= 0) & (y <= h_) & (sx >= 0) & (sx <= w_)
-                           & (sy >= 0) & (sy <= h_))
+            terminated = (x < x_lo) | (x > x_hi) | (y < y_lo) | (y > y_hi)
             steps += 1
             ret += reward
             truncated = ~terminated & (steps >= limit)
@@ -409,6 +425,8 @@ def _settings(sim):
 
 
 def _same_mat(a, b):
+    """Two mats of equal ``_settings``: the same object, the same built-in (its digest),
+    or custom ones of equal images."""
     return a is b or a.cache_key is not None or np.array_equal(a.reflectance, b.reflectance)
 
 
