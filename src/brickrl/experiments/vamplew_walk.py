@@ -32,9 +32,11 @@ from .taskview import view
 
 NO_PROGRESS_MM = 10.0
 """A test episode that ends less than this far ahead made no forward progress."""
-BATCH_SEEDS = 64
-"""From this many seeds, ``engine="auto"`` plays the batch (``benchmarks/walk_speed.py``:
-on the 2-core build machine it passes the fused scalar loop between 20 and 100 seeds)."""
+BATCH_SEEDS = 32
+"""From this many seeds, ``engine="auto"`` plays the batch: on the 2-core build machine,
+measured against CartPole in the same run, the fused scalar loop was a little faster at
+20 seeds (0.72 against 0.86 million CartPole steps' time) and the batch twice as fast
+at 40 (0.78 against 1.5)."""
 ENGINES = ("auto", "scalar", "batch")
 BOTH_ON_SHARE = 0.9
 """A greedy policy that picks "both on" on at least this share of test steps has
