@@ -17,7 +17,7 @@ from brickrl.experiments.runconfig import RunConfig
 from brickrl.experiments.stats import describe
 from brickrl.experiments.tasks.walker import SPEC
 from brickrl.experiments.taskview import view
-from brickrl.experiments.vamplew_walk import _batched, _heuristic, reproduce_vamplew_walk
+from brickrl.experiments.vamplew_walk import _batched, _heuristic, format_walk, reproduce_vamplew_walk
 from brickrl.sim import LightModel, WalkerSim, WalkerSpec
 
 PAPER = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.05, "init_scale": 0.01}
@@ -187,7 +187,7 @@ def test_the_reproduction_on_the_batch_is_json_ready_and_repeats():
     first = reproduce_vamplew_walk(**tiny)
     assert json.loads(json.dumps(first)) == first
     assert reproduce_vamplew_walk(**tiny) == first
-    assert first["settings"]["engine"] == "batch"
+    assert first["settings"]["engine"] == "batch" and "(batched engine)" in format_walk(first)
     assert [r["seed"] for r in first["encoders"]["per_seed"]] == [0, 1, 2]
     rows = {row["pause"]: row for row in first["heuristic"]}
     assert rows[0]["max_speed_mm_s"] == 0.0 and rows[5]["min_speed_mm_s"] > 5.0

@@ -200,8 +200,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
 def format_walk(result):
     """The reproduction as a short text table."""
     s = result["settings"]
-    lines = ["vamplew-walk: {} seeds x {} training episodes, greedy tests from the symmetric start".format(
-        len(s["seeds"]), s["episodes"])]
+    lines = ["vamplew-walk: {} seeds x {} training episodes, greedy tests from the symmetric start{}".format(
+        len(s["seeds"]), s["episodes"], " (batched engine)" if s.get("engine") == "batch" else "")]
     lines.append("{:<22} {:>22} {:>12} {:>12} {:>14}".format(
         "observation", "both on, no progress", "both on", "forward", "speed mm/s"))
     for key, name in (("paper", "paper (step counts)"), ("encoders", "with encoder angles")):
