@@ -28,7 +28,7 @@ def mean_ci(values, resamples=2000, seed=0):
             "ci_high": float(np.percentile(means, 97.5))}
 
 
-def figures(result, seeds):
+def figures(result):
     out = {}
     for key in ("paper", "encoders"):
         runs = result[key]["per_seed"]
@@ -52,7 +52,7 @@ def main():
         start = time.perf_counter()
         out = reproduce_vamplew_walk(seeds=seeds, engine=engine)
         result[engine] = {"seconds": round(time.perf_counter() - start, 1), "cartpole_steps_per_s": round(reference)}
-        result[engine].update(figures(out, seeds))
+        result[engine].update(figures(out))
     overlap = {}
     for key, s in result["scalar"].items():
         b = result["batch"][key]
