@@ -106,8 +106,8 @@ class BatchLineFollow:
             why = _why_not(run)
             if why is not None:
                 raise ValueError("the batch engine cannot run this configuration ({}): it runs the "
-                                 "simulated line-follow and walker with linear-sarsa and beacon with q-learning "
-                                 "or soq; use --engine scalar".format(why))
+                                 "simulated line-follow and walker with linear-sarsa and beacon with "
+                                 "q-learning or soq; use --engine scalar".format(why))
         run = runs[0]
         self.spec = run.spec
         self.sim = sim = run.task

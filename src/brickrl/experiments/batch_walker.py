@@ -265,7 +265,8 @@ class BatchWalker:
         than half a turn (``self.one_turn``), so that -pi - pi .. 3 pi suffices."""
         if not self.one_turn:
             return (angle + math.pi) % (2 * math.pi) - math.pi
-        return np.where(angle >= math.pi, angle - 2 * math.pi, np.where(angle < -math.pi, angle + 2 * math.pi, angle))
+        turn = 2 * math.pi
+        return np.where(angle >= math.pi, angle - turn, np.where(angle < -math.pi, angle + turn, angle))
 
     def _learn(self, who, feats, a, reward, q_next, terminated):
         """One ``LinearSarsa`` update of each robot in ``who``."""
@@ -299,7 +300,8 @@ class BatchWalker:
         rows = self.rows = [[] for _ in range(n)]
         taken = self.actions = [[] for _ in range(n)]
         pos = np.zeros(n, dtype=np.int64)
-        trained = np.array([a.episodes if self.learner[i] else 0 for i, a in enumerate(self.agents)], dtype=np.int64)
+        trained = np.array([a.episodes if self.learner[i] else 0 for i, a in enumerate(self.agents)],
+                           dtype=np.int64)
         x, y, distance, height, bright, ret = (np.zeros(n) for _ in range(6))
         # Per side (left, right) and robot: crank (radians, -pi..pi) and motor (degrees)
         # angles, step counts.
@@ -420,8 +422,9 @@ def _settings(sim):
     """What the robots of one batch must share (their mats: ``_same_mat``)."""
     task, world = sim.task, sim.world
     mat = world.mat
-    return ((mat.name, mat.cache_key, mat.width, mat.height, mat.mm_per_px), world.legs, world.front_light()[1:], world.heading(), world.stop_action, world.substep_ms,
-            task.period_ms, task.max_count, task.gear_ratio, task.reward.dead_band, sim.start_pose())
+    return ((mat.name, mat.cache_key, mat.width, mat.height, mat.mm_per_px), world.legs,
+            world.front_light()[1:], world.heading(), world.stop_action, world.substep_ms, task.period_ms,
+            task.max_count, task.gear_ratio, task.reward.dead_band, sim.start_pose())
 
 
 def _same_mat(a, b):

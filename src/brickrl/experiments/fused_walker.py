@@ -71,7 +71,8 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     full = FULL / 100.0 * legs.max_speed_dps / legs.gear_ratio  # a powered crank's rate, deg/s
     slip = legs.slip_dps * (legs.brake_factor if world.stop_action == "brake" else 1.0) * dt
     lock, lock_step = legs.lock_deg, legs.lock_dps * dt
-    gear, crank_mm, full_traction, contact = legs.gear_ratio, legs.crank_mm, legs.full_traction, legs.contact_deg
+    gear, crank_mm, contact = legs.gear_ratio, legs.crank_mm, legs.contact_deg
+    full_traction = legs.full_traction
     two_crank = 2.0 * legs.crank_mm
     rad = math.pi / 180.0
     wrand = world.rng.random
