@@ -20,7 +20,7 @@ through ``_Learner``), the simulated beacon search with ``QLearning`` or ``SOQ``
 user's reward callable is called as the task calls it. The agent's generator
 (``core.rng.Random``) is stepped inline on whole 32-bit words, the same stream as its
 16-bit halves. The reset (start pose, first readings) is the task's own code; only
-steps are fused. The walker, the heuristic and a real robot keep the layered loop.
+steps are fused (the walker's in ``fused_walker.py``); the heuristic and a robot are not.
 """
 
 import contextlib
@@ -40,6 +40,8 @@ from brickrl.sim.beacon import BeaconSim
 from brickrl.sim.line_follow import LineFollowSim
 from brickrl.sim.sensors import InfraredModel
 from brickrl.sim.track import CELL_MM
+
+from .fused_walker import walker_loop
 
 _M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
@@ -69,7 +71,7 @@ def fused_loop(view, agent):
             return _beacon_tabular
         if type(agent) is SOQ and type(agent.policy) is UntriedFirst:
             return _beacon_tabular
-    return None
+    return walker_loop(view, agent)
 
 
 def _beacon_exact(sim):
