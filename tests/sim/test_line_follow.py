@@ -110,7 +110,8 @@ def _straight_off(margin):
     centre was beyond the circuit's box at each of them)."""
     sim = LineFollowSim(surface_margin=margin)
     sim.reset(Random(0))
-    low, high = sim.track.points.min(axis=0), sim.track.points.max(axis=0)
+    xs, ys = zip(*sim.track.points)
+    low, high = (min(xs), min(ys)), (max(xs), max(ys))
     beyond, off = [], []
     for n in range(1, 3000):
         _, _, done = sim.step(FORWARD)
@@ -128,7 +129,8 @@ def test_driving_straight_off_ends_the_episode_when_it_crosses_the_margin_not_be
     for margin in (100.0, 300.0):
         n, beyond, off, sim = _straight_off(margin)
         # The sheet is the circuit's box plus the margin (rounded up to whole mm).
-        low, high = sim.track.points.min(axis=0), sim.track.points.max(axis=0)
+        xs, ys = zip(*sim.track.points)
+    low, high = (min(xs), min(ys)), (max(xs), max(ys))
         assert 0 <= sim.mat.width - (high[0] - low[0] + 2 * margin) < 1
         assert off[-1] and not any(off[:-1])  # ends on the first decision past the edge
         assert margin < beyond[-1] and all(b <= margin + 1 for b in beyond[:-1])
