@@ -130,7 +130,7 @@ def test_driving_straight_off_ends_the_episode_when_it_crosses_the_margin_not_be
         n, beyond, off, sim = _straight_off(margin)
         # The sheet is the circuit's box plus the margin (rounded up to whole mm).
         xs, ys = zip(*sim.track.points)
-    low, high = (min(xs), min(ys)), (max(xs), max(ys))
+        low, high = (min(xs), min(ys)), (max(xs), max(ys))
         assert 0 <= sim.mat.width - (high[0] - low[0] + 2 * margin) < 1
         assert off[-1] and not any(off[:-1])  # ends on the first decision past the edge
         assert margin < beyond[-1] and all(b <= margin + 1 for b in beyond[:-1])
