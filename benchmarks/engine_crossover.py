@@ -14,7 +14,7 @@ machine's load. Workloads, as the reproductions and the demo configure them:
 
 Prints one JSON line per point: seconds per engine, ``batch_vs_scalar`` (scalar
 seconds over batch seconds: above 1 the batch wins) and CartPole's steps/s. The
-crossover ``groups.BATCH_SEEDS`` comes from these.
+crossover ``TaskSpec.batch_seeds`` comes from these.
 
 Usage: python benchmarks/engine_crossover.py WORKLOAD SEEDS,... EPISODES,... [--workers W] [--rounds R]
 """

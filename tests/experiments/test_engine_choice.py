@@ -22,7 +22,7 @@ def _line(seed, agent="linear-sarsa", **kw):
 
 
 def test_auto_batches_supported_groups_of_enough_seeds_and_nothing_else(monkeypatch):
-    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 3)
+    monkeypatch.setattr(engine_choice, "batch_seeds", lambda task: 3)
     configs = ([_line(s) for s in range(3)] + [RunConfig("beacon", "soq", seed=s) for s in range(2)]
                + [_line(s, agent="sarsa") for s in range(3)]
                + [RunConfig(task, "heuristic", seed=s) for task in ("beacon", "line-follow") for s in range(3)])
@@ -39,7 +39,7 @@ def test_auto_batches_supported_groups_of_enough_seeds_and_nothing_else(monkeypa
 def test_the_reproductions_and_demo_sizes_stay_scalar():
     # Below the measured crossover nothing changes: the demo's 3 seeds, vamplew-line's 20.
     configs = [_line(s) for s in range(20)]
-    assert choose(configs) == configs and engine_choice.BATCH_SEEDS > 20
+    assert choose(configs) == configs and engine_choice.batch_seeds("line-follow") > 20
 
 
 SPEC = """
@@ -69,7 +69,7 @@ def test_a_sweep_batches_its_large_groups_and_keeps_the_rest_exact(tmp_path, mon
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC)
     scalar = _runs_of_sweep(spec, tmp_path / "scalar")
-    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 3)
+    monkeypatch.setattr(engine_choice, "batch_seeds", lambda task: 3)
     assert [c.engine for c in load_spec(str(spec))] == ["batch"] * 3 + ["scalar"] * 3
     auto = _runs_of_sweep(spec, tmp_path / "auto")
     for seed in range(3):
@@ -95,7 +95,7 @@ def _runs_of_sweep(spec, folder):
 
 
 def test_run_all_goes_through_the_rule_and_a_batched_demo_replays_a_scalar_seed_0(tmp_path, monkeypatch):
-    monkeypatch.setattr(engine_choice, "BATCH_SEEDS", 2)
+    monkeypatch.setattr(engine_choice, "batch_seeds", lambda task: 2)
     short = {"max_steps": 300}
     grouped = run_all([("paper", _line(s, task_params=short)) for s in range(2)]
                       + [("one", _line(0, test_every=2, task_params=short))], str(tmp_path / "all"), 1)

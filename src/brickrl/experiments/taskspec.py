@@ -95,6 +95,10 @@ class TaskSpec:
         improved: ``improved(train_rows)`` -> whether the last training episode shows
             signs of improved performance over the earlier ones (``test_after =
             "improvement"``); None: the task has no such test.
+        batch_seeds: the fewest seeds of one configuration that ``engine="auto"``
+            plays on the batched engine (``engine_choice``): where the batch passed the
+            scalar engine end to end on the 2-core build machine
+            (``benchmarks/engine_crossover.py``).
     """
 
     name: str
@@ -118,6 +122,12 @@ class TaskSpec:
     policy_grid: bool = False
     gym_id: str = None
     improved: object = None
+    # The line follower's and the beacon search's crossover: scalar time over batch time,
+    # Vamplew's line follower (10 episodes) 0.79 at 32 seeds, 1.03 at 64, 1.38 at 128; SOQ
+    # on the beacon (100 episodes) 0.84, 0.94, 1.32 and 2.75 at 256. At 128 seeds the
+    # batch won at every budget tried (2 to 100 episodes: 1.3 to 2.6), so the rule counts
+    # seeds only; the reproductions' and the demo's default sizes stay scalar.
+    batch_seeds: int = 128
 
     @property
     def default_reward(self):

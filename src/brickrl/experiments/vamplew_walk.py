@@ -26,18 +26,13 @@ from brickrl.sim.walker import LIGHT, WalkerSim
 
 from .batch_walker import BatchWalker
 from .engine import Engine
+from .engine_choice import CHOICES
 from .registry import HeuristicAgent
 from .tasks.walker import SPEC
 from .taskview import view
 
 NO_PROGRESS_MM = 10.0
 """A test episode that ends less than this far ahead made no forward progress."""
-BATCH_SEEDS = 32
-"""From this many seeds, ``engine="auto"`` plays the batch: on the 2-core build machine,
-measured against CartPole in the same run, the fused scalar loop was a little faster at
-20 seeds (0.72 against 0.86 million CartPole steps' time) and the batch twice as fast
-at 40 (0.78 against 1.5)."""
-ENGINES = ("auto", "scalar", "batch")
 BOTH_ON_SHARE = 0.9
 """A greedy policy that picks "both on" on at least this share of test steps has
 converged to it."""
@@ -144,7 +139,7 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
         engine: "scalar" (each seed's episodes as the trainer plays them, bit for bit),
             "batch" (all seeds in lockstep, ``batch_walker``) or "auto" (the batch from
-            ``BATCH_SEEDS`` seeds).
+            ``SPEC.batch_seeds`` seeds).
         sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
 
     Returns:
@@ -170,10 +165,10 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         raise ValueError("pauses must list at least one pause length")
     for pause in pauses:
         PauseGait(pause)  # refuses a bad pause length before any work
-    if engine not in ENGINES:
-        raise ValueError("engine must be one of {}, got {!r}".format(", ".join(ENGINES), engine))
+    if engine not in CHOICES:
+        raise ValueError("engine must be one of {}, got {!r}".format(", ".join(CHOICES), engine))
     if engine == "auto":
-        engine = "batch" if seeds >= BATCH_SEEDS else "scalar"
+        engine = "batch" if seeds >= SPEC.batch_seeds else "scalar"
     sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
     seed_list = list(range(first_seed, first_seed + seeds))
     if engine == "batch":

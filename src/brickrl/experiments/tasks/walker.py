@@ -61,4 +61,8 @@ SPEC = register(TaskSpec(
     metrics=metrics, summarize=summarize, evaluate=evaluate, test_figure=test_figure, test_label="speed (mm/s)",
     outcome=outcome, obs_names=("left steps", "right steps", "difference"),
     truth_charts=("distance_mm", "phase_difference_deg", "left_crank_deg", "right_crank_deg", "touch"),
-    gym_id="brickrl/Walker-v0"))
+    gym_id="brickrl/Walker-v0",
+    # A walker's step costs the scalar engine more (six sub-steps), so the batch wins
+    # sooner: the fused loop was a little faster at 20 seeds (0.72 against 0.86 million
+    # CartPole steps' time) and the batch twice as fast at 40 (0.78 against 1.5).
+    batch_seeds=32))
