@@ -54,6 +54,8 @@ BENCH_ROWS = (
     ("line-follow, batch of {n} seeds (`--engine batch`)", "batch_line_follow_steps_per_s",
      "batch_line_follow_vs_cartpole"),
     ("beacon, batch of {n} seeds (`--engine batch`)", "batch_beacon_steps_per_s", "batch_beacon_vs_cartpole"),
+    ("walker, linear Sarsa learning (scalar engine)", "walker_linear_sarsa_steps_per_s", "walker_vs_cartpole"),
+    ("walker, batch of {n} seeds (`--engine batch`)", "batch_walker_steps_per_s", "batch_walker_vs_cartpole"),
     ("a default `brickrl train line-follow --agent linear-sarsa`, end to end", "train_line_follow_steps_per_s",
      "train_line_follow_vs_cartpole"),
 )
@@ -168,8 +170,35 @@ def lejos(docs):
                    "SOQ table", "min per refresh (paper: 1)", "every value learned"), rows)
 
 
+CROSSOVER_LABELS = {"line": "line-follow, paper settings", "soq": "beacon SOQ", "q-learning": "beacon Q-learning"}
+
+
+def crossover(doc):
+    """``experiments.crossover``'s points as scalar time over batch time (above 1 the batch
+    wins): one row per seed count, one column per workload and budget."""
+    points = doc["result"]["points"]
+    columns = []
+    for p in points:
+        key = (p["workload"], p["episodes"])
+        if key not in columns and sum(1 for q in points if (q["workload"], q["episodes"]) == key) > 1:
+            columns.append(key)
+    seeds = sorted({p["seeds"] for p in points if (p["workload"], p["episodes"]) in columns})
+    at = {(p["workload"], p["episodes"], p["seeds"]): p["batch_vs_scalar"] for p in points}
+    rows = [[n] + ["{:.2f}".format(at[w, e, n]) if (w, e, n) in at else "" for w, e in columns] for n in seeds]
+    return _table(["seeds"] + ["{}, {} episodes".format(CROSSOVER_LABELS[w], e) for w, e in columns], rows)
+
+
+def crossover_budgets(doc):
+    """The points at 128 seeds, every budget: scalar time over batch time."""
+    points = [p for p in doc["result"]["points"] if p["seeds"] == 128]
+    rows = [(CROSSOVER_LABELS[p["workload"]], p["episodes"], "{:.2f}".format(p["batch_vs_scalar"]))
+            for p in sorted(points, key=lambda p: (p["workload"], p["episodes"]))]
+    return _table(("workload, 128 seeds", "episodes", "scalar time / batch time"), rows)
+
+
 VIEWS = {"text": text, "bench": bench, "beacon": beacon, "walk": walk, "walk-pauses": walk_pauses,
-         "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos}
+         "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos,
+         "crossover": crossover, "crossover-budgets": crossover_budgets}
 
 
 def _journal_ratio(args, result):

@@ -119,6 +119,17 @@ def _line_facts():
             "floor_decisions": length / (speed * sim.task.period_ms / 1000.0)}
 
 
+CROSSOVER_POINTS = ([("line", n, 10) for n in (32, 64, 128, 256)] + [("soq", n, 100) for n in (32, 64, 128, 256)]
+                    + [("line", 128, e) for e in (2, 30)] + [("soq", 128, e) for e in (4, 20)])
+"""The README's crossover: seeds at the reproductions' budgets, then other budgets at 128."""
+
+
+def _crossover(points):
+    from .crossover import crossover
+
+    return crossover([tuple(p) for p in points])
+
+
 def _bench(steps=30000):
     from .bench import measure
 
@@ -136,6 +147,7 @@ FIGURES = {f.name: f for f in (
     Figure("storage-grid", run=_storage_grid, keep=_storage_summaries),
     Figure("line-facts", run=_line_facts),
     Figure("bench", run=_bench, machine_dependent=True),
+    Figure("engine-crossover", run=_crossover, kwargs={"points": CROSSOVER_POINTS}, machine_dependent=True),
 )}
 """name -> the figure; the README says each one's size where it quotes it."""
 
