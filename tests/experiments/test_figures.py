@@ -120,7 +120,7 @@ def test_every_table_of_the_figure_sections_is_generated():
     sections = _sections(_readme())
     for heading in GENERATED_SECTIONS:
         inside, hand = False, []
-        for line in sections[heading]:
+        for line in (line.strip() for line in sections[heading]):  # blocks may sit in list items
             if line.startswith("<!-- figures: "):
                 inside = True
             elif line == "<!-- /figures -->":

@@ -119,8 +119,8 @@ def _line_facts():
             "floor_decisions": length / (speed * sim.task.period_ms / 1000.0)}
 
 
-CROSSOVER_POINTS = ([("line", n, 10) for n in (32, 64, 128, 256)] + [("soq", n, 100) for n in (32, 64, 128, 256)]
-                    + [("line", 128, e) for e in (2, 30)] + [("soq", 128, e) for e in (4, 20)])
+CROSSOVER_POINTS = ([["line", n, 10] for n in (32, 64, 128, 256)] + [["soq", n, 100] for n in (32, 64, 128, 256)]
+                    + [["line", 128, e] for e in (2, 30)] + [["soq", 128, e] for e in (4, 20)])
 """The README's crossover: seeds at the reproductions' budgets, then other budgets at 128."""
 
 
@@ -254,7 +254,9 @@ def inline_value(docs, path):
             path, ",".join(d["figure"] for d in docs), e))
 
 
-BLOCK = re.compile(r"(<!-- figures: ([^ >]+)(?: ([^ >]+))? -->\n)(.*?)(<!-- /figures -->)", re.S)
+BLOCK = re.compile(r"^([ \t]*)(<!-- figures: ([^ >]+)(?: ([^ >]+))? -->\n)(.*?)(<!-- /figures -->)", re.S | re.M)
+"""A generated block; the indentation of its opening marker (a block inside a list item)
+is given to every line of its body and to its closing marker."""
 INLINE = re.compile(r"(<!-- figure: ([^ >]+) ([^ >]+)(?: ([^ >]+))? -->)(.*?)(<!-- /figure -->)")
 
 
@@ -271,7 +273,7 @@ def render(text, figures_dir=FIGURES_DIR):
         return cache[name]
 
     def block(m):
-        names, view = m.group(2).split(","), m.group(3) or "text"
+        indent, names, view = m.group(1), m.group(3).split(","), m.group(4) or "text"
         if view not in VIEWS:
             from .names import unknown_name
 
@@ -282,8 +284,9 @@ def render(text, figures_dir=FIGURES_DIR):
         except (KeyError, IndexError, TypeError) as e:
             # A reproduction whose output changed, against a file made before: rerun it.
             raise ValueError("figure {} does not fit view {} ({!r}): run make figures NAMES=\"{}\"".format(
-                m.group(2), view, e, " ".join(names)))
-        return m.group(1) + body.rstrip("\n") + "\n" + m.group(5)
+                m.group(3), view, e, " ".join(names)))
+        lines = [indent + line if line else line for line in body.rstrip("\n").split("\n")]
+        return indent + m.group(2) + "\n".join(lines) + "\n" + indent + m.group(6)
 
     def inline(m):
         docs = [doc(n) for n in m.group(2).split(",")]
@@ -296,7 +299,7 @@ def quoted(text):
     """The figure names the text's blocks and inline values use."""
     names = set()
     for m in BLOCK.finditer(text):
-        names.update(m.group(2).split(","))
+        names.update(m.group(3).split(","))
     for m in INLINE.finditer(text):
         names.update(m.group(2).split(","))
     return names

@@ -122,11 +122,8 @@ class TaskSpec:
     policy_grid: bool = False
     gym_id: str = None
     improved: object = None
-    # The line follower's and the beacon search's crossover: scalar time over batch time,
-    # Vamplew's line follower (10 episodes) 0.79 at 32 seeds, 1.03 at 64, 1.38 at 128; SOQ
-    # on the beacon (100 episodes) 0.84, 0.94, 1.32 and 2.75 at 256. At 128 seeds the
-    # batch won at every budget tried (2 to 100 episodes: 1.3 to 2.6), so the rule counts
-    # seeds only; the reproductions' and the demo's default sizes stay scalar.
+    # The line follower's crossover (docs/figures/engine-crossover.json): scalar time over
+    # batch time 0.98 at 64 seeds, 1.56 at 128, and above 1 at every budget tried there.
     batch_seeds: int = 128
 
     @property

@@ -72,4 +72,7 @@ SPEC = register(TaskSpec(
     options=OPTIONS, rewards=("arrival",), action_names=ACTION_NAMES, make_sim=make_sim, metrics=metrics,
     summarize=summarize, evaluate=evaluate, test_figure=test_figure, success="arrived", test_label="steps to beacon",
     ports=_ports(), make_robot=make_robot, outcome=outcome, obs_names=("state",), truth_charts=("beacon_mm",),
-    gym_id="brickrl/BeaconSeek-v0"))
+    gym_id="brickrl/BeaconSeek-v0",
+    # SOQ's batch passed the scalar engine near 32 seeds and was 1.4x faster at 64
+    # (``docs/figures/engine-crossover.json``); plain Q-learning was not timed.
+    batch_seeds=64))
