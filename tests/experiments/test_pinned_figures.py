@@ -30,7 +30,11 @@ SMALL = {
         "variants/*/per_seed/*/ratio_to_heuristic",
         "variants/*/per_seed/*/train_episodes_backwards",
         "variants/*/success_rate",
-    ]),
+        "decision_ms",
+        "floor_lap_decisions",
+    ] + ["variants/*/before_first_lap/*/" + key for key in (
+        "train_lap_episode", "on_track_before_train_lap", "decisions_before_train_lap", "test_lap_episode",
+        "test_lap_decisions", "tests_to_test_lap", "tests")]),
     "soq-beacon": ({"seeds": 2, "episodes": 20, "workers": 1}, [
         "agents/*/greedy_arrival_rate/median",
         "agents/*/greedy_steps_to_beacon/median",

@@ -3,7 +3,8 @@
 ``VIEWS[name](doc or docs)`` renders a block; ``DERIVED[name](args, *results)`` is an
 inline value computed from one or more results (``<!-- figure: A,B =NAME:ARGS SPEC -->``);
 ``quartiles(stats, digits)`` writes a ``stats.describe`` dict as "median [q1-q3]",
-which inline values ask for with the spec ``qD``.
+which inline values ask for with the spec ``qD``, and ``ci(stats, digits)`` as "median
+[bootstrap 95% CI]", the spec ``cD``.
 """
 
 
@@ -168,8 +169,138 @@ def lejos(docs):
                    "SOQ table", "min per refresh (paper: 1)", "every value learned"), rows)
 
 
+def ci(stats, digits=0):
+    """Median [bootstrap 95% CI of the median], one number when the interval is a point,
+    and ``n = k of n`` when some seeds have no figure."""
+    if stats["median"] is None:
+        return "- (n = 0 of {})".format(stats["n"])
+    low, mid, high = (number(stats[k], digits) for k in ("ci_low", "median", "ci_high"))
+    text = mid if low == mid == high else "{} [{}-{}]".format(mid, low, high)
+    return text + (", n = {} of {}".format(stats["n_value"], stats["n"]) if stats["n_missing"] else "")
+
+
+def _line_options(result):
+    """The line-follow task's options a vamplew-line result ran with (defaults filled)."""
+    from .tasks import task_spec
+
+    return task_spec("line-follow").resolve(result.get("task_options", {}))
+
+
+def _before_lap_rows(result):
+    """The ``paper`` variant's training episodes before each seed's first training lap,
+    all seeds (``figures._line_paper_variant`` keeps only those rows)."""
+    return [r for table in result["variants"]["paper"]["table1"] for r in table
+            if r["mode"] == "train" and not r["lap"]]
+
+
+def _cut(rows, result):
+    """Of ``rows``, the episodes cut at the task's decision limit (``max_steps``)."""
+    limit = _line_options(result)["max_steps"]
+    return sum(1 for r in rows if r["decisions"] >= limit)
+
+
+def line_table1(docs):
+    """Table 1 beside vamplew-line's ``paper`` variant under ``--protocol paper`` and
+    ``every`` (files: the paper protocol's, then every's): the experience before the
+    first laps, medians [bootstrap 95% CI] over seeds, episodes from 0."""
+    paper_doc, every_doc = docs
+    result = paper_doc["result"]
+    table = result["paper"]["table1"]
+    t1 = result["paper"]["before_first_lap"]
+    runs = [d["result"]["variants"]["paper"]["before_first_lap_stats"] for d in docs]
+    t1_train = [r["on_track"] for r in table if r["mode"] == "train" and r["episode"] < t1["train_lap_episode"]]
+    ours = [r["on_track"] for r in _before_lap_rows(result)]
+
+    def cells(key, same=True):
+        # Training is the same under both protocols (tests do not learn): say so when it is.
+        figures = [ci(st[key]) for st in runs]
+        return figures[:1] + (["the same"] if same and figures[1] == figures[0] else figures[1:])
+
+    def lap(st):
+        return "{}, x{}".format(ci(st["test_lap_decisions"]), ci(st["test_lap_ratio"], 2))
+
+    episodes = [d["result"]["episodes"] for d in docs]
+    rows = [
+        ["first training lap (episode)", number(t1["train_lap_episode"])] + cells("train_lap_episode"),
+        ["on-track decisions before it", "{} ({} per episode)".format(number(t1["on_track_before_train_lap"]),
+                                                                      span(t1_train)),
+         *["{} ({} per episode, median {})".format(c, span(ours), number(_median(ours))) if i == 0 else c
+           for i, c in enumerate(cells("on_track_before_train_lap"))]],
+        ["all decisions before it", "not reported"] + cells("decisions_before_train_lap"),
+        ["first greedy lap: after training episode", number(t1["test_lap_episode"])] + cells("test_lap_episode",
+                                                                                            same=False),
+        ["its decisions, x the heuristic", "{}, x{:.2f}".format(number(t1["test_lap_decisions"]), t1["test_lap_ratio"]),
+         lap(runs[0]), lap(runs[1])],
+        ["greedy tests up to and including it", number(t1["tests_to_test_lap"])] + cells("tests_to_test_lap",
+                                                                                          same=False),
+        ["greedy tests in the run", "{} in {} episodes".format(t1["tests"], max(r["episode"] for r in table) + 1)]
+        + ["{} in {}".format(ci(st["tests"]), n) for st, n in zip(runs, episodes)],
+    ]
+    return _table(("figure", "Table 1", "brickrl, `--protocol paper`", "brickrl, `--protocol every`"), rows)
+
+
+def _median(values):
+    values = sorted(values)
+    mid = len(values) // 2
+    return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2.0
+
+
+def line_margins(docs):
+    """vamplew-line's ``paper`` variant under ``--protocol paper`` at several surface
+    margins, one row per file: the experience before the first laps (median [CI])."""
+    default = _line_options({})["surface_margin"]
+    limit = _line_options(docs[0]["result"])["max_steps"]
+    rows = []
+    for doc in docs:
+        r = doc["result"]
+        st = r["variants"]["paper"]["before_first_lap_stats"]
+        margin = _line_options(r)["surface_margin"]
+        before = _before_lap_rows(r)
+        rows.append(["{:g} mm{}".format(margin, " (default)" if margin == default else ""),
+                     ci(st["train_lap_episode"]), ci(st["on_track_before_train_lap"]),
+                     ci(st["decisions_before_train_lap"]), "{} of {}".format(_cut(before, r), len(before)),
+                     "{}, {}".format(ci(st["test_lap_episode"]), ci(st["test_lap_decisions"]))])
+    return _table(("margin", "first training lap", "on-track decisions before it", "all decisions before it",
+                   "of the episodes before it, cut at {}".format(number(limit)),
+                   "first greedy lap: after episode, decisions"), rows)
+
+
+def _timing_label(name):
+    """A timing profile as ``sim.timing.TIMINGS`` defines it."""
+    from brickrl.sim.timing import TIMINGS
+
+    t = TIMINGS[name]
+    parts = []
+    if t.read_ms or t.drive_ms:
+        parts.append("{:g} ms per sensor read, {:g} per drive command".format(t.read_ms, t.drive_ms))
+    if t.ramp_dps2:
+        parts.append("speed ramp {} deg/s^2".format(number(t.ramp_dps2)))
+    return "`{}`".format(name) + (": " + ", ".join(parts) if parts else "")
+
+
+def _lap_seconds(result):
+    return result["heuristic_lap_steps"] * result["decision_ms"] / 1000.0
+
+
+def line_timing(docs):
+    """vamplew-line under each timing profile, one row per file: a decision's length, the
+    heuristic's lap, the ``paper`` variant's first greedy lap (median [CI]) and the floor."""
+    rows = []
+    for doc in docs:
+        r = doc["result"]
+        st, before = r["variants"]["paper"]["stats"], r["variants"]["paper"]["before_first_lap_stats"]
+        rows.append([_timing_label(_line_options(r)["timing"]), "{:g} ms".format(r["decision_ms"]),
+                     "{} ({:.1f} s)".format(number(r["heuristic_lap_steps"]), _lap_seconds(r)),
+                     ci(st["first_test_lap_episode"]),
+                     "{}, x{:.2f}".format(ci(before["test_lap_decisions"]), before["test_lap_ratio"]["median"]),
+                     number(r["floor_lap_decisions"])])
+    return _table(("timing", "decision", "heuristic lap", "first greedy lap (episode, 1-based)",
+                   "first greedy lap decisions, x heuristic", "floor"), rows)
+
+
 VIEWS = {"text": text, "bench": bench, "beacon": beacon, "walk": walk, "walk-pauses": walk_pauses,
-         "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos}
+         "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos,
+         "line-table1": line_table1, "line-margins": line_margins, "line-timing": line_timing}
 
 
 def _journal_ratio(args, result):
@@ -227,9 +358,34 @@ def _at(result, path):
     return result
 
 
-def _ratio(args, result):
-    """The value at path ``args[0]`` over the value at ``args[1]``."""
-    return _at(result, args[0]) / _at(result, args[1])
+def _ratio(args, result, other=None):
+    """The value at path ``args[0]`` over the value at ``args[1]`` (of a second file, if given)."""
+    return _at(result, args[0]) / _at(other or result, args[1])
+
+
+def _difference(args, result, other=None):
+    """The value at path ``args[0]`` minus the value at ``args[1]`` (of a second file, if given)."""
+    return _at(result, args[0]) - _at(other or result, args[1])
+
+
+def _line_lap_seconds(args, result):
+    """vamplew-line's heuristic lap in seconds: its decisions x a decision's length."""
+    return _lap_seconds(result)
+
+
+def _line_before_lap(args, result):
+    """Of the ``paper`` variant's training episodes before each seed's first training lap
+    (all seeds): ``args[0]`` "episodes" (how many), "cut" (how many reached the decision
+    limit) or "limit" (the limit)."""
+    rows = _before_lap_rows(result)
+    return {"episodes": lambda: len(rows), "cut": lambda: _cut(rows, result),
+            "limit": lambda: _line_options(result)["max_steps"]}[args[0]]()
+
+
+def _ci_holds(args, *results):
+    """Of the files, how many have the value at path ``args[1]`` inside the bootstrap CI
+    of the stats at path ``args[0]``."""
+    return sum(1 for r in results if _at(r, args[0])["ci_low"] <= _at(r, args[1]) <= _at(r, args[0])["ci_high"])
 
 
 def _curve_block(args, result):
@@ -244,6 +400,7 @@ def _curve_block(args, result):
     return sum(block) / len(block)
 
 
-DERIVED = {"ratio": _ratio, "curve-block": _curve_block, "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
+DERIVED = {"ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
+           "line-before-lap": _line_before_lap, "ci-holds": _ci_holds, "curve-block": _curve_block, "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
            "walk-beat": _walk_beat, "walk-fastest": _walk_fastest, "storage-span": _storage_span,
            "lejos-span": _lejos_span}

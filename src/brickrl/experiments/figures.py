@@ -14,7 +14,8 @@ they render, so no figure is edited by hand:
 - an inline value ``<!-- figure: NAME PATH SPEC -->...<!-- /figure -->`` holds
   ``format(value, SPEC)`` of the result's value at PATH (keys and list indices joined
   by ``/``); ``@KEY`` is ``KEY`` of how it ran (``@seconds``, its wall time); SPEC ``qD``
-  writes a ``stats.describe`` dict as median [quartiles]; PATH ``=NAME:ARGS`` is
+  writes a ``stats.describe`` dict as median [quartiles], ``cD`` as median [bootstrap
+  95% CI], with D digits; PATH ``=NAME:ARGS`` is
   ``figure_views.DERIVED[NAME]``, a value computed from one or more files (NAMEs joined
   by commas).
 
@@ -88,6 +89,39 @@ def _storage_summaries(result):
     return result
 
 
+def _line_text(result):
+    """vamplew-line for its text summary: Table 1's rows of seed 0 of ``paper`` only
+    (the text prints that seed; the rows of all seeds and variants are most of the
+    result), no per-seed figures (their stats stay), no report."""
+    result.pop("report", None)
+    for name, variant in result["variants"].items():
+        variant.pop("per_seed", None)
+        variant.pop("before_first_lap", None)
+        tables = variant.pop("table1", [])
+        if name == "paper":
+            variant["table1"] = tables[:1]
+    return result
+
+
+def _line_paper_variant(result, rows=True):
+    """vamplew-line's ``paper`` variant only, as the README's Table 1 views read it: its
+    ``stats``, ``success_rate`` and ``before_first_lap_stats``, and (``rows``) of Table 1's
+    rows only each seed's training episodes before its first training lap."""
+    result.pop("report", None)
+    paper = result["variants"]["paper"]
+    kept = {k: paper[k] for k in ("stats", "success_rate", "before_first_lap_stats")}
+    if rows:
+        kept["table1"] = [_before_train_lap(table) for table in paper["table1"]]
+    result["variants"] = {"paper": kept}
+    return result
+
+
+def _before_train_lap(table):
+    train = [r for r in table if r["mode"] == "train"]
+    lap = next((r["episode"] for r in train if r["lap"]), None)
+    return [r for r in train if lap is None or r["episode"] < lap]
+
+
 def _storage_grid(episodes=200, seed=0):
     """The storage experiment on the toy grid seen by 1000-state x 8-action agents
     (``storage.Embedded``): the beacon task's table size on a task that visits about a
@@ -126,7 +160,20 @@ def _bench(steps=30000):
 
 
 FIGURES = {f.name: f for f in (
-    Figure("vamplew-line", "vamplew-line"),
+    Figure("vamplew-line", "vamplew-line", keep=_line_text),
+    Figure("vamplew-line-paper", "vamplew-line", {"protocol": "paper"}, keep=_line_paper_variant),
+    Figure("vamplew-line-paper-150", "vamplew-line", {"protocol": "paper", "surface_margin": 150},
+           keep=_line_paper_variant),
+    Figure("vamplew-line-paper-300", "vamplew-line", {"protocol": "paper", "surface_margin": 300},
+           keep=_line_paper_variant),
+    Figure("vamplew-line-ev3dev", "vamplew-line", {"timing": "ev3dev"},
+           keep=lambda result: _line_paper_variant(result, rows=False)),
+    Figure("vamplew-line-pybricks", "vamplew-line", {"timing": "pybricks"},
+           keep=lambda result: _line_paper_variant(result, rows=False)),
+    Figure("vamplew-line-paper-ev3dev", "vamplew-line", {"protocol": "paper", "timing": "ev3dev"},
+           keep=lambda result: _line_paper_variant(result, rows=False)),
+    Figure("vamplew-line-paper-pybricks", "vamplew-line", {"protocol": "paper", "timing": "pybricks"},
+           keep=lambda result: _line_paper_variant(result, rows=False)),
     Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}),
     Figure("vamplew-walk", "vamplew-walk"),
     Figure("soq-storage-50", "soq-storage", keep=_storage_summaries),
@@ -213,13 +260,13 @@ def value_at(doc, path):
 
 def formatted(value, spec):
     """``value`` by a format spec; ``qD`` writes a ``stats.describe`` dict as median
-    [quartiles] with D digits; None is "-"."""
-    from .figure_views import quartiles
+    [quartiles] with D digits, ``cD`` as median [bootstrap 95% CI]; None is "-"."""
+    from .figure_views import ci, quartiles
 
     if value is None:
         return "-"
-    if re.match(r"q\d$", spec):
-        return quartiles(value, int(spec[1:]))
+    if re.match(r"[qc]\d$", spec):
+        return (quartiles if spec[0] == "q" else ci)(value, int(spec[1:]))
     return format(value, spec) if spec else str(value)
 
 
