@@ -134,3 +134,41 @@ def test_a_file_older_than_its_reproductions_output_asks_for_a_rerun(tmp_path):
     _write(tmp_path, "vamplew-walk", {"settings": {}})  # what format_walk no longer finds
     with pytest.raises(ValueError, match='does not fit view text .*make figures NAMES="vamplew-walk"'):
         render("<!-- figures: vamplew-walk -->\n<!-- /figures -->", str(tmp_path))
+
+
+def test_the_table1_views_render_what_a_small_run_measured(tmp_path):
+    from brickrl.experiments.figure_views import ci
+    from brickrl.experiments.reproduce import vamplew_line
+
+    full = {}
+    for name, protocol in (("vamplew-line-paper", "paper"), ("vamplew-line", "every")):
+        result = json.loads(json.dumps(vamplew_line(seeds=2, episodes=4, workers=1, protocol=protocol,
+                                                    out_dir=str(tmp_path / name))))
+        full[name] = json.loads(json.dumps(result))
+        _write(tmp_path, name, FIGURES[name].keep(result))
+    text = ("<!-- figures: vamplew-line-paper,vamplew-line line-table1 -->\n<!-- /figures -->\n"
+            "<!-- figures: vamplew-line-paper line-margins -->\n<!-- /figures -->\n"
+            "<!-- figures: vamplew-line line-timing -->\n<!-- /figures -->\n"
+            "<!-- figure: vamplew-line-paper =line-before-lap:cut --><!-- /figure --> of "
+            "<!-- figure: vamplew-line-paper =line-before-lap:episodes --><!-- /figure -->, "
+            "<!-- figure: vamplew-line-paper variants/paper/before_first_lap_stats/tests c0 --><!-- /figure -->\n")
+    out = render(text, str(tmp_path))
+    assert "| on-track decisions before it | 3,176 (71-514 per episode) |" in out
+    assert "| greedy tests in the run | 4 in 18 episodes |" in out
+    # Tests do not learn: training, and so the experience before the first training lap, is
+    # the same under both protocols, which the table says rather than repeats.
+    training = [line for line in out.splitlines() if line.startswith(("| first training lap", "| on-track", "| all"))]
+    assert len(training) == 3 and all(line.endswith("| the same |") for line in training)
+    assert out.count("| the same |") == 3 and "| all decisions before it | not reported |" in out
+    assert "| 220 mm (default) |" in out and "| `ideal` | 30 ms |" in out
+    paper = full["vamplew-line-paper"]["variants"]["paper"]
+    before = []
+    for table in paper["table1"]:
+        lap = next((r["episode"] for r in table if r["mode"] == "train" and r["lap"]), None)
+        before += [r for r in table if r["mode"] == "train" and (lap is None or r["episode"] < lap)]
+    cut = sum(1 for r in before if r["decisions"] == 4000)
+    assert out.splitlines()[-1].startswith(
+        "<!-- figure: vamplew-line-paper =line-before-lap:cut -->{}<!-- /figure --> of "
+        "<!-- figure: vamplew-line-paper =line-before-lap:episodes -->{}<!-- /figure -->, ".format(cut, len(before)))
+    assert out.splitlines()[-1].endswith(ci(paper["before_first_lap_stats"]["tests"]) + "<!-- /figure -->")
+    assert render(out, str(tmp_path)) == out

@@ -248,6 +248,7 @@ def _median(values):
 def line_margins(docs):
     """vamplew-line's ``paper`` variant under ``--protocol paper`` at several surface
     margins, one row per file: the experience before the first laps (median [CI])."""
+    docs = _listed(docs)
     default = _line_options({})["surface_margin"]
     limit = _line_options(docs[0]["result"])["max_steps"]
     rows = []
@@ -263,6 +264,11 @@ def line_margins(docs):
     return _table(("margin", "first training lap", "on-track decisions before it", "all decisions before it",
                    "of the episodes before it, cut at {}".format(number(limit)),
                    "first greedy lap: after episode, decisions"), rows)
+
+
+def _listed(docs):
+    """A block's files as a list (a block of one file gives the file)."""
+    return docs if isinstance(docs, list) else [docs]
 
 
 def _timing_label(name):
@@ -286,7 +292,7 @@ def line_timing(docs):
     """vamplew-line under each timing profile, one row per file: a decision's length, the
     heuristic's lap, the ``paper`` variant's first greedy lap (median [CI]) and the floor."""
     rows = []
-    for doc in docs:
+    for doc in _listed(docs):
         r = doc["result"]
         st, before = r["variants"]["paper"]["stats"], r["variants"]["paper"]["before_first_lap_stats"]
         rows.append([_timing_label(_line_options(r)["timing"]), "{:g} ms".format(r["decision_ms"]),
