@@ -12,20 +12,20 @@ import sys
 import tempfile
 import time
 
-from brickrl.experiments.bench import _cartpole, _rate
+from brickrl.experiments.bench import cartpole_stepper, rate
 
 
 def main():
     engine = sys.argv[sys.argv.index("--engine") + 1] if "--engine" in sys.argv else "auto"
-    cartpole = _cartpole()
-    before = _rate(cartpole, 100000)
+    cartpole = cartpole_stepper()
+    before = rate(cartpole, 100000)
     with tempfile.TemporaryDirectory() as tmp:
         code = ("import json; from brickrl.experiments.reproduce import vamplew_line, format_line; "
                 "print(format_line(vamplew_line(out_dir={!r}, engine={!r})))".format(tmp + "/out", engine))
         start = time.perf_counter()
         out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
         seconds = time.perf_counter() - start
-    after = _rate(cartpole, 100000)
+    after = rate(cartpole, 100000)
     print(out)
     print(json.dumps({"engine": engine, "reproduce_vamplew_line_s": round(seconds, 1),
                       "cartpole_steps_per_s_before": round(before), "cartpole_steps_per_s_after": round(after)}))

@@ -28,7 +28,7 @@ import time
 
 from brickrl.core.store import Store
 from brickrl.experiments import trainer
-from brickrl.experiments.bench import _cartpole, _median, _rate
+from brickrl.experiments.bench import _median, cartpole_stepper, rate
 from brickrl.experiments.results import ResultsDB
 from brickrl.experiments.run import Run
 from brickrl.experiments.runconfig import RunConfig
@@ -39,7 +39,7 @@ CONFIG = RunConfig("beacon", "soq", episodes=1000, seed=1, record="none")
 
 
 def _cartpole_rate(steps=30000):
-    return _rate(_cartpole(), steps)
+    return rate(cartpole_stepper(), steps)
 
 
 def _setup(folder):

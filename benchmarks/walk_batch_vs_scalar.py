@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from brickrl.experiments.bench import _cartpole, _rate
+from brickrl.experiments.bench import cartpole_stepper, rate
 from brickrl.experiments.stats import describe
 from brickrl.experiments.vamplew_walk import reproduce_vamplew_walk
 
@@ -45,10 +45,10 @@ def figures(result):
 
 def main():
     seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
-    cartpole = _cartpole()
+    cartpole = cartpole_stepper()
     result = {}
     for engine in ("scalar", "batch"):
-        reference = _rate(cartpole, 100000)
+        reference = rate(cartpole, 100000)
         start = time.perf_counter()
         out = reproduce_vamplew_walk(seeds=seeds, engine=engine)
         result[engine] = {"seconds": round(time.perf_counter() - start, 1), "cartpole_steps_per_s": round(reference)}

@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 
-from brickrl.experiments.bench import _cartpole, _rate
+from brickrl.experiments.bench import cartpole_stepper, rate
 
 BATCH = ("from brickrl.experiments.reproduce import vamplew_walk, format_walk; "
          "print(format_walk(vamplew_walk(out_dir={!r}, engine='batch')))")
@@ -39,11 +39,11 @@ def main():
     if "--before" in args:
         env = dict(os.environ, PYTHONPATH=os.path.abspath(args[args.index("--before") + 1]))
         variants["before"] = (variants["cli"][0], env)
-    cartpole = _cartpole()
+    cartpole = cartpole_stepper()
     times = {name: [] for name in variants}
     for _ in range(rounds):
         for name, (command, env) in variants.items():
-            reference = _rate(cartpole, 100000)
+            reference = rate(cartpole, 100000)
             seconds, text = _time(command, env)
             times[name].append(seconds)
             print(text)

@@ -43,7 +43,8 @@ def _median(values):
     return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2.0
 
 
-def _rate(run, steps):
+def rate(run, steps):
+    """Steps/s of calling ``run()`` (which returns the steps it took) until ``steps``."""
     done = 0
     start = time.perf_counter()
     while done < steps:
@@ -51,7 +52,8 @@ def _rate(run, steps):
     return done / (time.perf_counter() - start)
 
 
-def _cartpole():
+def cartpole_stepper():
+    """The reference: a callable playing one CartPole-v1 episode with a random policy."""
     env = gym.make("CartPole-v1")
     env.reset(seed=1)
     env.action_space.seed(1)
@@ -140,7 +142,7 @@ def _batch(task, agent, n):
 
 def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     """A dict of steps/s for each workload, the ratios to CartPole and ``first_step_s``."""
-    workloads = {"cartpole_random_steps_per_s": _cartpole(),
+    workloads = {"cartpole_random_steps_per_s": cartpole_stepper(),
                  "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
                  "beacon_soq_steps_per_s": _trainer("beacon", "soq"),
                  "walker_linear_sarsa_steps_per_s": _trainer("walker", "linear-sarsa")}
@@ -150,7 +152,7 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
         workloads["batch_walker_steps_per_s"] = _batch("walker", "linear-sarsa", batch_n)
     per_round = []
     for _ in range(rounds):
-        per_round.append({key: _rate(run, steps) for key, run in workloads.items()})
+        per_round.append({key: rate(run, steps) for key, run in workloads.items()})
     figures = {key: _median([r[key] for r in per_round]) for key in workloads}
     ref = figures["cartpole_random_steps_per_s"]
     for ratio, key in RATIOS:
@@ -161,7 +163,7 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     if train:
         figures["train_line_follow_steps_per_s"] = train_rate()
         # The reference again, right after: the whole train run is one long measurement.
-        ref_after = _rate(workloads["cartpole_random_steps_per_s"], steps)
+        ref_after = rate(workloads["cartpole_random_steps_per_s"], steps)
         figures["train_line_follow_vs_cartpole"] = (figures["train_line_follow_steps_per_s"]
                                                     / max(ref, ref_after))
         figures["first_step_s"] = first_step_s()

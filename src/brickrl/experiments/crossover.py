@@ -51,10 +51,10 @@ def timed(workload, seeds, episodes, engine, workers=None):
 def point(workload, seeds, episodes, workers=None):
     """One point: seconds and steps per engine, ``batch_vs_scalar`` (scalar seconds over
     batch seconds: above 1 the batch wins), CartPole's steps/s and the load before it."""
-    from .bench import _cartpole, _rate
+    from .bench import cartpole_stepper, rate
 
     out = {"workload": workload, "seeds": seeds, "episodes": episodes,
-           "cartpole_steps_per_s": round(_rate(_cartpole(), 20000)), "load": round(os.getloadavg()[0], 1)}
+           "cartpole_steps_per_s": round(rate(cartpole_stepper(), 20000)), "load": round(os.getloadavg()[0], 1)}
     for engine in ("scalar", "batch"):
         seconds, steps = timed(workload, seeds, episodes, engine, workers)
         out[engine + "_s"] = round(seconds, 2)

@@ -33,10 +33,12 @@ def span(values, digits=0, fmt=None):
 
 
 def text(doc):
-    """The reproduction's own text summary, fenced."""
-    from .figures import FIGURES
+    """The reproduction's own text summary (``reproduce.REPRODUCTIONS``), fenced."""
+    from .reproduce import REPRODUCTIONS
 
-    return "```text\n" + FIGURES[doc["figure"]].text(doc["result"]) + "\n```"
+    if doc["reproduction"] is None:
+        raise ValueError("figure {} is not a reproduction: name a view".format(doc["figure"]))
+    return "```text\n" + REPRODUCTIONS[doc["reproduction"]][1](doc["result"]) + "\n```"
 
 
 def _table(head, rows, right_from=1):

@@ -71,15 +71,6 @@ class Figure:
                 result = reproduction(out_dir=os.path.join(scratch, self.name), **self.kwargs)
         return self.keep(json.loads(json.dumps(result))), time.time() - start
 
-    def text(self, result):
-        """The reproduction's own text summary of ``result``."""
-        if self.reproduction is None:
-            raise ValueError("figure {} is not a reproduction: name a view".format(self.name))
-        from .reproduce import REPRODUCTIONS
-
-        return REPRODUCTIONS[self.reproduction][1](result)
-
-
 def _storage_summaries(result):
     """A storage result without its per-episode rows (megabytes at 3,000 episodes): each
     run's summary, ratios and leJOS text stay."""
