@@ -5,6 +5,7 @@ import json
 import socket
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -360,3 +361,47 @@ def test_calibrate_refuses_a_light_surface_not_brighter_than_the_dark(monkeypatc
     result = _calibrate_against(DimBrick(5), tmp_path)
     assert result.exit_code == 2 and "Error: " in result.output and "must read higher" in result.output
     assert not (tmp_path / "c.json").exists()
+
+
+class GatedBrick(RecordingBrick):
+    """A brick whose waits take real time, and whose next wait slice, once ``gate`` is
+    cleared, blocks until it is set again."""
+
+    def __init__(self):
+        super().__init__()
+        self.gate, self.inside, self.done = threading.Event(), threading.Event(), threading.Event()
+        self.gate.set()
+
+    def wait(self, ms):
+        if self.gate.is_set():
+            time.sleep(ms / 1000.0)
+            return
+        self.inside.set()
+        self.gate.wait(5)
+        self.done.set()
+
+
+def test_a_wait_taken_over_mid_slice_leaves_the_new_clients_motors_alone():
+    # The old client's wait wakes from a slice after the takeover, past its deadman: it
+    # must not stop the motors the new client has just started.
+    brick = GatedBrick()
+    server = BrickServer(brick, TOKEN, "127.0.0.1", 0, deadman_ms=300).start()
+    try:
+        old = _session(server)
+        assert old.call("drive", 50, 50)["ok"]
+        old.send("wait", 3000)
+        time.sleep(0.45)  # the wait passes its deadman (the motors stop) and goes on
+        assert brick.powers == (0, 0)
+        brick.gate.clear()
+        assert brick.inside.wait(5)
+        new = _session(server)
+        assert new.call("drive", 40, 40)["ok"]
+        driven = len(brick.events)
+        brick.gate.set()
+        assert brick.done.wait(5)
+        time.sleep(0.05)  # the old wait's thread finishes its slice (well within the deadman)
+        assert brick.events[driven:] == [] and brick.powers == (40, 40)
+        new.close()
+        old.close()
+    finally:
+        server.close()

@@ -399,7 +399,8 @@ class BrickServer:
             step = min(SLICE_MS, ms - waited)
             self.brick.wait(step)
             waited += step
-            if waited > budget_ms:
+            if waited > budget_ms and link is self._current:
+                # (A link taken over during the slice must not stop its successor's motors.)
                 self._halt("deadman: motors stopped {} ms into a wait of {} ms".format(waited, ms))
         return None
 
