@@ -80,6 +80,20 @@ def _storage_summaries(result):
     return result
 
 
+def _beacon_curves(result):
+    """soq-beacon without what no view reads (most of the result): per agent, the
+    greedy-arrival curve keeps its episodes and median only; no per-test learning curve,
+    no curve on the robot-minutes grid, no report or plot paths."""
+    for key in ("report", "plot"):
+        result.pop(key, None)
+    for agent in result["agents"].values():
+        agent.pop("learning_curve", None)
+        agent.pop("curve_minutes", None)
+        if "curve" in agent:
+            agent["curve"] = {k: agent["curve"][k] for k in ("episodes", "median")}
+    return result
+
+
 def _line_text(result):
     """vamplew-line for its text summary: Table 1's rows of seed 0 of ``paper`` only
     (the text prints that seed; the rows of all seeds and variants are most of the
@@ -176,7 +190,7 @@ FIGURES = {f.name: f for f in (
            keep=lambda result: _line_paper_variant(result, rows=False)),
     Figure("vamplew-line-paper-pybricks", "vamplew-line", {"protocol": "paper", "timing": "pybricks"},
            keep=lambda result: _line_paper_variant(result, rows=False)),
-    Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}),
+    Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}, keep=_beacon_curves),
     Figure("vamplew-walk", "vamplew-walk"),
     Figure("soq-storage-50", "soq-storage", keep=_storage_summaries),
     Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}, keep=_storage_summaries),
