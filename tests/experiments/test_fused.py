@@ -3,6 +3,7 @@
 import math
 
 import pytest
+from exact import same
 
 from brickrl.core.policies import EpsilonGreedy
 from brickrl.experiments.fused import fused_loop
@@ -40,17 +41,6 @@ def _state(run):
             getattr(run.agent, "traces", None))
 
 
-def _same(a, b):
-    """Equal, NaN included (float("nan") != itself)."""
-    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
-        return True
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    return a == b and type(a) is type(b)
-
-
 @pytest.mark.parametrize("task, agent, params, task_params", CASES)
 @pytest.mark.parametrize("seed", [0, 7])
 def test_fused_episodes_are_run_episode_bit_for_bit(task, agent, params, task_params, seed):
@@ -61,8 +51,8 @@ def test_fused_episodes_are_run_episode_bit_for_bit(task, agent, params, task_pa
             record = episode == 2  # a recorded episode in between: the layered loop, same stream
             row_f, _ = fused.episode(episode, mode, record)
             row_p, _ = plain.episode(episode, mode, record)
-            assert _same(row_f, row_p), (episode, mode)
-            assert _same(_state(fused), _state(plain)), (episode, mode)
+            assert same(row_f, row_p), (episode, mode)
+            assert same(_state(fused), _state(plain)), (episode, mode)
     assert fused.agent.to_dict() == plain.agent.to_dict()
 
 
@@ -83,9 +73,9 @@ def test_fused_with_a_user_reward_and_a_decaying_policy():
         runs.append(run)
     for episode in range(3):
         rows = [run.episode(episode, "train")[0] for run in runs]
-        assert _same(rows[0], rows[1])
+        assert same(rows[0], rows[1])
     assert runs[0].agent.to_dict() == runs[1].agent.to_dict()
-    assert _same(_state(runs[0]), _state(runs[1]))
+    assert same(_state(runs[0]), _state(runs[1]))
     assert calls[0] == calls[1] and len(calls[0]) > 300
 
 
@@ -126,8 +116,8 @@ def test_diverging_weights_stay_exact(features):
         runs.append(run)
     for episode in range(2):
         rows = [run.episode(episode, "train")[0] for run in runs]
-        assert _same(rows[0], rows[1])
-        assert _same(runs[0].agent.to_dict(), runs[1].agent.to_dict())
+        assert same(rows[0], rows[1])
+        assert same(runs[0].agent.to_dict(), runs[1].agent.to_dict())
     weights = [w for row in runs[0].agent.table.weights for w in row]
     assert any(not math.isfinite(w) for w in weights)
 
@@ -143,30 +133,30 @@ def test_the_loop_is_chosen_again_each_episode():
         run.agent.policy = type("Other", (UntriedFirst,), {"select": lambda self, values, eps, rng: 1})(0.1)
         runs.append(run)
     rows = [run.episode(0, "train")[0] for run in runs]
-    assert _same(rows[0], rows[1])
-    assert _same(_state(runs[0]), _state(runs[1]))
+    assert same(rows[0], rows[1])
+    assert same(_state(runs[0]), _state(runs[1]))
 
 
 def test_the_generator_on_whole_words_is_random_s_stream():
-    """``_word``, ``_below`` and ``_greedy`` step ``core.rng.Random``'s state exactly as
+    """``words.word``, ``below`` and ``greedy_pick`` step ``core.rng.Random``'s state exactly as
     ``random``, ``randrange`` and ``policies.greedy`` do, rejections included (ranges
     above 2**31 reject about half their draws)."""
     from brickrl.core import Random
     from brickrl.core.policies import greedy
-    from brickrl.experiments.fused import _below, _greedy, _word
+    from brickrl.experiments.words import below, greedy_pick, word
 
     for seed in range(60):
         rng = Random(seed)
         for n in (1, 2, 3, 7, 8, 100, 2 ** 14, 2 ** 14 + 1, 2 ** 31 + 1, 2 ** 32 - 1):
             state = rng.getstate()
-            r, *after = _word(*state)
+            r, *after = word(*state)
             assert r / 4294967296.0 == rng.random() and after == rng.getstate()
             state = rng.getstate()
-            i, *after = _below(n, *state)
+            i, *after = below(n, *state)
             assert i == rng.randrange(n) and after == rng.getstate()
         for values in ([1.0, 1.0, 0.5], [0.0] * 8, [2.0, 3.0, 3.0, 1.0, 3.0], [float("nan"), 1.0], [0.5]):
             state = rng.getstate()
-            i, *after = _greedy(values, *state)
+            i, *after = greedy_pick(values, *state)
             assert i == greedy(values, rng) and after == rng.getstate()
 
 
@@ -200,6 +190,6 @@ def test_fused_beacon_in_other_worlds(name, infrared, world, agent):
     for episode in range(25):
         for mode in ("train",) + (("test",) if episode % 5 == 4 else ()):
             rows = [run.episode(episode, mode)[0] for run in runs]
-            assert _same(rows[0], rows[1]), (episode, mode)
-            assert _same(_state(runs[0]), _state(runs[1])), (episode, mode)
+            assert same(rows[0], rows[1]), (episode, mode)
+            assert same(_state(runs[0]), _state(runs[1])), (episode, mode)
     assert runs[0].agent.to_dict() == runs[1].agent.to_dict()

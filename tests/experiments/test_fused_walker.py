@@ -1,9 +1,9 @@
 """The walker's fused loop plays the same episodes, bit for bit, as ``core.run_episode``."""
 
-import math
 
 import numpy as np
 import pytest
+from exact import same
 
 from brickrl.core import LinearSarsa, Random
 from brickrl.core.policies import EpsilonGreedy
@@ -16,18 +16,6 @@ from brickrl.experiments.tasks.walker import SPEC
 from brickrl.experiments.taskview import view
 from brickrl.sim import LightModel, WalkerSim, WalkerSpec
 from brickrl.sim.mats import Mat
-
-
-def _same(a, b):
-    """Equal, NaN included, and of the same types."""
-    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
-        return True
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    return a == b and type(a) is type(b)
-
 
 CASES = [
     ({}, {"max_steps": 300}),
@@ -65,8 +53,8 @@ def test_fused_walker_episodes_are_run_episode_bit_for_bit(params, task_params, 
             record = episode == 2  # a recorded episode in between: the layered loop, same stream
             row_f, _ = fused.episode(episode, mode, record)
             row_p, _ = plain.episode(episode, mode, record)
-            assert _same(row_f, row_p), (episode, mode)
-            assert _same(_state(fused.task, fused.agent, fused.rng), _state(plain.task, plain.agent, plain.rng))
+            assert same(row_f, row_p), (episode, mode)
+            assert same(_state(fused.task, fused.agent, fused.rng), _state(plain.task, plain.agent, plain.rng))
             assert fused.view.raw_obs == plain.view.raw_obs
     assert fused.agent.to_dict() == plain.agent.to_dict()
 
@@ -86,9 +74,9 @@ def _compare(engines, episodes=3):
     for episode in range(episodes):
         for mode in ("train", "test"):
             rows = [e.play(episode, mode)[0] for e in engines]
-            assert _same(rows[0], rows[1]), (episode, mode)
+            assert same(rows[0], rows[1]), (episode, mode)
             a, b = engines
-            assert _same(_state(a.view.task, a.agent, a.agent.rng), _state(b.view.task, b.agent, b.agent.rng))
+            assert same(_state(a.view.task, a.agent, a.agent.rng), _state(b.view.task, b.agent, b.agent.rng))
     assert engines[0].agent.to_dict() == engines[1].agent.to_dict()
     return rows
 

@@ -42,8 +42,8 @@ from brickrl.sim.sensors import InfraredModel
 from brickrl.sim.track import CELL_MM
 
 from .fused_walker import walker_loop
+from .words import M32, below, greedy_pick, word
 
-_M32 = 0xFFFFFFFF
 _TWO_PI = 2 * math.pi
 _HALF_PI = math.pi / 2
 _RAD_TO_DEG = 180.0 / math.pi
@@ -296,7 +296,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
         action = randrange(n_actions)
     else:
         action = greedy(values, rng)
-    # The agent's generator inline (``rng.Random``'s stream on whole words, ``_word``),
+    # The agent's generator inline (``rng.Random``'s stream on whole words, ``words.word``),
     # written back at the end.
     g0, g1, g2, g3 = rng.getstate()
     eps_words = eps * 4294967296.0  # random() < eps, on the word (see _beacon_tabular)
@@ -377,17 +377,17 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             else:
                 explore = False
                 if eps:
-                    # _word inline: a call here costs 2-4% of the step (measured), so this
-                    # and _beacon_tabular's copy stay; rarer draws call _below and _greedy.
-                    r = (g1 * 5) & _M32
-                    r = ((r << 7) | (r >> 25)) * 9 & _M32
-                    tt = (g1 << 9) & _M32
+                    # words.word inline: a call here costs 2-4% of the step (measured), so this
+                    # and _beacon_tabular's copy stay; rarer draws call below and greedy_pick.
+                    r = (g1 * 5) & M32
+                    r = ((r << 7) | (r >> 25)) * 9 & M32
+                    tt = (g1 << 9) & M32
                     g2 ^= g0
                     g3 ^= g1
                     g1 ^= g2
                     g0 ^= g3
                     g2 ^= tt
-                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    g3 = ((g3 << 11) | (g3 >> 21)) & M32
                     explore = r < eps_words
                 if fast:
                     v0 = w_a[2] + w_a[0] * o0 + w_a[1] * o1
@@ -405,16 +405,16 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
                         next_action = -1
                     if next_action < 0:  # explore, or a tie: the generator's other draws
                         if explore:
-                            next_action, g0, g1, g2, g3 = _below(3, g0, g1, g2, g3)
+                            next_action, g0, g1, g2, g3 = below(3, g0, g1, g2, g3)
                         else:
-                            next_action, g0, g1, g2, g3 = _greedy([v0, v1, v2], g0, g1, g2, g3)
+                            next_action, g0, g1, g2, g3 = greedy_pick([v0, v1, v2], g0, g1, g2, g3)
                         q_next = (v0, v1, v2)[next_action]
                 else:
                     next_values = learner.values(next_feats)
                     if explore:
-                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                        next_action, g0, g1, g2, g3 = below(n_actions, g0, g1, g2, g3)
                     else:
-                        next_action, g0, g1, g2, g3 = _greedy(next_values, g0, g1, g2, g3)
+                        next_action, g0, g1, g2, g3 = greedy_pick(next_values, g0, g1, g2, g3)
             if learn:
                 if fast:
                     w = w_a if action == 0 else (w_b if action == 1 else w_c)
@@ -477,46 +477,6 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
             sim._looked_ms = time_ms
             sim._s, sim._at = at_s, (at_x, at_y)
     return total, steps, terminated
-
-
-def _word(g0, g1, g2, g3):
-    """``core.rng.Random``'s next output on whole 32-bit words (the stream of its 16-bit
-    halves): (output, g0, g1, g2, g3), the state after it."""
-    r = (g1 * 5) & _M32
-    r = ((r << 7) | (r >> 25)) * 9 & _M32  # bits above 32 before * 9 drop out
-    t = (g1 << 9) & _M32
-    g2 ^= g0
-    g3 ^= g1
-    g1 ^= g2
-    g0 ^= g3
-    g2 ^= t
-    return r, g0, g1, g2, ((g3 << 11) | (g3 >> 21)) & _M32
-
-
-def _below(n, g0, g1, g2, g3):
-    """``Random.randrange(n)`` on whole words: (index, state after). Its rejection on the
-    halves (``hi == 0xFFFF and 0xFFFF - lo < 2**32 % n``) is ``r >= 2**32 - 2**32 % n``
-    on the word, and ``((hi % n) * (2**16 % n) + lo) % n`` is ``r % n``."""
-    limit = 4294967296 - 4294967296 % n
-    r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
-    while r >= limit:
-        r, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
-    return r % n, g0, g1, g2, g3
-
-
-def _greedy(values, g0, g1, g2, g3):
-    """``policies.greedy(values, rng)`` on whole words: (index, state after)."""
-    best, ties = values[0], [0]
-    for a in range(1, len(values)):
-        v = values[a]
-        if v > best:
-            best, ties = v, [a]
-        elif v == best:
-            ties.append(a)
-    if len(ties) == 1:
-        return ties[0], g0, g1, g2, g3
-    i, g0, g1, g2, g3 = _below(len(ties), g0, g1, g2, g3)
-    return ties[i], g0, g1, g2, g3
 
 
 _CELLS = {}
@@ -613,9 +573,9 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
     time_ms = world.time_ms
     last_side = task.last_side
     distance, heading = task.reading
-    # The agent's generator inline on whole words (see ``_word``), written back at the end.
+    # The agent's generator inline on whole words (see ``words.word``), written back at the end.
     g0, g1, g2, g3 = rng.getstate()
-    m32, no_action = _M32, _NO_ACTION
+    m32, no_action = M32, _NO_ACTION
     updates = agent.updates
     total = 0.0
     steps = 0
@@ -700,7 +660,7 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                 if next_action == no_action:
                     explore = True
                 elif eps:
-                    # _word inline, as in _line_follow_sarsa (a call costs about 2% here).
+                    # words.word inline, as in _line_follow_sarsa (a call costs about 2% here).
                     q = (g1 * 5) & m32
                     q = ((q << 7) | (q >> 25)) * 9 & m32  # bits above 32 before * 9 drop out
                     t = (g1 << 9) & m32
@@ -722,24 +682,24 @@ def _beacon_tabular(view, agent, state, max_steps, greedy_mode):
                     else:
                         untried = all_actions
                     if untried:
-                        next_action, g0, g1, g2, g3 = _below(len(untried), g0, g1, g2, g3)
+                        next_action, g0, g1, g2, g3 = below(len(untried), g0, g1, g2, g3)
                         next_action = untried[next_action]
                     else:
-                        next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                        next_action, g0, g1, g2, g3 = below(n_actions, g0, g1, g2, g3)
             else:
                 explore = False
                 if eps:
-                    q, g0, g1, g2, g3 = _word(g0, g1, g2, g3)
+                    q, g0, g1, g2, g3 = word(g0, g1, g2, g3)
                     explore = q < eps_words
                 start = next_state * n_actions
                 row = values[start:start + n_actions]
                 top = max(row)
                 if explore:
-                    next_action, g0, g1, g2, g3 = _below(n_actions, g0, g1, g2, g3)
+                    next_action, g0, g1, g2, g3 = below(n_actions, g0, g1, g2, g3)
                 elif top == top and row.count(top) == 1:  # one best, no NaN: greedy draws nothing
                     next_action = row.index(top)
                 else:
-                    next_action, g0, g1, g2, g3 = _greedy(row, g0, g1, g2, g3)
+                    next_action, g0, g1, g2, g3 = greedy_pick(row, g0, g1, g2, g3)
             if learn:
                 if not inline_update:
                     update(state, action, reward, next_state, next_action, terminated)

@@ -6,7 +6,7 @@ loop, ``TaskView``, ``WalkerTask.step``, ``WalkerBrick``, ``WalkerWorld.advance`
 cranks' sub-steps: slippage, phase lock, traction) and ``LinearSarsa.act`` and ``learn``
 do: the same draws from the world's generator (two motor jitters and one light noise
 per decision) and from the agent's (its ``core.rng.Random`` stepped inline on whole
-32-bit words, as in ``fused.py``), the same world, task and weights. Covered: both
+32-bit words, ``words``), the same world, task and weights. Covered: both
 observations (3 step-count features, or 9 with ``encoders``), TD(0) or traces, any step
 size, ``EpsilonGreedy`` or ``Greedy``, the built-in ``BrightnessChange`` inline and a
 user's reward callable called as the task calls it. Anything else (I/O time, the
@@ -19,7 +19,7 @@ from brickrl.core import checks
 from brickrl.core.linear_sarsa import LinearSarsa
 from brickrl.core.policies import EpsilonGreedy, Greedy, greedy
 
-_M32 = 0xFFFFFFFF
+from .words import M32, below, greedy_pick
 
 
 def walker_loop(view, agent):
@@ -104,7 +104,6 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     alpha = None if counted else agent.step_size(1)
     eps = 0 if greedy_mode else agent.epsilon
     rng = agent.rng
-    randrange = rng.randrange
     learn = not greedy_mode
     # The state carried between steps.
     x, y = world.x, world.y
@@ -116,7 +115,7 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     feats = obs
     values = [q(w_a, feats), q(w_b, feats), q(w_c, feats)]
     if eps and rng.random() < eps:
-        action = randrange(3)
+        action = rng.randrange(3)
     else:
         action = greedy(values, rng)
     g0, g1, g2, g3 = rng.getstate()
@@ -215,15 +214,15 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
             else:
                 explore = False
                 if eps:
-                    r = (g1 * 5) & _M32
-                    r = (((r << 7) | (r >> 25)) & _M32) * 9 & _M32
-                    tt = (g1 << 9) & _M32
+                    r = (g1 * 5) & M32
+                    r = (((r << 7) | (r >> 25)) & M32) * 9 & M32
+                    tt = (g1 << 9) & M32
                     g2 ^= g0
                     g3 ^= g1
                     g1 ^= g2
                     g0 ^= g3
                     g2 ^= tt
-                    g3 = ((g3 << 11) | (g3 >> 21)) & _M32
+                    g3 = ((g3 << 11) | (g3 >> 21)) & M32
                     explore = r / 4294967296.0 < eps
                 v0, v1, v2 = values = [q(w_a, next_feats), q(w_b, next_feats), q(w_c, next_feats)]
                 if explore:
@@ -237,9 +236,10 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
                 else:
                     next_action = -1
                 if next_action < 0:  # explore, or a tie: the generator's other draws
-                    rng.setstate([g0, g1, g2, g3])
-                    next_action = randrange(3) if explore else greedy(values, rng)
-                    g0, g1, g2, g3 = rng.getstate()
+                    if explore:
+                        next_action, g0, g1, g2, g3 = below(3, g0, g1, g2, g3)
+                    else:
+                        next_action, g0, g1, g2, g3 = greedy_pick(values, g0, g1, g2, g3)
                     q_next = values[next_action]
             if learn:
                 # LinearSarsa._update, on the agent's own lists.
