@@ -22,15 +22,7 @@ from brickrl.experiments.tasks import task_spec
 
 
 def scalar(configs):
-    out = []
-    for config in configs:
-        run, rows = Run(config), []
-        for e in range(config.episodes):
-            rows.append(run.episode(e, "train")[0])
-            if (e + 1) % config.test_every == 0:
-                rows.append(run.episode(e, "test")[0])
-        out.append(rows)
-    return out
+    return [Run(config).play() for config in configs]
 
 
 def compare(name, configs, figures):

@@ -140,15 +140,7 @@ def test_batch_beacon_statistics_match_the_scalar_engine():
     configs = [RunConfig("beacon", "q-learning", episodes=40, seed=s, test_every=4, params=params)
                for s in range(10)]
     batch_rows = make_batch(configs).run()
-    scalar_rows = []
-    for config in configs:
-        run = Run(config)
-        rows = []
-        for e in range(config.episodes):
-            rows.append(run.episode(e, "train")[0])
-            if (e + 1) % config.test_every == 0:
-                rows.append(run.episode(e, "test")[0])
-        scalar_rows.append(rows)
+    scalar_rows = [Run(config).play() for config in configs]
 
     def figures(rows):
         train = split(rows)[0]

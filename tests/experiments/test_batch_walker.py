@@ -122,14 +122,7 @@ def test_batch_statistics_match_the_scalar_engine():
     configs = [RunConfig("walker", "linear-sarsa", episodes=12, test_every=4, seed=s, params=PAPER)
                for s in range(12)]
     batch_rows = make_batch(configs).run()
-    scalar_rows = []
-    for config in configs:
-        run, rows = Run(config), []
-        for e in range(config.episodes):
-            rows.append(run.episode(e, "train")[0])
-            if (e + 1) % config.test_every == 0:
-                rows.append(run.episode(e, "test")[0])
-        scalar_rows.append(rows)
+    scalar_rows = [Run(config).play() for config in configs]
 
     def figures(rows):
         train, test = split(rows)

@@ -10,6 +10,7 @@ from . import registry
 from .engine import Engine
 from .rewards import RewardCode, is_file_spec, load_reward
 from .rows import split
+from .schedule import test_due
 from .tasks import task_spec
 from .taskview import make_task, view
 
@@ -48,6 +49,17 @@ class Run:
     def episode(self, episode, mode, record=False):
         """One episode: (``EpisodeRow``, trace or None); see ``Engine.play``."""
         return self.engine.play(episode, mode, record)
+
+    def play(self):
+        """Every episode of the run, its tests where the schedule puts them, keeping
+        nothing: the rows, as the trainer would log them (the scalar counterpart of a
+        batch's ``run()``, for comparisons)."""
+        rows = []
+        for episode in range(self.config.episodes):
+            rows.append(self.episode(episode, "train")[0])
+            if test_due(self.config, rows):
+                rows.append(self.episode(episode, "test")[0])
+        return rows
 
     def close(self):
         """Let go of a real robot's link (the simulator holds nothing)."""
