@@ -16,7 +16,7 @@ import sys
 sys.path.insert(0, "src")
 
 from brickrl.core import Random, run_episode  # noqa: E402
-from brickrl.experiments.lejos_text import full_bytes, learned_fraction, refresh_minutes, text_bytes  # noqa: E402
+from brickrl.experiments.lejos_text import Acted, full_bytes, learned_fraction, refresh_minutes, text_bytes  # noqa: E402
 from brickrl.experiments.storage import registry_agents  # noqa: E402
 from brickrl.experiments.taskview import make_task  # noqa: E402
 
@@ -27,27 +27,6 @@ DISTANCE_BINS = 40
 ``heading_bin * DISTANCE_BINS + distance_bin``, then two "not seen" states."""
 
 
-class Visits:
-    """Passes a task through, counting the visits of each state an agent acts in and
-    the (state, action) pairs it takes."""
-
-    def __init__(self, task):
-        self.task = task
-        self.visits = collections.Counter()
-        self.pairs = set()
-        self.state = None
-
-    def reset(self, rng):
-        self.state = self.task.reset(rng)
-        return self.state
-
-    def step(self, action):
-        self.visits[self.state] += 1
-        self.pairs.add((self.state, action))
-        self.state, reward, terminated = self.task.step(action)
-        return self.state, reward, terminated
-
-
 def main():
     seed = int(sys.argv[1]) if len(sys.argv) > 1 else 0
     checkpoints = [int(n) for n in sys.argv[2].split(",")] if len(sys.argv) > 2 else [300, 3000, 10000]
@@ -55,7 +34,7 @@ def main():
     for label, name, params in AGENTS:
         task, options = make_task("beacon", seed)
         task.reseed(seed)
-        watch = Visits(task)
+        watch = Acted(task)
         agent = registry_agents(task.n_states, task.n_actions, alpha=0.2, gamma=0.95, epsilon=0.1,
                                 **params)(name, Random(seed))
         starts, done = Random(seed + 1), 0

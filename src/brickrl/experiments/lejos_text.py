@@ -17,6 +17,7 @@ untried entries at ``0.0`` (4 bytes, not about 19), so beside the file as learne
 length, an extrapolation from the written file, not a file written.
 """
 
+import collections
 from decimal import Decimal
 
 from brickrl.core import Random, run_episode
@@ -96,7 +97,7 @@ def text_refresh(make_agent, task, episodes, seed, max_steps):
         task.reseed(seed)
         starts = Random(seed + 1)
         agent = make_agent(name, Random(seed))
-        acted = _Acted(task)
+        acted = Acted(task)
         for _ in range(episodes):
             run_episode(acted, agent, starts, max_steps)
         nbytes, whole = text_bytes(agent.table), full_bytes(agent.table)
@@ -108,12 +109,14 @@ def text_refresh(make_agent, task, episodes, seed, max_steps):
     return out
 
 
-class _Acted:
-    """Passes a task through, noting each (state, action) an agent takes."""
+class Acted:
+    """Passes a task through, noting each (state, action) an agent takes (``pairs``)
+    and how often it acts in each state (``visits``)."""
 
     def __init__(self, task):
         self.task = task
         self.pairs = set()
+        self.visits = collections.Counter()
         self.state = None
 
     def reset(self, rng):
@@ -121,6 +124,7 @@ class _Acted:
         return self.state
 
     def step(self, action):
+        self.visits[self.state] += 1
         self.pairs.add((self.state, action))
         self.state, reward, terminated = self.task.step(action)
         return self.state, reward, terminated
