@@ -334,10 +334,182 @@ def line_timing(docs):
                    "first greedy lap decisions, x heuristic", "floor"), rows)
 
 
+def _inside(value, stats):
+    """Whether ``value`` lies within the quartiles of ``stats``."""
+    return "yes" if stats["median"] is not None and stats["q1"] <= value <= stats["q3"] else "no"
+
+
+def _pooled(values):
+    """Pooled values as "median [quartiles], min-max"."""
+    values = sorted(values)
+
+    def at(share):
+        return values[min(len(values) - 1, int(round(share * (len(values) - 1))))]
+
+    return "{} [{}-{}], {}".format(number(_median(values)), number(at(0.25)), number(at(0.75)), span(values))
+
+
+def line_readings(doc):
+    """Table 1 under its two readings beside one vamplew-line result (``paper`` variant,
+    the figure ``figures._line_paper_variant`` keeps): Table 1's counts read as on-track
+    decisions (what its caption says it counts) and as all of an episode's decisions;
+    medians [quartiles] over seeds, episodes from 0, and whether Table 1's figure lies
+    within the quartiles. The experience up to the first greedy lap (training episodes
+    0-17 summed) is the paper's headline."""
+    r = doc["result"]
+    t1 = r["paper"]["before_first_lap"]
+    st = r["variants"]["paper"]["before_first_lap_stats"]
+    before = _before_lap_rows(r)
+    paper_before = [row["on_track"] for row in r["paper"]["table1"]
+                    if row["mode"] == "train" and row["episode"] < t1["train_lap_episode"]]
+
+    def pair(paper_value, on_track, every, text=number):
+        row = [text(paper_value), quartiles(st[on_track]), _inside(paper_value, st[on_track])]
+        if every is None:
+            return row + ["the same", ""]
+        return row + [quartiles(st[every]), _inside(paper_value, st[every])]
+
+    lap = ["{}, x{:.2f}".format(number(t1["test_lap_decisions"]), t1["test_lap_ratio"]),
+           "{}, x{}".format(quartiles(st["test_lap_decisions"]), quartiles(st["test_lap_ratio"], 2)),
+           _inside(t1["test_lap_ratio"], st["test_lap_ratio"]), "the same", ""]
+    limit = _line_options(r)["max_steps"]
+    rows = [
+        ["first training lap (episode)"] + pair(t1["train_lap_episode"], "train_lap_episode", None),
+        ["decisions before it"] + pair(t1["on_track_before_train_lap"], "on_track_before_train_lap",
+                                       "decisions_before_train_lap"),
+        ["per episode before it (all seeds' episodes)", span(paper_before), _pooled([b["on_track"] for b in before]),
+         "", _pooled([b["decisions"] for b in before]), ""],
+        ["of those episodes, cut at {} decisions".format(number(limit)), "none (ended by hand)", "",
+         "", "{} of {}".format(_cut(before, r), len(before)), ""],
+        ["first greedy lap (after training episode)"] + pair(t1["test_lap_episode"], "test_lap_episode", None),
+        ["**decisions up to it** (training episodes up to and including that one)"]
+        + pair(t1["on_track_to_test_lap"], "on_track_to_test_lap", "decisions_to_test_lap"),
+        ["its greedy lap's decisions, x the heuristic's"] + lap,
+    ]
+    return _table(("figure", "Table 1", "read as on-track decisions", "Table 1 within?",
+                   "read as all decisions", "Table 1 within?"), rows)
+
+
+BEACON_AGENTS = (("q-learning", "Q-learning"), ("q-learning-untried", "Q-learning, untried first"), ("soq", "SOQ"))
+
+
+def _leader(result, key="arrival_at_equal_time", paper_saves=False):
+    """(the agents ahead at equal robot time by their median, whether the leader's
+    quartiles overlap another agent's): of soq-beacon's learners."""
+    def stats(name):
+        a = result["agents"][name]
+        return (a["paper_saves"] if paper_saves else a)[key]
+
+    medians = dict((name, stats(name)["median"]) for name, _ in BEACON_AGENTS)
+    best = max(medians.values())
+    ahead = [name for name, _ in BEACON_AGENTS if medians[name] == best]
+    overlap = any(stats(n)["q3"] >= min(stats(a)["q1"] for a in ahead) for n, _ in BEACON_AGENTS if n not in ahead)
+    return ahead, overlap
+
+
+def _leader_text(result, paper_saves=False):
+    ahead, overlap = _leader(result, paper_saves=paper_saves)
+    names = dict(BEACON_AGENTS)
+    text = " and ".join(names[a] for a in ahead)
+    if ahead == ["soq"]:
+        text = "SOQ"
+    elif "soq" not in ahead:
+        text = "Q-learning" if len(ahead) == 2 else text
+    else:
+        text = "SOQ level with " + " and ".join(names[a] for a in ahead if a != "soq")
+    return text + (" (quartiles overlap)" if overlap else "")
+
+
+def beacon_budgets(docs):
+    """soq-beacon at several budgets, one row per file: each learner's 10-test greedy
+    arrival rate at equal robot time (median [quartiles]), under the 20 KB per minute
+    saves and under the paper's own save times, and who is ahead by the medians."""
+    rows = []
+    for doc in _listed(docs):
+        r = doc["result"]
+        for paper_saves, minutes in ((False, "equal_time_minutes"), (True, "paper_saves_equal_time_minutes")):
+            cells = [quartiles((r["agents"][n]["paper_saves"] if paper_saves else r["agents"][n])[
+                "arrival_at_equal_time"], 2) for n, _ in BEACON_AGENTS]
+            rows.append(["{} x {}".format(r["seeds"], number(r["episodes"])),
+                         "the paper's (8 and 1 min)" if paper_saves else "20 KB per min",
+                         number(r[minutes])] + cells + [_leader_text(r, paper_saves)])
+    return _table(["seeds x episodes", "save time", "equal robot time, min"]
+                  + [label for _, label in BEACON_AGENTS] + ["ahead at equal robot time"], rows, right_from=2)
+
+
+def challenger(doc):
+    """The challenger study: each agent's greedy arrival over the last tests, per seed's
+    median [quartiles], mean and range."""
+    r = doc["result"]
+    labels = {"q-learning": "Q-learning", "soq": "SOQ, one-step challenger (the default)",
+              "soq-target": 'SOQ, `challenger="target"`'}
+    rows = [[labels[name], quartiles(a["stats"], 2), "{:.2f}".format(a["mean"]), span(a["per_seed"], 1)]
+            for name, a in r["agents"].items()]
+    return _table(("agent", "greedy arrival, last {} tests".format(r["window"]), "mean", "range over seeds"), rows)
+
+
+WALK_SETTINGS = {"light_noise": "light noise {:g}", "height_gain": "height term {:g}", "dead_band": "dead band {:g}"}
+
+
+def walk_studies(docs):
+    """vamplew-walk under other settings, one row per file: step-count learners ending
+    the paper's way, encoder learners' mean speed, and the best heuristic's."""
+    rows = []
+    for doc in _listed(docs):
+        r = doc["result"]
+        n = len(r["settings"]["seeds"])
+        label = ", ".join(WALK_SETTINGS[k].format(v) for k, v in sorted(doc["kwargs"].items())) or "the default"
+        rows.append([label, "{} of {}".format(_walk_count(["paper", "both_on+no_progress"], r), n),
+                     "{} of {}".format(_walk_count(["paper", "no_progress"], r), n),
+                     "{:.1f}".format(r["paper"]["mean_speed_mm_s"]), "{:.1f}".format(r["encoders"]["mean_speed_mm_s"]),
+                     "{} of {}".format(_walk_beat(["encoders"], r), n),
+                     "{:.1f} (pause {})".format(r["best_heuristic"]["speed_mm_s"], r["best_heuristic"]["pause"])])
+    return _table(("setting", 'step counts: "both on", no progress', "step counts: no progress",
+                   "step counts: mean mm/s", "encoders: mean mm/s", "encoders faster than the best heuristic",
+                   "best heuristic, mm/s"), rows)
+
+
+def demo(doc):
+    """``brickrl demo``'s printout, from its summary (paths as placeholders)."""
+    from brickrl.cli.run import _median_text, plural
+
+    s = doc["result"]
+    lines = ["Line following on the vamplew mat, {} x {} (Vamplew's linear Sarsa)".format(
+        plural(s["seeds"], "seed"), plural(s["episodes"], "episode"))]
+    for label, key, fmt in (("heuristic lap", "heuristic_lap_steps", "{:.0f} steps"),
+                            ("first greedy lap", "first_test_lap_episode", "episode {:g}"),
+                            ("learned greedy lap", "final_test_lap_steps", "{:.0f} steps"),
+                            ("learned / heuristic", "ratio_to_heuristic", "{:.2f}")):
+        lines.append("  {:<20} {}".format(label + ":", _median_text(s[key], fmt, s["episodes"])))
+    lines += ["Replay (open in a browser): /path/to/brickrl/out/demo/replay.html", "Report: /path/to/brickrl/out/demo"]
+    return "```\n" + "\n".join(lines) + "\n```"
+
+
+def sb3(docs):
+    """benchmarks/sb3_check.py's figures, one row per file (PPO at its defaults)."""
+    rows = []
+    for doc in _listed(docs):
+        r, k = doc["result"], doc["kwargs"]
+        if r["task"] == "line-follow":
+            env, first = "LineFollow-v0", number(r["first_greedy_lap_train_steps"] or 0) + " steps"
+            if not r["first_greedy_lap_train_steps"]:
+                first = "none"
+            after = "{} of 10 greedy laps{}".format(r["greedy_laps_of_10"], ", {} decisions a lap".format(
+                number(r["mean_greedy_lap_steps"])) if r["mean_greedy_lap_steps"] else "")
+        else:
+            env = "BeaconSeek-v0" + (", `crash_cost={:g}`".format(k["crash_cost"]) if "crash_cost" in k else "")
+            first = ""
+            after = "{} of 10 greedy arrivals, {} crashes".format(r["greedy_arrivals_of_10"], r["greedy_crashes_of_10"])
+        rows.append([env, k["seed"], first, number(r["trained_steps"]), after, "{:.0f} s".format(r["train_wall_s"])])
+    return _table(("environment", "PPO seed", "first greedy lap", "trained steps", "then", "training time"), rows)
+
+
 VIEWS = {"text": text, "bench": bench, "beacon": beacon, "walk": walk, "walk-pauses": walk_pauses,
          "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos,
          "crossover": crossover, "crossover-budgets": crossover_budgets,
-         "line-table1": line_table1, "line-margins": line_margins, "line-timing": line_timing}
+         "line-table1": line_table1, "line-margins": line_margins, "line-timing": line_timing,
+         "line-readings": line_readings, "beacon-budgets": beacon_budgets, "challenger": challenger,
+         "walk-studies": walk_studies, "demo": demo, "sb3": sb3}
 
 
 def _journal_ratio(args, result):

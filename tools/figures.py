@@ -170,6 +170,75 @@ def _line_facts():
             "floor_decisions": length / (speed * sim.task.period_ms / 1000.0)}
 
 
+CHALLENGERS = (
+    # (name in the result, registry agent, parameters beyond soq-beacon's BASE)
+    ("q-learning", "q-learning", {}),
+    ("soq", "soq", {}),
+    ("soq-target", "soq", {"challenger": "target"}),
+)
+"""The challenger study: SOQ's one-step challenger (the default), its ``target`` variant,
+and Q-learning, at soq-beacon's settings (agents.md, "SOQ as brickrl reads it")."""
+
+
+def _challenger(seeds=10, episodes=1000, test_every=2, window=10):
+    """Each agent of ``CHALLENGERS`` on the beacon task as soq-beacon trains it, and per
+    seed the greedy arrival rate over its last ``window`` tests (one every
+    ``test_every`` training episodes); ``stats`` and ``mean`` over seeds."""
+    from brickrl.experiments.papers.soq_beacon import BASE
+    from brickrl.experiments.report.stats import describe
+    from brickrl.experiments.runs.config import RunConfig
+    from brickrl.experiments.runs.groups import run_all
+    from brickrl.experiments.runs.rows import split
+
+    jobs = [(name, RunConfig("beacon", agent, episodes=episodes, seed=s, params=dict(BASE, **params),
+                             test_every=test_every))
+            for name, agent, params in CHALLENGERS for s in range(seeds)]
+    with tempfile.TemporaryDirectory() as scratch:
+        grouped = run_all(jobs, scratch, None)
+    out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window, "agents": {}}
+    for name, agent, params in CHALLENGERS:
+        rates = []
+        for _, rows in grouped[name]:
+            recent = split(rows)[1][-window:]
+            rates.append(sum(r.metrics["arrived"] for r in recent) / float(len(recent)))
+        out["agents"][name] = {"agent": agent, "params": dict(BASE, **params), "per_seed": rates,
+                               "stats": describe(rates), "mean": sum(rates) / len(rates)}
+    return out
+
+
+def _walk(**kwargs):
+    """vamplew-walk with the light sensor's noise, its height term or the task's dead band
+    changed (``reproduce_vamplew_walk``'s arguments)."""
+    from brickrl.experiments.papers.vamplew_walk import reproduce_vamplew_walk
+
+    return reproduce_vamplew_walk(**kwargs)
+
+
+def _demo(seeds=3, episodes=15):
+    """``brickrl demo``'s summary (its replay's path left out)."""
+    from brickrl.experiments.demo import run_demo
+
+    with tempfile.TemporaryDirectory() as scratch:
+        summary = run_demo(os.path.join(scratch, "demo"), seeds, episodes)
+    summary.pop("replay", None)
+    return summary
+
+
+def _sb3(**kwargs):
+    """``benchmarks/sb3_check.py``'s figures of one task: PPO at its defaults (needs
+    torch and ``brickrl[sb3]``; its wall time is the machine's)."""
+    sys.path.insert(0, "benchmarks")
+    try:
+        import sb3_check
+    finally:
+        sys.path.pop(0)
+    sb3_check.torch.set_num_threads(1)
+    task = kwargs.pop("task")
+    if task == "line-follow":
+        return sb3_check.line_follow(kwargs["steps"], kwargs["eval_every"], kwargs["seed"], False)
+    return sb3_check.beacon(kwargs["steps"], kwargs["seed"], kwargs.get("crash_cost"))
+
+
 CROSSOVER_POINTS = ([["line", n, 10] for n in (32, 64, 128, 256)] + [["soq", n, 100] for n in (32, 64, 128, 256)]
                     + [["line", 128, e] for e in (2, 30)] + [["soq", 128, e] for e in (4, 20)])
 """The crossover the docs quote: seeds at the reproductions' budgets, then other budgets at 128."""
@@ -202,8 +271,19 @@ FIGURES = {f.name: f for f in (
            keep=lambda result: _line_paper_variant(result, rows=False)),
     Figure("vamplew-line-paper-pybricks", "vamplew-line", {"protocol": "paper", "timing": "pybricks"},
            keep=lambda result: _line_paper_variant(result, rows=False)),
+    Figure("vamplew-line-robot", "vamplew-line", {"protocol": "paper", "robot": "vamplew"},
+           keep=_line_paper_variant),
     Figure("soq-beacon", "soq-beacon", {"seeds": 12, "episodes": 3000}, keep=_beacon_curves),
+    Figure("soq-beacon-1000", "soq-beacon", keep=_beacon_curves),
+    Figure("soq-challenger", run=_challenger),
     Figure("vamplew-walk", "vamplew-walk"),
+    Figure("vamplew-walk-quiet", run=_walk, kwargs={"light_noise": 0.0}),
+    Figure("vamplew-walk-clean", run=_walk, kwargs={"light_noise": 0.0, "height_gain": 0.0}),
+    Figure("vamplew-walk-dead-band", run=_walk, kwargs={"dead_band": 2}),
+    Figure("demo", run=_demo),
+    Figure("sb3-line", run=_sb3, kwargs={"task": "line-follow", "steps": 200000, "eval_every": 10000, "seed": 0}),
+    Figure("sb3-beacon", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0}),
+    Figure("sb3-beacon-crash-1", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0, "crash_cost": 1}),
     Figure("soq-storage-50", "soq-storage", keep=_storage_summaries),
     Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}, keep=_storage_summaries),
     Figure("soq-storage-300", "soq-storage", {"seeds": 3, "episodes": 300}, keep=_storage_summaries),
