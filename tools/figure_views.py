@@ -377,7 +377,7 @@ def line_readings(doc):
         ["first training lap (episode)"] + pair(t1["train_lap_episode"], "train_lap_episode", None),
         ["decisions before it"] + pair(t1["on_track_before_train_lap"], "on_track_before_train_lap",
                                        "decisions_before_train_lap"),
-        ["per episode before it (all seeds' episodes)", span(paper_before), _pooled([b["on_track"] for b in before]),
+        ["per episode before it (all seeds' episodes: median [quartiles], range)", span(paper_before), _pooled([b["on_track"] for b in before]),
          "", _pooled([b["decisions"] for b in before]), ""],
         ["of those episodes, cut at {} decisions".format(number(limit)), "none (ended by hand)", "",
          "", "{} of {}".format(_cut(before, r), len(before)), ""],
@@ -386,8 +386,8 @@ def line_readings(doc):
         + pair(t1["on_track_to_test_lap"], "on_track_to_test_lap", "decisions_to_test_lap"),
         ["its greedy lap's decisions, x the heuristic's"] + lap,
     ]
-    return _table(("figure", "Table 1", "read as on-track decisions", "Table 1 within?",
-                   "read as all decisions", "Table 1 within?"), rows)
+    return _table(("figure", "Table 1", "read as on-track decisions", "Table 1 in the quartiles?",
+                   "read as all decisions", "Table 1 in the quartiles?"), rows)
 
 
 BEACON_AGENTS = (("q-learning", "Q-learning"), ("q-learning-untried", "Q-learning, untried first"), ("soq", "SOQ"))
@@ -408,16 +408,37 @@ def _leader(result, key="arrival_at_equal_time", paper_saves=False):
 
 
 def _leader_text(result, paper_saves=False):
+    """Who is ahead at equal robot time, as a clause: "SOQ is ahead", "Q-learning is
+    ahead", "SOQ and Q-learning are level", with "(quartiles overlap)" when they do."""
     ahead, overlap = _leader(result, paper_saves=paper_saves)
-    names = dict(BEACON_AGENTS)
-    text = " and ".join(names[a] for a in ahead)
     if ahead == ["soq"]:
-        text = "SOQ"
+        text = "SOQ is ahead"
     elif "soq" not in ahead:
-        text = "Q-learning" if len(ahead) == 2 else text
+        text = "Q-learning is ahead ({})".format("both explorations" if len(ahead) == 2 else
+                                                 {"q-learning": "uniform exploration",
+                                                  "q-learning-untried": "untried first"}[ahead[0]])
     else:
-        text = "SOQ level with " + " and ".join(names[a] for a in ahead if a != "soq")
-    return text + (" (quartiles overlap)" if overlap else "")
+        text = "SOQ and Q-learning are level"
+    return text + (" (quartiles overlap)" if overlap and len(ahead) == 1 else "")
+
+
+def _beacon_verdict(args, result):
+    """``_leader_text`` of a soq-beacon result, under the paper's save times if
+    ``args[0]`` is "paper-saves"."""
+    return _leader_text(result, paper_saves=bool(args) and args[0] == "paper-saves")
+
+
+def _beacon_claim(args, *results):
+    """Where the paper's claim (SOQ ahead at equal robot time) holds among soq-beacon
+    results at several budgets, as a clause; ``args[0]`` "paper-saves" for the paper's
+    save times."""
+    held = [r for r in results if _leader(r, paper_saves=bool(args) and args[0] == "paper-saves")[0] == ["soq"]]
+    if len(held) == len(results):
+        return "holds at every budget measured"
+    if not held:
+        return "holds at no budget measured"
+    return "holds at {} only: it depends on the budget".format(
+        " and ".join("{} seeds x {} episodes".format(r["seeds"], number(r["episodes"])) for r in held))
 
 
 def beacon_budgets(docs):
@@ -597,6 +618,29 @@ def _ci_holds(args, *results):
     return sum(1 for r in results if _at(r, args[0])["ci_low"] <= _at(r, args[1]) <= _at(r, args[0])["ci_high"])
 
 
+def _readings_within(args, result):
+    """Under which of Table 1's readings the paper's figure lies within the quartiles of
+    brickrl's: ``args`` the figure as on-track decisions, then as all decisions
+    (``vamplew_table1.FIGURES``), of a vamplew-line result's ``paper`` variant."""
+    paper = result["paper"]["before_first_lap"][args[0]]
+    stats = result["variants"]["paper"]["before_first_lap_stats"]
+    on_track, every = (_inside(paper, stats[key]) == "yes" for key in args)
+    return {(True, True): "both readings", (True, False): "the on-track reading only",
+            (False, True): "the all-decisions reading only", (False, False): "neither reading"}[on_track, every]
+
+
+def _pace(args, result):
+    """How a vamplew-line result's ``paper`` variant learned beside Vamplew's robot by the
+    figure ``args[0]`` of ``vamplew_table1.FIGURES`` (the experience a lap needed): the
+    paper's value above the quartiles is "faster than", below "slower than", within them
+    "at the pace of"."""
+    paper = result["paper"]["before_first_lap"][args[0]]
+    stats = result["variants"]["paper"]["before_first_lap_stats"][args[0]]
+    if stats["median"] is None:
+        return "without a lap, unlike"
+    return "faster than" if paper > stats["q3"] else "slower than" if paper < stats["q1"] else "at the pace of"
+
+
 def _curve_block(args, result):
     """The mean of agent ``args[0]``'s greedy-arrival curve (median over seeds) over its
     tests in the ``args[2]`` ("first" or "last") block of ``args[1]`` training episodes."""
@@ -609,7 +653,7 @@ def _curve_block(args, result):
     return sum(block) / len(block)
 
 
-DERIVED = {"ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
+DERIVED = {"readings-within": _readings_within, "pace": _pace, "beacon-verdict": _beacon_verdict, "beacon-claim": _beacon_claim, "ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
            "line-before-lap": _line_before_lap, "ci-holds": _ci_holds, "curve-block": _curve_block, "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
            "walk-beat": _walk_beat, "walk-fastest": _walk_fastest, "storage-span": _storage_span,
            "lejos-span": _lejos_span}

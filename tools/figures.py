@@ -27,6 +27,7 @@ the machine, not of the code.
 """
 
 import argparse
+import importlib.util
 import json
 import os
 import platform
@@ -60,15 +61,18 @@ class Figure:
         run: for figures that are not reproductions, ``run(**kwargs)`` returns the result.
         machine_dependent: speeds and times: a measurement of the machine that ran it.
         keep: ``keep(result)`` is what the file keeps (default: all of it).
+        needs: modules it imports that brickrl's test install lacks (optional extras).
     """
 
-    def __init__(self, name, reproduction=None, kwargs=None, run=None, machine_dependent=False, keep=None):
+    def __init__(self, name, reproduction=None, kwargs=None, run=None, machine_dependent=False, keep=None,
+                 needs=()):
         self.name = name
         self.reproduction = reproduction
         self.kwargs = dict(kwargs or {})
         self.run = run
         self.machine_dependent = machine_dependent
         self.keep = keep or (lambda result: result)
+        self.needs = needs
 
     def compute(self):
         """The result (JSON-ready) and the wall time it took, in seconds."""
@@ -224,6 +228,11 @@ def _demo(seeds=3, episodes=15):
     return summary
 
 
+SB3 = ("torch", "stable_baselines3")
+SB3_INSTALL = ("pip install torch --index-url https://download.pytorch.org/whl/cpu && pip install -e '.[sb3]' "
+               "(docs/gymnasium.md)")
+
+
 def _sb3(**kwargs):
     """``benchmarks/sb3_check.py``'s figures of one task: PPO at its defaults (needs
     torch and ``brickrl[sb3]``; its wall time is the machine's)."""
@@ -281,9 +290,11 @@ FIGURES = {f.name: f for f in (
     Figure("vamplew-walk-clean", run=_walk, kwargs={"light_noise": 0.0, "height_gain": 0.0}),
     Figure("vamplew-walk-dead-band", run=_walk, kwargs={"dead_band": 2}),
     Figure("demo", run=_demo),
-    Figure("sb3-line", run=_sb3, kwargs={"task": "line-follow", "steps": 200000, "eval_every": 10000, "seed": 0}),
-    Figure("sb3-beacon", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0}),
-    Figure("sb3-beacon-crash-1", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0, "crash_cost": 1}),
+    Figure("sb3-line", run=_sb3, kwargs={"task": "line-follow", "steps": 200000, "eval_every": 10000, "seed": 0},
+           needs=SB3),
+    Figure("sb3-beacon", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0}, needs=SB3),
+    Figure("sb3-beacon-crash-1", run=_sb3, kwargs={"task": "beacon", "steps": 200000, "seed": 0, "crash_cost": 1},
+           needs=SB3),
     Figure("soq-storage-50", "soq-storage", keep=_storage_summaries),
     Figure("soq-storage", "soq-storage", {"seeds": 3, "episodes": 100}, keep=_storage_summaries),
     Figure("soq-storage-300", "soq-storage", {"seeds": 3, "episodes": 300}, keep=_storage_summaries),
@@ -309,7 +320,9 @@ def make_figures(names=None, figures_dir=FIGURES_DIR, say=print):
     """Rerun ``names`` (default: every figure) and write their files; returns the names."""
     names = list(names or FIGURES)
     for name in names:
-        _figure(name)
+        missing = [m for m in _figure(name).needs if importlib.util.find_spec(m) is None]
+        if missing:
+            raise ValueError("figure {} needs {}: {}".format(name, " and ".join(missing), SB3_INSTALL))
     os.makedirs(figures_dir, exist_ok=True)
     for name in names:
         figure = FIGURES[name]
