@@ -408,18 +408,21 @@ def _leader(result, key="arrival_at_equal_time", paper_saves=False):
 
 
 def _leader_text(result, paper_saves=False):
-    """Who is ahead at equal robot time, as a clause: "SOQ is ahead", "Q-learning is
-    ahead", "SOQ and Q-learning are level", with "(quartiles overlap)" when they do."""
+    """Who is ahead at equal robot time, as a clause ("SOQ is ahead", "Q-learning with
+    untried-first exploration is ahead", "SOQ and Q-learning are level"), and "though
+    the quartiles overlap" when they do."""
     ahead, overlap = _leader(result, paper_saves=paper_saves)
     if ahead == ["soq"]:
         text = "SOQ is ahead"
-    elif "soq" not in ahead:
-        text = "Q-learning is ahead ({})".format("both explorations" if len(ahead) == 2 else
-                                                 {"q-learning": "uniform exploration",
-                                                  "q-learning-untried": "untried first"}[ahead[0]])
-    else:
+    elif "soq" in ahead:
         text = "SOQ and Q-learning are level"
-    return text + (" (quartiles overlap)" if overlap and len(ahead) == 1 else "")
+    elif len(ahead) == 2:
+        text = "both Q-learnings are ahead"
+    else:
+        text = "Q-learning with {} exploration is ahead".format(
+            {"q-learning": "uniform", "q-learning-untried": "untried-first"}[ahead[0]])
+    level = "soq" in ahead and len(ahead) > 1
+    return text + (", though the quartiles overlap" if overlap and not level else "")
 
 
 def _beacon_verdict(args, result):

@@ -22,12 +22,11 @@ MEASURED = re.compile(
 """What looks like a measurement."""
 
 ALLOWED = (
-    # The papers' own figures (Vamplew's Table 1 and text; Xu, Wu and Zhao's flash times).
-    "Table 1: 1,710", "about 2,300", "(8,803", "episodes 0-17 summed", "3,176 on-track decisions",
-    "(71-514 a", "1,710 decisions, x0.74", "x0.74 of its heuristic", "lapped in 2,075 and 2,084",
-    # Settings and constants: interpreters' versions, budgets given as commands' arguments.
-    "MicroPython v1.11", "Python 3.5", "(3.10 or newer)", "10 seeds x 1,000 episodes",
-    "12 seeds x 3,000 episodes", "4,000 decisions", "200,000 training steps",
+    # The papers' own figures, quoted.
+    "variations of up to 10%",
+    # Versions, and budgets given as commands' arguments.
+    "MicroPython v1.11", "Python 3.5", "(3.10 or newer)",
+    "10 seeds x 1,000 episodes", "12 seeds x 3,000 episodes",
     # A statistic's name.
     "95% CI",
 )
