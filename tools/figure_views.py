@@ -440,7 +440,7 @@ def _beacon_claim(args, *results):
         return "holds at every budget measured"
     if not held:
         return "holds at no budget measured"
-    return "holds at {} only: it depends on the budget".format(
+    return "holds at {} only (it depends on the budget)".format(
         " and ".join("{} seeds x {} episodes".format(r["seeds"], number(r["episodes"])) for r in held))
 
 

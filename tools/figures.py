@@ -236,7 +236,7 @@ SB3_INSTALL = ("pip install torch --index-url https://download.pytorch.org/whl/c
 def _sb3(**kwargs):
     """``benchmarks/sb3_check.py``'s figures of one task: PPO at its defaults (needs
     torch and ``brickrl[sb3]``; its wall time is the machine's)."""
-    sys.path.insert(0, "benchmarks")
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks"))
     try:
         import sb3_check
     finally:

@@ -26,7 +26,7 @@ def test_the_beacon_verdict_follows_the_medians():
     assert verdict([], q_ahead) == "Q-learning with untried-first exploration is ahead, though the quartiles overlap"
     assert verdict([], _beacon(_stats(0.9), _stats(0.9), _stats(0.2))) == "both Q-learnings are ahead"
     assert verdict(["paper-saves"], _beacon(_stats(0.5), _stats(0.5), _stats(0.5))) == "SOQ and Q-learning are level"
-    assert claim([], soq_ahead, q_ahead) == "holds at 10 seeds x 1,000 episodes only: it depends on the budget"
+    assert claim([], soq_ahead, q_ahead) == "holds at 10 seeds x 1,000 episodes only (it depends on the budget)"
     assert claim([], q_ahead, q_ahead) == "holds at no budget measured"
     assert claim(["paper-saves"], soq_ahead) == "holds at every budget measured"
 
