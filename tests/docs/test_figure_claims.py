@@ -56,3 +56,18 @@ def test_table1_readings_say_where_the_paper_falls():
     assert "| **decisions up to it** (training episodes up to and including that one) | 8,803 | 3,118 [2,586-4,196] | no |" \
         in table
     assert "| decisions before it | 3,176 | 3,000 [2,000-4,000] | yes | 9,000 [8,000-12,000] | no |" in table
+
+
+def test_a_figure_that_needs_torch_refuses_before_any_figure_runs(monkeypatch, tmp_path, capsys):
+    import importlib.util
+
+    from tools import figures
+
+    ran = []
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(figures.Figure, "compute", lambda self: ran.append(self.name))
+    assert figures.main(["demo", "sb3-line", "--dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: figure sb3-line needs torch and stable_baselines3: pip install torch") and \
+        err.count("\n") == 1
+    assert ran == [] and list(tmp_path.iterdir()) == []
