@@ -656,7 +656,9 @@ def _curve_block(args, result):
     return sum(block) / len(block)
 
 
-DERIVED = {"readings-within": _readings_within, "pace": _pace, "beacon-verdict": _beacon_verdict, "beacon-claim": _beacon_claim, "ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
-           "line-before-lap": _line_before_lap, "ci-holds": _ci_holds, "curve-block": _curve_block, "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
+DERIVED = {"ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
+           "line-before-lap": _line_before_lap, "ci-holds": _ci_holds, "curve-block": _curve_block,
+           "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
            "walk-beat": _walk_beat, "walk-fastest": _walk_fastest, "storage-span": _storage_span,
-           "lejos-span": _lejos_span}
+           "lejos-span": _lejos_span, "readings-within": _readings_within, "pace": _pace,
+           "beacon-verdict": _beacon_verdict, "beacon-claim": _beacon_claim}
