@@ -10,9 +10,10 @@ Three measurements, each printed as figures (no pass or fail here):
   Training speed is the run's steps over its training seconds (``summary.json``) and
   over the CPU seconds of its process (``os.wait4``: what the trainer itself spent, which
   other load on a shared machine changes less); the figures are served / unwatched and
-  watched / unwatched per round, and their medians. Also printed: the CPU seconds the server and the browser
-  used per second of the watched runs (what the page takes from a machine whose cores
-  are all busy).
+  watched / unwatched per round (each against the unwatched run of its own round), their
+  median, quartiles and range. Also printed: the CPU seconds the server and the browser
+  each used per second of the watched runs (what the page takes from a machine whose
+  cores are all busy), and how many answers the page got and their size.
 - ``latency``: a paced run (a reward file that sleeps, about 10 episodes/s) watched as
   above; a thread notes when each line reaches ``episodes.jsonl`` (polled every 5 ms),
   the DevTools protocol when the page first shows it (polled every 20 ms): seconds per
@@ -21,7 +22,7 @@ Three measurements, each printed as figures (no pass or fail here):
   with ``ResultsDB``; with the page open, runs are finished one at a time: seconds from
   the commit to the page's table showing it, and the page's own fetch-and-draw time.
 
-Usage: python benchmarks/watch_overhead.py [--rounds 5] [--episodes 40] [--runs 200]
+Usage: python benchmarks/watch_overhead.py [--rounds 9] [--episodes 150] [--runs 200] [--only NAME]
 """
 
 import argparse
@@ -89,11 +90,19 @@ class Watched:
         line = self.server.stdout.readline()
         self.browser = Browser(line.split(" at ", 1)[1].split()[0])
         self.browser.wait_for("document.getElementById('status').textContent.includes('waiting')")
+        self.browser.evaluate("performance.setResourceTimingBufferSize(100000)")
         time.sleep(SETTLE_S)
+        self.browser.evaluate("performance.clearResourceTimings()")
         self.cpu0 = self.cpu()
 
     def cpu(self):
-        return cpu_seconds(self.server.pid) + cpu_seconds(self.browser.process.pid)
+        """(server, browser) CPU seconds so far."""
+        return cpu_seconds(self.server.pid), cpu_seconds(self.browser.process.pid)
+
+    def answers(self):
+        """The sizes in bytes of the page's answers since it settled."""
+        return self.browser.evaluate("performance.getEntriesByType('resource').filter(e => "
+                                     "e.name.includes('api/state')).map(e => e.encodedBodySize)")
 
     def close(self):
         self.browser.close()
@@ -121,10 +130,19 @@ CONDITIONS = ("unwatched", "served", "watched")
 """No page; the page's server alone (``--watch`` with no browser on it); the server and a browser polling."""
 
 
+def spread(values):
+    """'median M (quartiles Q1-Q3, min-max A-B)' of ``values``."""
+    q1, _, q3 = statistics.quantiles(values, n=4, method="inclusive") if len(values) > 1 else values * 3
+    return "median {:.3f} (quartiles {:.3f}-{:.3f}, range {:.3f}-{:.3f})".format(
+        statistics.median(values), q1, q3, min(values), max(values))
+
+
 def overhead(tmp, rounds, episodes):
     speeds = {c: [] for c in CONDITIONS}
-    page_cpu = page_wall = 0.0
-    print("overhead: line-follow linear-sarsa, {} episodes per run, {} rounds (order rotated)".format(episodes, rounds))
+    server_cpu = browser_cpu = page_wall = 0.0
+    answers = []
+    print("overhead: line-follow linear-sarsa, {} episodes per run, {} rounds of the {} conditions (order "
+          "rotated); load average {:.1f}".format(episodes, rounds, len(CONDITIONS), os.getloadavg()[0]))
     for k in range(rounds):
         for condition in CONDITIONS[k % 3:] + CONDITIONS[:k % 3]:
             run_dir = os.path.join(tmp, "{}-{}".format(condition, k))
@@ -138,8 +156,11 @@ def overhead(tmp, rounds, episodes):
             *speed, seconds = train_speed(run_dir, episodes)
             speeds[condition].append(speed)
             if condition == "watched":
-                page_cpu += page.cpu() - page.cpu0
+                server, browser = page.cpu()
+                server_cpu += server - page.cpu0[0]
+                browser_cpu += browser - page.cpu0[1]
                 page_wall += seconds
+                answers += page.answers()
                 page.close()
             elif page is not None:
                 page.terminate()
@@ -147,15 +168,14 @@ def overhead(tmp, rounds, episodes):
         print("  round {}: steps per training second {}; per CPU second of the trainer {}".format(k + 1, ", ".join(
             "{} {:,.0f}".format(c, speeds[c][-1][0]) for c in CONDITIONS), ", ".join(
             "{} {:,.0f}".format(c, speeds[c][-1][1]) for c in CONDITIONS)))
-    for i, name in ((0, "wall-clock"), (1, "trainer CPU")):
+    for i, name in ((0, "wall clock"), (1, "trainer CPU")):
         for condition in CONDITIONS[1:]:
             ratios = [a[i] / b[i] for a, b in zip(speeds[condition], speeds["unwatched"])]
-            print("  {} / unwatched, {}: median {:.3f} (min {:.3f}, max {:.3f}); of the medians {:.3f}".format(
-                condition, name, statistics.median(ratios), min(ratios), max(ratios),
-                statistics.median(s[i] for s in speeds[condition]) /
-                statistics.median(s[i] for s in speeds["unwatched"])))
-    print("  the page's server and browser used {:.3f} CPU s per second of watched training".format(
-        page_cpu / page_wall))
+            print("  training speed {} / unwatched, {}: {}".format(condition, name, spread(ratios)))
+    print("  while watched runs trained, per second: the server {:.4f} CPU s, the browser {:.4f} CPU s; {:.2f} "
+          "answers, {:,.0f} bytes each on average ({:,} at most)".format(
+              server_cpu / page_wall, browser_cpu / page_wall, len(answers) / page_wall,
+              sum(answers) / max(1, len(answers)), max(answers, default=0)))
 
 
 def latency(tmp, episodes):
@@ -235,15 +255,20 @@ def sweep(tmp, runs):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--episodes", type=int, default=40)
+    parser.add_argument("--rounds", type=int, default=9)
+    parser.add_argument("--episodes", type=int, default=150)
     parser.add_argument("--runs", type=int, default=200)
+    parser.add_argument("--only", choices=("overhead", "latency", "sweep"), default=None,
+                        help="Run one of the three measurements.")
     args = parser.parse_args()
     tmp = tempfile.mkdtemp(prefix="brickrl-bench-watch-")
     try:
-        overhead(tmp, args.rounds, args.episodes)
-        latency(tmp, 30)
-        sweep(tmp, args.runs)
+        if args.only in (None, "overhead"):
+            overhead(tmp, args.rounds, args.episodes)
+        if args.only in (None, "latency"):
+            latency(tmp, 30)
+        if args.only in (None, "sweep"):
+            sweep(tmp, args.runs)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

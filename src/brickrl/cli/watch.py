@@ -30,7 +30,7 @@ def say(message):
 def watch(source, host, port):
     """A live page of a run directory or a sweep's results database, updated as it is written."""
     from brickrl.experiments.report.watch import follower
-    from brickrl.experiments.report.watch_server import address, bind, new_token, serve
+    from brickrl.experiments.report.watch_server import address, bind, new_token, serve, yield_cpu
 
     if not os.path.exists(source):
         raise ValueError("nothing to watch at {}: give a run directory or a results database".format(source))
@@ -38,6 +38,7 @@ def watch(source, host, port):
     sock = bind(host, port)
     token = new_token(host)
     click.echo("Watching {} at {} (Ctrl-C to stop)".format(source, address(sock, host, token)))
+    yield_cpu()
     try:
         serve(sock, watched, token)
     except KeyboardInterrupt:

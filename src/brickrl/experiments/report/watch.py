@@ -16,6 +16,7 @@ A run directory may come from someone else: what it holds reaches the page as JS
 data only, and a line or trace that is not what brickrl writes is named, not shown.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -61,6 +62,12 @@ def settings_label(config, seed=True):
 
 def _value(v):
     return v if isinstance(v, str) else json.dumps(v)
+
+
+def state_tag(summary):
+    """A short fingerprint of what a page has been shown (``summary``: JSON data): a
+    page that sends back the tag of its last answer is answered again only when it changed."""
+    return hashlib.sha1(json.dumps(summary, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _finite(value):
@@ -324,6 +331,7 @@ class RunFollower:
             if have.get("flags") != len(self.flags):
                 out["flags"] = self.flags
             if self.config is None:
+                out["tag"] = state_tag([out["status"], out["error"], out["gen"], len(self.flags)])
                 return out
             c = self.config
             out["run"] = {"task": c.task, "agent": c.agent, "seed": c.seed, "label": settings_label(c),
@@ -344,11 +352,15 @@ class RunFollower:
                             out["mat_png"] = mat["png"]
                         trace["data"] = dict(trace["data"], mat={k: v for k, v in mat.items() if k != "png"})
                     out["trace"] = trace
+            out["tag"] = state_tag([out["status"], out["error"], out["gen"], out["bad_lines"], out["rows_total"],
+                                    out.get("trace_key"), out.get("mat_key"), len(self.flags), out["run"]])
             return out
 
     def close(self):
-        if self._run is not None:
-            self._run.close()
+        with self.lock:
+            if self._run is not None:
+                self._run.close()
+                self._run = None
 
 
 class SweepFollower:
@@ -456,14 +468,17 @@ class SweepFollower:
     def state(self, have):
         self.poll()
         with self.lock:
-            out = {"kind": self.kind, "source": self.db_path, "error": self.error, "version": self.version}
+            out = {"kind": self.kind, "source": self.db_path, "error": self.error, "version": self.version,
+                   "tag": state_tag([self.error, self.version])}
             if have.get("version") != self.version:
                 out.update(self._payload)
             return out
 
     def close(self):
-        if self._conn is not None:
-            self._conn.close()
+        with self.lock:
+            if self._conn is not None:
+                self._conn.close()
+                self._conn = None
 
 
 def follower(source, kind=None):

@@ -1,12 +1,14 @@
 // brickrl's live page: polls api/state (JSON) and draws with canvas. Every string from
 // the run is data, shown with textContent only: a run directory may be anyone's.
+// The page sends the tag of what it has; the server answers when something changed.
 "use strict";
-const POLL_MS = 500;
+const GAP_MS = 1000;          // between answers: at most one redraw a second while a run trains
+const HIDDEN_GAP_MS = 10000;  // a page nobody sees (another tab, a minimised window) asks rarely
 const COLORS = ["#2a9d3a", "#1f6fd1", "#e07b00", "#8e44ad", "#c0392b", "#16a085", "#7f8c8d", "#d4ac0d"];
 const $ = id => document.getElementById(id);
-const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null};
+const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null, tag: null};
 const rows = [];
-let kind = null, updates = 0, lastMs = null, errors = [], drawn = false;
+let kind = null, updates = 0, lastMs = null, errors = [], drawn = false, next = null;
 window.addEventListener("error", e => errors.push("error: " + e.message));
 
 // Written only when changed: an unchanged page costs the browser no layout or paint.
@@ -219,20 +221,23 @@ function status(s) {
 }
 
 async function poll() {
-  const started = performance.now();
+  next = null;
   try {
     const q = new URLSearchParams();
     for (const [k, v] of Object.entries(have)) if (v !== null) q.set(k, v);
     const response = await fetch("api/state?" + q.toString(), {cache: "no-store"});
     if (!response.ok) throw new Error("the server answered " + response.status);
+    const started = performance.now();  // the answer's reading and drawing, not its wait
     const d = await response.json();
     kind = d.kind;
     text("source", d.source);
     text("error", d.error || (d.bad_lines ? d.bad_lines + " lines of the log are not episodes (skipped)" : ""));
     if (d.kind === "run") { status(d.status); showRun(d); } else showSweep(d);
+    have.tag = d.tag;
     updates += 1;
     lastMs = performance.now() - started;
   } catch (e) {
+    have.tag = null;  // asked again at once when the server is back
     const last = $("status");
     if (!/server/.test(last.textContent)) status({state: last.className || "failed", text: last.textContent +
                                                    " (the watch server has stopped: " + e.message + ")"});
@@ -241,8 +246,11 @@ async function poll() {
                                      version: have.version, trace: have.trace, errors: errors});
   if ($("state").value !== report) $("state").value = report;
   $("state").dataset.lastMs = lastMs;
-  setTimeout(poll, POLL_MS);
+  next = setTimeout(poll, document.hidden ? HIDDEN_GAP_MS : GAP_MS);
 }
 
+document.addEventListener("visibilitychange", () => {  // shown again: brought up to date at once
+  if (!document.hidden && next !== null) { clearTimeout(next); next = null; poll(); }
+});
 text("source", location.pathname);
 poll();

@@ -7,9 +7,16 @@ package: no build step, nothing fetched from the internet) and one JSON endpoint
 machine) every path starts with a random token, compared in constant time
 (``hmac.compare_digest``); a request without it gets 403.
 
+The page asks again as soon as it has drawn an answer (at most every second), sending
+the ``tag`` of what it has: the server holds the request until something changed (or
+``HOLD_S``), so a page whose run learns nothing new costs neither process a thing, and a
+finished episode reaches it within the follower's ``POLL_S`` of being read.
+
 ``brickrl train --watch`` runs the server in a child process (``start``), so that
 reading traces and drawing the policy never takes the training process's time: the
 parent binds the socket (its port is known before training starts) and hands it over.
+The server runs at a lower priority (``NICE``), so that on a machine whose cores are all
+busy the trainer keeps its share.
 """
 
 import hmac
@@ -33,6 +40,21 @@ ASSETS = {"": ("watch_page.html", "text/html; charset=utf-8"),
 CSP = ("default-src 'none'; script-src 'self'; connect-src 'self'; img-src 'self' data:; "
        "style-src 'unsafe-inline'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")
 """The page runs only its own script and fetches only from its own server."""
+HOLD_S = 20.0
+"""The longest a page's request is held while nothing changes (then answered as it is)."""
+HOLD_POLL_S = 0.25
+"""How often a held request looks for a change."""
+NICE = 10
+"""The server's niceness: it yields the CPU to the trainer (weight about a tenth of it),
+yet a trace is still read and sent within a second or two on a loaded machine."""
+
+
+def yield_cpu():
+    """Lower this process's priority to NICE (the page's server runs nothing urgent)."""
+    try:
+        os.nice(max(0, NICE - os.nice(0)))
+    except OSError:  # a system that refuses: the page still works, at the same priority
+        pass
 
 
 def _asset(name):
@@ -74,10 +96,10 @@ class _Handler(BaseHTTPRequestHandler):
                 return
         if path == "api/state":
             query = urllib.parse.parse_qs(url.query)
-            have = {k: query[k][0] for k in ("gen", "rows", "trace", "mat", "flags", "version") if k in query}
+            have = {k: query[k][0] for k in ("gen", "rows", "trace", "mat", "flags", "version", "tag") if k in query}
             for k in ("gen", "rows", "flags", "version"):
                 have[k] = int(have[k]) if have.get(k, "").isdigit() else None
-            data = self.server.follower.state(have)
+            data = self._changed(have)
             try:
                 body = json.dumps(data, separators=(",", ":"), allow_nan=False).encode()
             except ValueError:  # a number that JSON cannot hold (a reward of NaN): sent as null
@@ -88,6 +110,16 @@ class _Handler(BaseHTTPRequestHandler):
             self._send(200, _asset(name), kind)
         else:
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
+
+
+    def _changed(self, have):
+        """The follower's answer to ``have``, once it differs from the page's ``tag`` (or HOLD_S passed)."""
+        deadline = time.monotonic() + (HOLD_S if have.get("tag") else 0.0)
+        while True:
+            data = self.server.follower.state(have)
+            if data["tag"] != have.get("tag") or time.monotonic() >= deadline or self.server.closing.is_set():
+                return data
+            self.server.closing.wait(HOLD_POLL_S)
 
 
 def _finite(data):
@@ -137,6 +169,7 @@ class _Server(ThreadingHTTPServer):
         self.socket = sock
         self.follower = watched
         self.token = token
+        self.closing = threading.Event()
 
 
 def serve(sock, watched, token, parent=None):
@@ -152,6 +185,7 @@ def serve(sock, watched, token, parent=None):
     try:
         server.serve_forever(poll_interval=0.2)
     finally:
+        server.closing.set()
         server.follower.close()
         server.server_close()
 
@@ -185,6 +219,7 @@ def stop(child):
 if __name__ == "__main__":
     fd, parent, kind, source = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4]
     token = sys.stdin.readline().strip() or None
+    yield_cpu()
     try:
         serve(socket.socket(fileno=fd), follower(source, kind), token, parent)
     except KeyboardInterrupt:
