@@ -146,13 +146,13 @@ class LogTail:
         return True
 
 
-def _writer_alive(run_dir):
-    """Whether the run's writer lock names a live process (another host's: assumed alive)."""
+def _writer_alive(lock):
+    """Whether a writer's lock file names a live process (another host's: assumed alive)."""
     try:
-        with open(os.path.join(run_dir, LOCK), encoding="utf-8") as f:
+        with open(lock, encoding="utf-8") as f:
             holder = json.load(f)
     except (OSError, ValueError):
-        return os.path.exists(os.path.join(run_dir, LOCK))  # just created, not yet written
+        return os.path.exists(lock)  # just created, not yet written
     if not isinstance(holder, dict) or not isinstance(holder.get("pid"), int):
         return False
     if holder.get("host") != socket.gethostname():
@@ -245,7 +245,7 @@ class RunFollower:
                 resume_command(self.run_dir, self.config))}
         elif state == "failed":
             self.status = {"state": "failed", "text": "failed: {}".format(error)}
-        elif _writer_alive(self.run_dir):
+        elif _writer_alive(os.path.join(self.run_dir, LOCK)):
             self.status = {"state": "running", "text": "running"}
         else:
             self.status = {"state": "interrupted", "text": "stopped without finishing (its process is gone; "
@@ -363,6 +363,11 @@ class RunFollower:
                 self._run = None
 
 
+STATES = ("queued", "running", "complete", "failed", "stopped")
+"""A sweep's run: not started yet, training (its episodes so far), finished, failed, or left
+unfinished by a sweep that is gone (killed)."""
+
+
 class SweepFollower:
     """The live view of a results database: every run's state, a curve per group."""
 
@@ -404,24 +409,23 @@ class SweepFollower:
             return "waiting for the results database {}".format(self.db_path)
         runs = conn.execute(
             "SELECT r.id, r.task, r.agent, r.seed, r.config, r.run_dir, r.status, r.error, r.started, "
-            "(SELECT COUNT(*) FROM episodes e WHERE e.run_id = r.id) FROM runs r ORDER BY r.id").fetchall()
-        signature = tuple((r[0], r[6], r[8], r[9]) for r in runs)
+            "(SELECT COUNT(*) FROM episodes e WHERE e.run_id = r.id), r.config_hash FROM runs r "
+            "ORDER BY r.id").fetchall()
+        queued = []
+        if conn.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'queued'").fetchone():
+            queued = conn.execute("SELECT config_hash, task, agent, seed, config FROM queued ORDER BY rowid").fetchall()
+        sweeping = _writer_alive(self.db_path + ".lock")
+        signature = (tuple((r[0], r[6], r[8], r[9]) for r in runs), tuple(q[0] for q in queued), sweeping)
         if signature == self._signature:
             return None
-        from ..runs.config import RunConfig
-        from ..tasks import task_spec
-
-        for rid, task, agent, seed, config, run_dir, status, error, started, count in runs:
+        for rid, task, agent, seed, config, run_dir, status, error, started, count, job_hash in runs:
+            if status == "running" and job_hash and not sweeping:
+                status, error = "stopped", "its sweep is gone (run the sweep again to run it)"
             sig = (status, started, count)
             known = self._runs.get(rid)
             if known is not None and known["sig"] == sig:
                 continue
-            try:
-                cfg = RunConfig.from_dict(json.loads(config))
-                spec = task_spec(cfg.task)
-                label = settings_label(cfg, seed=False)
-            except (ValueError, TypeError, KeyError):
-                cfg, spec, label = None, None, "{} {} (its configuration is unreadable)".format(task, agent)
+            cfg, spec, label = _read_config(task, agent, config)
             rows = []
             if spec is not None:
                 query = ("SELECT episode, mode, return, steps, metrics FROM episodes WHERE run_id = ? "
@@ -438,16 +442,25 @@ class SweepFollower:
                 "error": error, "run_dir": run_dir, "episodes": sum(1 for r in rows if r[1] == "train"),
                 "last_return": next((r[2] for r in reversed(rows) if r[1] == "train"), None),
                 "figure": spec.test_label if spec else None}}
+        waiting = []
+        for job_hash, task, agent, seed, config in queued:
+            _, spec, label = _read_config(task, agent, config)
+            waiting.append({"id": None, "task": task, "agent": agent, "seed": seed, "group": label,
+                            "status": "queued" if sweeping else "stopped",
+                            "error": None if sweeping else "its sweep is gone before it started",
+                            "run_dir": None, "episodes": 0, "last_return": None,
+                            "figure": spec.test_label if spec else None})
         self._signature = signature
         self.version += 1
-        self._payload = {"runs": [v["run"] for _, v in sorted(self._runs.items())], "groups": self._groups()}
+        self._payload = {"runs": [v["run"] for _, v in sorted(self._runs.items())] + waiting,
+                         "groups": self._groups(waiting)}
         return None
 
-    def _groups(self):
+    def _groups(self, waiting):
         """Per group of settings (every seed): the mean training return and mean test
         figure by episode, over the runs that reached it."""
         groups = {}
-        for _, v in sorted(self._runs.items()):
+        for v in [v for _, v in sorted(self._runs.items())] + [{"run": w, "rows": []} for w in waiting]:
             groups.setdefault(v["run"]["group"], []).append(v)
         out = []
         for name, members in groups.items():
@@ -460,7 +473,7 @@ class SweepFollower:
                         test.setdefault(episode, []).append(figure)
             out.append({"name": name, "runs": len(members), "figure": members[0]["run"]["figure"],
                         "states": {s: sum(1 for v in members if v["run"]["status"] == s)
-                                   for s in ("running", "complete", "failed")},
+                                   for s in STATES},
                         "train": [[e, sum(r) / len(r)] for e, r in sorted(train.items())],
                         "test": [[e, sum(r) / len(r)] for e, r in sorted(test.items())]})
         return out
@@ -479,6 +492,19 @@ class SweepFollower:
             if self._conn is not None:
                 self._conn.close()
                 self._conn = None
+
+
+def _read_config(task, agent, config):
+    """(RunConfig, TaskSpec, group label) of a database row's configuration; (None, None,
+    a label saying so) when it is not one brickrl can read."""
+    from ..runs.config import RunConfig
+    from ..tasks import task_spec
+
+    try:
+        cfg = RunConfig.from_dict(json.loads(config))
+        return cfg, task_spec(cfg.task), settings_label(cfg, seed=False)
+    except (ValueError, TypeError, KeyError, AttributeError):
+        return None, None, "{} {} (its configuration is unreadable)".format(task, agent)
 
 
 def follower(source, kind=None):

@@ -4,6 +4,7 @@
 "use strict";
 const GAP_MS = 1000;          // between answers: at most one redraw a second while a run trains
 const HIDDEN_GAP_MS = 10000;  // a page nobody sees (another tab, a minimised window) asks rarely
+const STATES = ["complete", "running", "queued", "failed", "stopped"];
 const COLORS = ["#2a9d3a", "#1f6fd1", "#e07b00", "#8e44ad", "#c0392b", "#16a085", "#7f8c8d", "#d4ac0d"];
 const $ = id => document.getElementById(id);
 const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null, tag: null};
@@ -197,21 +198,28 @@ function showSweep(d) {
   if (d.version === have.version || !d.runs) return;
   have.version = d.version;
   const groups = d.groups, color = k => COLORS[k % COLORS.length];
-  legend("group-legend", groups.map((g, k) => [g.name + " (" + g.runs + " runs: " + g.states.complete + " complete, " +
-                                                 g.states.running + " running, " + g.states.failed + " failed)", color(k)]));
+  legend("group-legend", groups.map((g, k) => [g.name + " (" + g.runs + " runs: " + counts(g.states) + ")", color(k)]));
   plot($("group-return"), "mean training return per episode", groups.map((g, k) => ({points: g.train, color: color(k)})));
   plot($("group-figure"), "mean greedy test figure (" + [...new Set(groups.map(g => g.figure))].join(", ") + ")",
        groups.map((g, k) => ({points: g.test, color: color(k), dots: true})));
   $("runs").replaceChildren(...d.runs.map(r => {
     const tr = el("tr");
-    tr.append(el("td", r.id), el("td", r.group), el("td", r.seed), el("td", r.status, r.status), el("td", r.episodes),
+    tr.append(el("td", r.id === null ? "-" : r.id), el("td", r.group), el("td", r.seed), el("td", r.status, r.status), el("td", r.episodes),
               el("td", r.last_return === null ? "-" : fmt(r.last_return)), el("td", r.error || r.run_dir || ""));
     return tr;
   }));
-  const n = s => d.runs.filter(r => r.status === s).length;
-  text("progress", d.runs.length + " runs: " + n("complete") + " complete, " + n("running") + " running, " + n("failed") + " failed");
-  const state = n("running") ? "running" : n("failed") ? "failed" : d.runs.length ? "finished" : "waiting";
-  status({state: state, text: d.runs.length ? (n("running") ? "running" : "no run running") : "waiting for runs"});
+  const n = {};
+  for (const s of STATES) n[s] = d.runs.filter(r => r.status === s).length;
+  text("progress", d.runs.length + " runs: " + counts(n));
+  const busy = n.running + n.queued;
+  const state = busy ? "running" : n.failed || n.stopped ? "failed" : d.runs.length ? "finished" : "waiting";
+  status({state: state, text: d.runs.length ? (busy ? "running" : "no run running") : "waiting for runs"});
+}
+
+// "2 complete, 1 running, 3 queued": the states a sweep's runs are in, those with none left out
+// (but complete and running, always said).
+function counts(n) {
+  return STATES.filter(s => n[s] || s === "complete" || s === "running").map(s => n[s] + " " + s).join(", ");
 }
 
 function status(s) {

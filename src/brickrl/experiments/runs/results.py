@@ -9,7 +9,9 @@ raises becomes ``failed`` with its error, so nothing half-done looks complete. E
 rows come in batches (the trainer commits them at its store saves, ``trainer.SAVE_STEPS``),
 one transaction each: the run directory's log is the record a resumed run starts from,
 and the database is its copy, rewritten from the log on resume. A sweep's run has the
-hash of its configuration (``config_hash``), so that a sweep run again finds it.
+hash of its configuration (``config_hash``), so that a sweep run again finds it. While
+a sweep runs, the runs it has yet to start are listed in ``queued`` (for its live page),
+each removed as it starts, all when the sweep ends.
 """
 
 import contextlib
@@ -40,6 +42,13 @@ CREATE TABLE IF NOT EXISTS episodes (
     steps INTEGER NOT NULL,
     metrics TEXT NOT NULL,
     PRIMARY KEY (run_id, episode, mode)
+);
+CREATE TABLE IF NOT EXISTS queued (
+    config_hash TEXT PRIMARY KEY,
+    task TEXT NOT NULL,
+    agent TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    config TEXT NOT NULL
 );
 """
 
@@ -108,6 +117,8 @@ class ResultsDB:
             if row is None and run_dir:
                 row = c.execute("SELECT id FROM runs WHERE run_dir = ?", (run_dir,)).fetchone()
             values = (task, agent, seed, json.dumps(config, sort_keys=True), time.time(), run_dir, config_hash)
+            if config_hash:
+                c.execute("DELETE FROM queued WHERE config_hash = ?", (config_hash,))
             if row is None:
                 return c.execute("INSERT INTO runs (task, agent, seed, config, started, run_dir, config_hash, status) "
                                  "VALUES (?, ?, ?, ?, ?, ?, ?, 'running')", values).lastrowid
@@ -148,6 +159,21 @@ class ResultsDB:
                       (time.time(), str(error), run_id))
 
         self._write(body)
+
+    def queue_runs(self, runs):
+        """List the runs a sweep is about to start, ``(task, agent, seed, config, config_hash)``
+        tuples, in place of any list an earlier sweep left."""
+
+        def body(c):
+            c.execute("DELETE FROM queued")
+            c.executemany("INSERT OR REPLACE INTO queued (task, agent, seed, config, config_hash) "
+                          "VALUES (?, ?, ?, ?, ?)", [(t, a, s, json.dumps(x, sort_keys=True), h) for t, a, s, x, h in runs])
+
+        self._write(body)
+
+    def clear_queue(self):
+        """The sweep has ended: the runs it did not start are no longer queued."""
+        self._write(lambda c: c.execute("DELETE FROM queued"))
 
     def runs(self, status=None):
         """All runs as dicts (config and summary decoded), oldest first."""

@@ -30,6 +30,12 @@ same database skips the runs already complete (saying so) and runs again, or wit
 ``--out`` resumes from their directories, the ones left incomplete. One sweep at a
 time writes a database (``lock.py``).
 
+While a sweep runs, its live page (``brickrl watch DB``) reads every run's state from the
+database: the runs not yet started are listed as queued (``ResultsDB.queue_runs``), and
+a local worker reports each episode as it ends (``_Live``), which the client writes as
+the run's episodes so far at most every ``LIVE_S``; the run's record replaces them when
+it ends. Dask workers report nothing until a run ends.
+
 Faults: a Dask worker lost for good (Dask's ``KilledWorker``, after its retries) stops
 the sweep with one line naming it and what the database keeps (the runs finished
 before; a sweep run again runs the rest); a cluster without workers is said to be
@@ -61,6 +67,8 @@ except ImportError:  # Python 3.10
 
 PARENT_POLL_S = 0.5
 """How often a local worker checks that the sweep that started it still lives."""
+LIVE_S = 0.5
+"""How often the client writes the episodes its local workers reported."""
 IDLE_SAY_S = 5.0
 """How long a Dask sweep waits with no worker before saying so."""
 SPEC_KEYS = ("seeds", "run")
@@ -200,6 +208,65 @@ def _unpack(files, folder):
             f.write(data)
 
 
+_live = None
+"""Where this process's runs report their episodes as they end: a local worker's queue to
+the client (``_start_worker``), the client's ``_Live`` for a run it plays itself, or None."""
+
+
+class _Live:
+    """The client's side of the runs' reports: each run shows as running with its episodes
+    so far, written at most every LIVE_S (a report of a run already recorded is dropped)."""
+
+    def __init__(self, db, jobs):
+        self.db, self.jobs = db, {job.hash: job for job in jobs}
+        self.ids, self.rows, self.ended, self.written = {}, {}, set(), 0.0
+
+    def put(self, report):
+        """Keep one report, ``(hash, rows)`` (None: the run has started)."""
+        job_hash, rows = report
+        if job_hash not in self.ended and job_hash in self.jobs:
+            self.rows.setdefault(job_hash, []).extend(rows or ())
+        if time.time() - self.written >= LIVE_S:
+            self.write()
+
+    def write(self):
+        for job_hash, rows in self.rows.items():
+            if job_hash not in self.ids:
+                c = self.jobs[job_hash].config
+                self.ids[job_hash] = self.db.start_run(c.task, c.agent, c.seed, c.to_dict(), None, job_hash)
+            if rows:
+                self.db.add_episodes(self.ids[job_hash], [tuple(r) for r in rows])
+        self.rows, self.written = {}, time.time()
+
+    def drain(self, reports):
+        """Keep what a queue of reports holds now."""
+        import queue
+
+        while True:
+            try:
+                self.put(reports.get_nowait())
+            except queue.Empty:
+                return
+
+    def end(self, job_hash):
+        """The run is being recorded: what it reports from now on is not written."""
+        self.ended.add(job_hash)
+        self.rows.pop(job_hash, None)
+
+    def abandon(self):
+        """The sweep stops: a run started and not recorded is failed, so that nothing looks running."""
+        for job_hash, run_id in self.ids.items():
+            if job_hash not in self.ended:
+                self.db.fail_run(run_id, "interrupted: the sweep stopped before this run ended (run the sweep "
+                                         "again to run it)")
+                self.ended.add(job_hash)
+
+
+def _report(job_hash, rows):
+    if _live is not None:
+        _live.put((job_hash, None if rows is None else [list(r) for r in rows]))
+
+
 def run_job(job):
     """One run in a worker, in a temporary folder of its own: returns {"hash", "config",
     "summary" or "error", "rows", "files" (the run directory, if kept) and "notes"}.
@@ -218,18 +285,23 @@ def run_job(job):
         run_dir = os.path.join(tmp, "run") if job["keep"] else None
         resume = bool(job.get("files"))
         recorder = Recorder()
+        _report(job["hash"], None)
+
+        def on_rows(rows):
+            _report(job["hash"], rows)
+
         try:
             if resume:
                 _unpack(job["files"], run_dir)
                 try:
                     summary = train(config, run_dir, recorder, resume=True, show_progress=False, reward_code=code,
-                                    say=out["notes"].append)
+                                    say=out["notes"].append, on_rows=on_rows)
                 except ValueError as e:
                     out["notes"].append("could not resume ({}); run again from the start".format(e))
                     shutil.rmtree(run_dir)
                     resume = False
             if not resume:
-                summary = train(config, run_dir, recorder, show_progress=False, reward_code=code)
+                summary = train(config, run_dir, recorder, show_progress=False, reward_code=code, on_rows=on_rows)
             out["summary"] = summary
         except Exception as e:
             out["error"] = "{}: {}".format(type(e).__name__, e)
@@ -346,11 +418,15 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
         if resumed:
             say("{} incomplete runs resume from their directories in {}".format(resumed, out_dir))
         by_hash = {j.hash: j for j, _ in todo}
+        db.queue_runs([(j.config.task, j.config.agent, j.config.seed, j.config.to_dict(), j.hash) for j, _ in todo])
+        stack.callback(db.clear_queue)
+        live = _Live(db, by_hash.values())
         done = 0
         with runs_progress(label, len(jobs), skipped) as bar:
             try:
-                for unit in _execute(_units([data for _, data in todo]), workers, scheduler, say):
+                for unit in _execute(_units([data for _, data in todo]), workers, scheduler, say, live):
                     for result in unit:
+                        live.end(result["hash"])
                         _record(db, result, out_dir, by_hash[result["hash"]])
                         if on_run is not None:
                             on_run(by_hash[result["hash"]].config, result["hash"],
@@ -361,6 +437,8 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
             except WorkerLost as e:
                 raise WorkerLost("{}; kept: {} of the {} runs to do, finished before, in {} (run the sweep again to "
                                  "run the rest)".format(e, done, len(todo), db_path)) from None
+            finally:
+                live.abandon()
         summaries = {r["config_hash"]: r["summary"] for r in db.runs(status="complete")}
         for result in results.values():
             if result.get("skipped"):
@@ -394,9 +472,12 @@ class WorkerLost(RuntimeError):
     """A Dask worker was lost for good while running a sweep's unit."""
 
 
-def _watch_parent(parent):
-    """A local worker's start: a thread that ends the worker once ``parent`` (the sweep's
-    process) is gone, however it went (a SIGKILL runs no clean-up of its own)."""
+def _start_worker(parent, reports):
+    """A local worker's start: its runs report to the client on ``reports`` (a queue), and
+    a thread ends the worker once ``parent`` (the sweep's process) is gone, however it went
+    (a SIGKILL runs no clean-up of its own)."""
+    global _live
+    _live = reports
 
     def watch():
         while os.getppid() == parent:
@@ -406,8 +487,10 @@ def _watch_parent(parent):
     threading.Thread(target=watch, daemon=True).start()
 
 
-def _execute(units, workers, scheduler, say=None):
-    """The results of each unit (``_units``) as it finishes: inline, on local processes or on Dask."""
+def _execute(units, workers, scheduler, say=None, live=None):
+    """The results of each unit (``_units``) as it finishes: inline, on local processes or
+    on Dask; the local runs' reports of their episodes go to ``live`` (a ``_Live``)."""
+    global _live
     if not units:
         return
     if scheduler is not None:
@@ -418,15 +501,26 @@ def _execute(units, workers, scheduler, say=None):
 
     workers = min(len(units), workers or os.cpu_count() or 1)
     if workers == 1:
-        for unit in units:
-            yield _work(unit)
+        _live = live
+        try:
+            for unit in units:
+                yield _work(unit)
+        finally:
+            _live = None
         return
     context = multiprocessing.get_context("spawn")
-    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=_watch_parent,
-                                                  initargs=(os.getpid(),))
+    reports = context.Queue()
+    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
+                                                  initargs=(os.getpid(), reports if live is not None else None))
     try:
-        for future in concurrent.futures.as_completed([pool.submit(_work, unit) for unit in units]):
-            yield future.result()
+        pending = {pool.submit(_work, unit) for unit in units}
+        while pending:
+            done, pending = concurrent.futures.wait(pending, LIVE_S, concurrent.futures.FIRST_COMPLETED)
+            if live is not None:
+                live.drain(reports)
+                live.write()
+            for future in done:
+                yield future.result()
     except BaseException:
         # Interrupted (Ctrl-C, an error): the workers' runs are dropped, not waited for.
         pool.shutdown(wait=False, cancel_futures=True)
