@@ -168,6 +168,88 @@ def test_a_sweeps_runs_and_a_curve_per_group(tmp_path):
     assert "runs" not in f.state({"version": state["version"]})
 
 
+SLOW_REWARD = """import time
+
+
+def reward(obs, action, next_obs):
+    time.sleep(0.0005)  # a run of a few seconds: long enough to be seen running
+    return 1.0 if min(next_obs) < 0.0 else 0.0
+"""
+
+
+def _slow_sweep(tmp_path, runs_per_group=2):
+    (tmp_path / "slow.py").write_text(SLOW_REWARD)
+    spec = tmp_path / "spec.toml"
+    spec.write_text('task = "line-follow"\nepisodes = 30\nseeds = {}\nengine = "scalar"\nreward = "slow.py:reward"\n'
+                    'task_params = {{ max_steps = 150 }}\n[[run]]\nagent = "linear-sarsa"\n'
+                    'params = {{ alpha = [0.05, 0.1] }}\n'.format(runs_per_group))
+    return spec
+
+
+def _sweep_states(f):
+    state = f.state({})
+    return [(r["status"], r["episodes"]) for r in state.get("runs", [])], state
+
+
+def test_a_sweeps_runs_show_queued_running_with_their_episodes_then_complete(tmp_path):
+    """A real ``brickrl sweep`` (one worker: its runs played in its own process), followed as it runs."""
+    spec = _slow_sweep(tmp_path)
+    db = tmp_path / "results.db"
+    sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                             cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    f = SweepFollower(str(db))
+    seen = set()
+    while sweep.poll() is None:
+        runs, _ = _sweep_states(f)
+        seen.update(runs)
+        time.sleep(0.05)
+    assert sweep.returncode == 0, sweep.stderr.read()
+    runs, state = _sweep_states(f)
+    assert runs == [("complete", 30)] * 4 and state["error"] is None
+    assert ("queued", 0) in seen and any(s == "running" and 0 < n < 30 for s, n in seen), seen
+    assert all(g["states"] == {"queued": 0, "running": 0, "complete": 2, "failed": 0, "stopped": 0}
+               for g in state["groups"])
+    # Seen from the database: nothing is left queued once the sweep ends.
+    from brickrl.experiments.runs.results import ResultsDB
+
+    conn = ResultsDB(str(db)).conn
+    assert conn.execute("SELECT COUNT(*) FROM queued").fetchone() == (0,)
+
+
+@pytest.mark.parametrize("stop", ["SIGINT", "SIGKILL"])
+def test_a_sweep_stopped_midway_leaves_no_run_looking_running(tmp_path, stop):
+    """Ctrl-C: the run it was playing is failed as interrupted; killed: the page says its sweep is gone."""
+    import signal
+
+    spec = _slow_sweep(tmp_path, runs_per_group=1)
+    db = tmp_path / "results.db"
+    sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                             cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    f = SweepFollower(str(db))
+    deadline = time.time() + 60
+    while time.time() < deadline and sweep.poll() is None:
+        runs, _ = _sweep_states(f)
+        if runs and runs[0][0] == "running" and runs[0][1] >= 3:
+            break
+        time.sleep(0.05)
+    assert runs[0][0] == "running" and runs[1] == ("queued", 0), runs
+    sweep.send_signal(getattr(signal, stop))
+    sweep.wait(60)
+    time.sleep(0.3)
+    runs, state = _sweep_states(f)
+    if stop == "SIGINT":
+        assert [s for s, _ in runs] == ["failed"] and state["runs"][0]["error"].startswith("interrupted"), runs
+    else:
+        assert [s for s, _ in runs] == ["stopped", "stopped"], runs
+        assert "its sweep is gone" in state["runs"][0]["error"] and runs[0][1] >= 3
+    # Run again, the sweep plays both runs whole.
+    again = subprocess.run([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                           cwd=tmp_path, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr
+    time.sleep(0.3)
+    assert _sweep_states(f)[0] == [("complete", 30)] * 2
+
+
 def _get(url):
     try:
         with urllib.request.urlopen(url, timeout=10) as response:

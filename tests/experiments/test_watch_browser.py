@@ -182,25 +182,95 @@ def test_one_page_follows_a_run_resumed_interrupted_and_resumed_again(tmp_path, 
         _stop(train)
 
 
-def test_a_sweeps_page_lists_its_runs_and_groups_with_a_hostile_folder(tmp_path, chromium):
+RUN_STATES = """[...document.querySelectorAll("#runs tr")].map(tr => {
+  const td = tr.querySelectorAll("td"); return [td[3].textContent, Number(td[4].textContent)]; })"""
+
+
+def test_a_sweeps_page_shows_its_runs_queued_running_and_complete_with_a_hostile_folder(tmp_path, chromium):
+    """A real ``brickrl sweep --watch`` on two local workers: the page's table shows runs
+    waiting their turn, runs training with their episodes so far, then every run complete."""
+    (tmp_path / "slow.py").write_text(SLOW_REWARD)
     spec = tmp_path / "spec.toml"
-    spec.write_text('task = "beacon"\nepisodes = 3\nseeds = 2\nengine = "scalar"\n'
-                    '[[run]]\nagent = "q-learning"\nparams = { alpha = [0.1, 0.5] }\n')
+    spec.write_text('task = "line-follow"\nepisodes = 30\nseeds = 2\nengine = "scalar"\nreward = "slow.py:reward"\n'
+                    'task_params = { max_steps = 150 }\n'
+                    '[[run]]\nagent = "linear-sarsa"\nparams = { alpha = [0.05, 0.1] }\n')
     out = tmp_path / HOSTILE
     db = tmp_path / "results.db"
-    sweep = _brickrl("sweep", spec, "--db", db, "--out", out, "--workers", 1, "--watch")
+    sweep = _brickrl("sweep", spec, "--db", db, "--out", out, "--workers", 2, "--watch", cwd=tmp_path)
     try:
         browser = _open(chromium, _address(sweep, "Watch the learning at"))
-        browser.wait_for("[...document.querySelectorAll('#runs td.complete')].length === 4", timeout=120)
+        seen = set()
+        deadline = time.time() + 180
+        while time.time() < deadline:
+            states = browser.evaluate(RUN_STATES)
+            seen.update(map(tuple, states))
+            if len(states) == 4 and all(s == "complete" for s, _ in states):
+                break
+            time.sleep(0.1)
+        assert sorted(map(tuple, states)) == [("complete", 30)] * 4, seen
+        assert ("queued", 0) in seen and any(s == "running" and 0 < n < 30 for s, n in seen), seen
         page = _page(browser)
         _no_injection(page)
         assert sum(1 for cell in page["cells"] if cell.startswith(str(out))) == 4
         legend = browser.evaluate("[...document.querySelectorAll('#group-legend span')].map(s => s.textContent)")
-        assert sorted(legend) == ["beacon q-learning alpha=0.1 (2 runs: 2 complete, 0 running, 0 failed)",
-                                  "beacon q-learning alpha=0.5 (2 runs: 2 complete, 0 running, 0 failed)"]
+        assert sorted(legend) == [
+            "line-follow linear-sarsa reward=slow.py:reward alpha={} task.max_steps=150 (2 runs: 2 complete, "
+            "0 running)".format(a) for a in ("0.05", "0.1")]
         assert _stop(sweep) == 0, sweep.stderr.read()
     finally:
         _stop(sweep)
+
+
+def test_a_robot_runs_page_shows_its_readings_and_actions_with_hostile_names_as_text(tmp_path, chromium):
+    """``brickrl train --robot remote:...`` against ``brickrl serve --sim`` (the brick's
+    server on a simulator), watched: no mat, the last episode's sensor readings and actions."""
+    import socket
+
+    from brickrl.sim import LineFollowSim
+
+    token = "watch-token-123"
+    env = dict(os.environ, BRICKRL_TOKEN=token)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    folder = tmp_path / HOSTILE
+    folder.mkdir()
+    cal = folder / "cal.json"
+    cal.write_text(json.dumps(LineFollowSim().calibration.to_dict()))
+    server = _brickrl("serve", "--sim", "line-follow", "--host", "127.0.0.1", "--port", port, env=env)
+    train = None
+    try:
+        assert "serving" in server.stdout.readline()
+        train = _brickrl("train", "line-follow", "--agent", "linear-sarsa", "--episodes", 3, "--robot",
+                         "remote:127.0.0.1:{}".format(port), "--out", folder / "robot", "--param",
+                         "task.calibration={}".format(cal), "--param", "task.max_steps=120", "--watch", env=env)
+        browser = _open(chromium, _address(train, "Watch the learning at"))
+        _status(browser, "finished", timeout=120)
+        browser.wait_for("document.getElementById('episode-title').textContent.includes('test 3')", 30)
+        page = _page(browser)
+        _no_injection(page)
+        assert HOSTILE in page["title"] and "robot=remote:127.0.0.1:{}".format(port) in page["title"]
+        assert page["source"] == str(folder / "robot") and page["state"]["rows"] == 6
+        shown = browser.evaluate("""(() => {
+          const charts = [...document.querySelectorAll("#charts > div")].map(d => {
+            const c = d.querySelector("canvas"), px = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+            let ink = 0; for (let i = 3; i < px.length; i += 4) if (px[i] > 0) ink++;
+            return [d.querySelector(".sub").textContent, ink]; });
+          return {charts: charts, mat: document.getElementById("mat").hidden,
+                  actions: [...document.querySelectorAll("#actions span")].map(s => s.textContent),
+                  sub: document.getElementById("episode-sub").textContent}; })()""")
+        labels = [label for label, _ in shown["charts"]]
+        assert shown["mat"] is True and labels[:3] == ["sensors: left, right", "action",
+                                                       "return (cumulative reward)"], shown
+        assert all(ink > 100 for _, ink in shown["charts"][:3]), shown  # each is drawn
+        assert not any(label.startswith("truth") for label in labels)  # a robot has no truth to show
+        assert len(shown["actions"]) >= 2 and "steps" in shown["sub"], shown
+        assert page["state"]["errors"] == [] and not [line for line in browser.console if "exception" in line]
+        assert _stop(train) == 0, train.stderr.read()
+    finally:
+        _stop(train)
+        server.terminate()
+        server.wait(10)
 
 
 def test_hostile_run_files_and_database_rows_show_as_text(tmp_path, chromium):
@@ -239,9 +309,9 @@ def test_hostile_run_files_and_database_rows_show_as_text(tmp_path, chromium):
         watch = _brickrl("watch", source)
         try:
             browser = _open(chromium, _address(watch, "Watching"))
-            browser.wait_for("JSON.parse(document.getElementById('state').value || '{}').updates >= 3")
+            _status(browser, ready)
             page = _page(browser)
-            assert page["status"].startswith(ready) and shown(page), page
+            assert shown(page), page
             _no_injection(page)
             assert page["state"]["errors"] == [], page
         finally:
