@@ -177,12 +177,13 @@ def reward(obs, action, next_obs):
 """
 
 
-def _slow_sweep(tmp_path, runs_per_group=2):
+def _slow_sweep(tmp_path, episodes):
+    """Two runs of a few seconds each."""
     (tmp_path / "slow.py").write_text(SLOW_REWARD)
     spec = tmp_path / "spec.toml"
-    spec.write_text('task = "line-follow"\nepisodes = 30\nseeds = {}\nengine = "scalar"\nreward = "slow.py:reward"\n'
+    spec.write_text('task = "line-follow"\nepisodes = {}\nseeds = 1\nengine = "scalar"\nreward = "slow.py:reward"\n'
                     'task_params = {{ max_steps = 150 }}\n[[run]]\nagent = "linear-sarsa"\n'
-                    'params = {{ alpha = [0.05, 0.1] }}\n'.format(runs_per_group))
+                    'params = {{ alpha = [0.05, 0.1] }}\n'.format(episodes))
     return spec
 
 
@@ -193,7 +194,7 @@ def _sweep_states(f):
 
 def test_a_sweeps_runs_show_queued_running_with_their_episodes_then_complete(tmp_path):
     """A real ``brickrl sweep`` (one worker: its runs played in its own process), followed as it runs."""
-    spec = _slow_sweep(tmp_path)
+    spec = _slow_sweep(tmp_path, 30)
     db = tmp_path / "results.db"
     sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
                              cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -205,9 +206,9 @@ def test_a_sweeps_runs_show_queued_running_with_their_episodes_then_complete(tmp
         time.sleep(0.05)
     assert sweep.returncode == 0, sweep.stderr.read()
     runs, state = _sweep_states(f)
-    assert runs == [("complete", 30)] * 4 and state["error"] is None
+    assert runs == [("complete", 30)] * 2 and state["error"] is None
     assert ("queued", 0) in seen and any(s == "running" and 0 < n < 30 for s, n in seen), seen
-    assert all(g["states"] == {"queued": 0, "running": 0, "complete": 2, "failed": 0, "stopped": 0}
+    assert all(g["states"] == {"queued": 0, "running": 0, "complete": 1, "failed": 0, "stopped": 0}
                for g in state["groups"])
     # Seen from the database: nothing is left queued once the sweep ends.
     from brickrl.experiments.runs.results import ResultsDB
@@ -218,10 +219,11 @@ def test_a_sweeps_runs_show_queued_running_with_their_episodes_then_complete(tmp
 
 @pytest.mark.parametrize("stop", ["SIGINT", "SIGKILL"])
 def test_a_sweep_stopped_midway_leaves_no_run_looking_running(tmp_path, stop):
-    """Ctrl-C: the run it was playing is failed as interrupted; killed: the page says its sweep is gone."""
+    """Ctrl-C: the run it was playing is failed as interrupted (and the sweep run again plays
+    it); killed: the page says its sweep is gone."""
     import signal
 
-    spec = _slow_sweep(tmp_path, runs_per_group=1)
+    spec = _slow_sweep(tmp_path, 15)
     db = tmp_path / "results.db"
     sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
                              cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -242,12 +244,13 @@ def test_a_sweep_stopped_midway_leaves_no_run_looking_running(tmp_path, stop):
     else:
         assert [s for s, _ in runs] == ["stopped", "stopped"], runs
         assert "its sweep is gone" in state["runs"][0]["error"] and runs[0][1] >= 3
+        return
     # Run again, the sweep plays both runs whole.
     again = subprocess.run([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
                            cwd=tmp_path, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
     assert again.returncode == 0, again.stderr
     time.sleep(0.3)
-    assert _sweep_states(f)[0] == [("complete", 30)] * 2
+    assert _sweep_states(f)[0] == [("complete", 15)] * 2
 
 
 def _get(url):

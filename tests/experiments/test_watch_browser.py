@@ -299,13 +299,14 @@ def test_hostile_run_files_and_database_rows_show_as_text(tmp_path, chromium):
     db.fail_run(run_id, HOSTILE)
     good = db.start_run("beacon", "q-learning", 1, RunConfig("beacon", "q-learning", seed=1).to_dict(), HOSTILE)
     db.add_episodes(good, [(0, "train", 2.0, 5, {"arrived": HOSTILE, "crashed": False})])
+    db.queue_runs([(HOSTILE, HOSTILE, 3, {"task": HOSTILE, HOSTILE: HOSTILE}, HOSTILE)])  # its sweep is gone
     db.close()
     for source, ready, shown in (
             (run, "failed: ", lambda page: page["status"] == "failed: " + HOSTILE and HOSTILE in page["source"]),
             (damaged, "not a run brickrl can read", lambda page: '<img src=x onerror="window.pwned=1">' in
              browser.evaluate("document.getElementById('error').textContent")),
             (db_path, "running", lambda page: page["cells"].count(HOSTILE) == 2 and sum(
-                HOSTILE in cell for cell in page["cells"]) == 3)):
+                HOSTILE in cell for cell in page["cells"]) == 4 and "stopped" in page["cells"])):
         watch = _brickrl("watch", source)
         try:
             browser = _open(chromium, _address(watch, "Watching"))
