@@ -6,6 +6,7 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -266,8 +267,6 @@ def _serving(tmp_path, host):
     train(RunConfig("beacon", "q-learning", episodes=1), str(run), show_progress=False)
     sock = bind(host)
     token = new_token(host)
-    import threading
-
     thread = threading.Thread(target=serve, args=(sock, follower(str(run)), token), daemon=True)
     thread.start()
     return "http://{}:{}/".format(host, sock.getsockname()[1]), token
@@ -292,6 +291,38 @@ def test_another_address_needs_the_token(tmp_path):
     assert _get(base + token + "/")[0] == 200 and json.loads(_get(base + token + "/api/state")[2])["kind"] == "run"
     status, headers, _ = _get(base + token)
     assert status == 200  # redirected to the token's folder, where the page's relative addresses work
+
+
+def test_a_page_that_has_everything_is_answered_when_the_run_changes(tmp_path, monkeypatch):
+    from brickrl.experiments.report import watch_server
+
+    monkeypatch.setattr(watch_server, "HOLD_S", 3.0)
+    base, _ = _serving(tmp_path, "127.0.0.1")
+    first = json.loads(_get(base + "api/state")[2])  # no tag: answered at once
+    query = "api/state?gen={gen}&rows={rows_total}&trace={trace_key}&mat={mat_key}&flags=0&tag={tag}".format(**first)
+    asked = time.monotonic()
+    held = json.loads(_get(base + query)[2])  # nothing changed: held, then answered as it is
+    assert 2.9 <= time.monotonic() - asked and held["tag"] == first["tag"] and held["rows"] == []
+
+    def appended_after(delay_s, wait_ms):
+        def append():
+            time.sleep(delay_s)
+            with open(tmp_path / "run" / "episodes.jsonl", "a") as f:
+                f.write(_line(first["rows_total"] + len(appended)))
+            appended.append(time.monotonic())
+
+        thread = threading.Thread(target=append)
+        asked = time.monotonic()
+        thread.start()
+        answer = json.loads(_get(base + query.replace("tag=", "wait={}&tag=".format(wait_ms)))[2])
+        thread.join()
+        return answer, time.monotonic() - asked, time.monotonic() - appended[-1]
+
+    appended = []
+    answer, _, since_change = appended_after(0.5, 0)
+    assert answer["tag"] != first["tag"] and len(answer["rows"]) == 1 and since_change < 0.6
+    answer, waited, _ = appended_after(0.1, 1500)  # a change within the page's gap: answered at its end
+    assert len(answer["rows"]) == 2 and 1.5 <= waited < 2.5
 
 
 def test_user_mistakes_are_one_line(tmp_path):

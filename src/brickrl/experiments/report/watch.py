@@ -353,7 +353,7 @@ class RunFollower:
                         trace["data"] = dict(trace["data"], mat={k: v for k, v in mat.items() if k != "png"})
                     out["trace"] = trace
             out["tag"] = state_tag([out["status"], out["error"], out["gen"], out["bad_lines"], out["rows_total"],
-                                    out.get("trace_key"), out.get("mat_key"), len(self.flags), out["run"]])
+                                    out.get("trace_key"), len(self.flags), out["run"]])
             return out
 
     def close(self):

@@ -1,15 +1,17 @@
 // brickrl's live page: polls api/state (JSON) and draws with canvas. Every string from
 // the run is data, shown with textContent only: a run directory may be anyone's.
-// The page sends the tag of what it has; the server answers when something changed.
+// The page always has one question out, with the tag of what it has: the server answers
+// when something changed, but not sooner than `wait` ms (the gap since the last answer).
 "use strict";
-const GAP_MS = 1000;          // between answers: at most one redraw a second while a run trains
-const HIDDEN_GAP_MS = 10000;  // a page nobody sees (another tab, a minimised window) asks rarely
+const GAP_MS = {run: 1000, sweep: 500};  // at most one redraw a second while a run trains, two for a sweep
+const HIDDEN_GAP_MS = 10000;             // a page nobody sees (another tab, a minimised window): rarely
+const RETRY_MS = 1000;                   // the server cannot be reached: asked again this often
 const STATES = ["complete", "running", "queued", "failed", "stopped"];
 const COLORS = ["#2a9d3a", "#1f6fd1", "#e07b00", "#8e44ad", "#c0392b", "#16a085", "#7f8c8d", "#d4ac0d"];
 const $ = id => document.getElementById(id);
 const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null, tag: null};
 const rows = [];
-let kind = null, updates = 0, lastMs = null, errors = [], drawn = false, next = null;
+let kind = null, updates = 0, lastMs = null, errors = [], drawn = false, answered = -Infinity, asking = null;
 window.addEventListener("error", e => errors.push("error: " + e.message));
 
 // Written only when changed: an unchanged page costs the browser no layout or paint.
@@ -229,36 +231,43 @@ function status(s) {
 }
 
 async function poll() {
-  next = null;
+  const gap = document.hidden ? HIDDEN_GAP_MS : GAP_MS[kind] || GAP_MS.run;
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(have)) if (v !== null) q.set(k, v);
+  q.set("wait", Math.max(0, Math.round(gap - (performance.now() - answered))));
+  const ask = asking = new AbortController();
+  let retry = 0;
   try {
-    const q = new URLSearchParams();
-    for (const [k, v] of Object.entries(have)) if (v !== null) q.set(k, v);
-    const response = await fetch("api/state?" + q.toString(), {cache: "no-store"});
+    const response = await fetch("api/state?" + q.toString(), {cache: "no-store", signal: ask.signal});
     if (!response.ok) throw new Error("the server answered " + response.status);
-    const started = performance.now();  // the answer's reading and drawing, not its wait
     const d = await response.json();
+    const started = performance.now();  // the answer's drawing, not its wait
     kind = d.kind;
     text("source", d.source);
     text("error", d.error || (d.bad_lines ? d.bad_lines + " lines of the log are not episodes (skipped)" : ""));
     if (d.kind === "run") { status(d.status); showRun(d); } else showSweep(d);
     have.tag = d.tag;
     updates += 1;
-    lastMs = performance.now() - started;
+    answered = performance.now();
+    lastMs = answered - started;
   } catch (e) {
-    have.tag = null;  // asked again at once when the server is back
+    if (ask.signal.aborted) return;  // asked again instead (the page was shown again)
+    have.tag = null;  // answered at once when the server is back
+    retry = RETRY_MS;
     const last = $("status");
     if (!/server/.test(last.textContent)) status({state: last.className || "failed", text: last.textContent +
                                                    " (the watch server has stopped: " + e.message + ")"});
   }
+  asking = null;
   const report = JSON.stringify({kind: kind, rows: rows.length, gen: have.gen, status: $("status").textContent, updates: updates,
                                      version: have.version, trace: have.trace, errors: errors});
   if ($("state").value !== report) $("state").value = report;
   $("state").dataset.lastMs = lastMs;
-  next = setTimeout(poll, document.hidden ? HIDDEN_GAP_MS : GAP_MS);
+  setTimeout(poll, retry);
 }
 
 document.addEventListener("visibilitychange", () => {  // shown again: brought up to date at once
-  if (!document.hidden && next !== null) { clearTimeout(next); next = null; poll(); }
+  if (!document.hidden && asking) { asking.abort(); poll(); }
 });
 text("source", location.pathname);
 poll();

@@ -7,10 +7,12 @@ package: no build step, nothing fetched from the internet) and one JSON endpoint
 machine) every path starts with a random token, compared in constant time
 (``hmac.compare_digest``); a request without it gets 403.
 
-The page asks again as soon as it has drawn an answer (at most every second), sending
-the ``tag`` of what it has: the server holds the request until something changed (or
-``HOLD_S``), so a page whose run learns nothing new costs neither process a thing, and a
-finished episode reaches it within the follower's ``POLL_S`` of being read.
+The page asks again as soon as it has drawn an answer, sending the ``tag`` of what it
+has and how long to ``wait`` at least (what is left of its gap between two answers: one
+second for a run, half a second for a sweep): the server holds the request until
+something changed (or ``HOLD_S``), so a page whose run learns nothing new costs neither
+process a thing, one whose run trains fast is redrawn once per gap, and a change after a
+quiet spell reaches it within ``HOLD_POLL_S`` of being read.
 
 ``brickrl train --watch`` runs the server in a child process (``start``), so that
 reading traces and drawing the policy never takes the training process's time: the
@@ -99,7 +101,8 @@ class _Handler(BaseHTTPRequestHandler):
             have = {k: query[k][0] for k in ("gen", "rows", "trace", "mat", "flags", "version", "tag") if k in query}
             for k in ("gen", "rows", "flags", "version"):
                 have[k] = int(have[k]) if have.get(k, "").isdigit() else None
-            data = self._changed(have)
+            wait = query.get("wait", [""])[0]
+            data = self._changed(have, min(HOLD_S, int(wait) / 1000) if wait.isdigit() else 0.0)
             try:
                 body = json.dumps(data, separators=(",", ":"), allow_nan=False).encode()
             except ValueError:  # a number that JSON cannot hold (a reward of NaN): sent as null
@@ -112,14 +115,19 @@ class _Handler(BaseHTTPRequestHandler):
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
 
 
-    def _changed(self, have):
-        """The follower's answer to ``have``, once it differs from the page's ``tag`` (or HOLD_S passed)."""
-        deadline = time.monotonic() + (HOLD_S if have.get("tag") else 0.0)
+    def _changed(self, have, wait_s):
+        """The follower's answer to ``have`` once it differs from the page's ``tag``, but not
+        before ``wait_s``; as it is after HOLD_S (or at once for a page with no tag yet)."""
+        now = time.monotonic()
+        earliest, deadline = now + wait_s, now + (HOLD_S if have.get("tag") else 0.0)
         while True:
             data = self.server.follower.state(have)
-            if data["tag"] != have.get("tag") or time.monotonic() >= deadline or self.server.closing.is_set():
+            now = time.monotonic()
+            if now >= deadline or self.server.closing.is_set() or (
+                    data["tag"] != have.get("tag") and now >= earliest):
                 return data
-            self.server.closing.wait(HOLD_POLL_S)
+            pause = earliest - now if data["tag"] != have.get("tag") else HOLD_POLL_S
+            self.server.closing.wait(max(0.0, min(HOLD_POLL_S, pause)))
 
 
 def _finite(data):

@@ -49,6 +49,7 @@ import itertools
 import json
 import os
 import shutil
+import sqlite3
 import threading
 import time
 
@@ -217,8 +218,8 @@ class _Live:
     """The client's side of the runs' reports: each run shows as running with its episodes
     so far, written at most every LIVE_S (a report of a run already recorded is dropped)."""
 
-    def __init__(self, db, jobs):
-        self.db, self.jobs = db, {job.hash: job for job in jobs}
+    def __init__(self, db, jobs, out_dir):
+        self.db, self.jobs, self.out_dir = db, {job.hash: job for job in jobs}, out_dir
         self.ids, self.rows, self.ended, self.written = {}, {}, set(), 0.0
 
     def put(self, report):
@@ -232,8 +233,11 @@ class _Live:
     def write(self):
         for job_hash, rows in self.rows.items():
             if job_hash not in self.ids:
-                c = self.jobs[job_hash].config
-                self.ids[job_hash] = self.db.start_run(c.task, c.agent, c.seed, c.to_dict(), None, job_hash)
+                job = self.jobs[job_hash]
+                c = job.config
+                run_dir = os.path.join(self.out_dir, job.name()) if self.out_dir else None  # a resumed run's
+                run_dir = run_dir if run_dir and os.path.isdir(run_dir) else None
+                self.ids[job_hash] = self.db.start_run(c.task, c.agent, c.seed, c.to_dict(), run_dir, job_hash)
             if rows:
                 self.db.add_episodes(self.ids[job_hash], [tuple(r) for r in rows])
         self.rows, self.written = {}, time.time()
@@ -257,9 +261,10 @@ class _Live:
         """The sweep stops: a run started and not recorded is failed, so that nothing looks running."""
         for job_hash, run_id in self.ids.items():
             if job_hash not in self.ended:
-                self.db.fail_run(run_id, "interrupted: the sweep stopped before this run ended (run the sweep "
-                                         "again to run it)")
                 self.ended.add(job_hash)
+                with contextlib.suppress(sqlite3.Error):  # a database that failed: the sweep's own error stands
+                    self.db.fail_run(run_id, "interrupted: the sweep stopped before this run ended (run the "
+                                             "sweep again to run it)")
 
 
 def _report(job_hash, rows):
@@ -420,7 +425,7 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
         by_hash = {j.hash: j for j, _ in todo}
         db.queue_runs([(j.config.task, j.config.agent, j.config.seed, j.config.to_dict(), j.hash) for j, _ in todo])
         stack.callback(db.clear_queue)
-        live = _Live(db, by_hash.values())
+        live = _Live(db, by_hash.values(), out_dir)
         done = 0
         with runs_progress(label, len(jobs), skipped) as bar:
             try:
