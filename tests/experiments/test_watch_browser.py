@@ -317,3 +317,27 @@ def test_hostile_run_files_and_database_rows_show_as_text(tmp_path, chromium):
             assert page["state"]["errors"] == [], page
         finally:
             _stop(watch)
+
+
+def test_a_hidden_page_asks_rarely_and_at_once_when_shown_again(tmp_path, chromium):
+    from brickrl.experiments.runs.config import RunConfig
+    from brickrl.experiments.runs.trainer import train
+
+    run = tmp_path / "run"
+    train(RunConfig("beacon", "q-learning", episodes=2), str(run), show_progress=False)
+    watch = _brickrl("watch", run)
+    try:
+        browser = _open(chromium, _address(watch, "Watching"))
+        _status(browser, "finished")
+        browser.evaluate("""(() => { const f = window.fetch; window.asked = [];
+            window.fetch = (url, options) => { asked.push(new URL(url, location.href).searchParams.get("wait"));
+                                               return f(url, options); };
+            Object.defineProperty(document, "hidden", {configurable: true, get: () => true}); })()""")
+        browser.evaluate("asking.abort(), poll()")  # the page's next question, while hidden
+        assert int(browser.evaluate("asked[asked.length - 1]")) >= 9000
+        browser.evaluate("""Object.defineProperty(document, "hidden", {configurable: true, get: () => false}),
+                            document.dispatchEvent(new Event("visibilitychange"))""")
+        assert browser.evaluate("asked.length") == 2 and int(browser.evaluate("asked[1]")) <= 1000
+        assert _page(browser)["state"]["errors"] == []
+    finally:
+        _stop(watch)
