@@ -11,7 +11,7 @@ Three measurements, each printed as figures (no pass or fail here):
   over the CPU seconds of its process (``os.wait4``: what the trainer itself spent, which
   other load on a shared machine changes less); the figures are served / unwatched and
   watched / unwatched per round (each against the unwatched run of its own round), their
-  median, quartiles and range. Also printed: the CPU seconds the server and the browser
+  median, quartiles and range. Every run starts after the same pause (``SETTLE_S``). Also printed: the CPU seconds the server and the browser
   each used per second of the watched runs (what the page takes from a machine whose
   cores are all busy), and how many answers the page got and their size.
 - ``latency``: a paced run (a reward file that sleeps, about 10 episodes/s) watched as
@@ -152,7 +152,9 @@ def overhead(tmp, rounds, episodes):
                 page = brickrl("watch", run_dir, stdout=subprocess.PIPE, text=True)
                 page.stdout.readline()
             elif condition == "watched":
-                page = Watched(run_dir)
+                page = Watched(run_dir)  # it waits SETTLE_S itself
+            if condition != "watched":
+                time.sleep(SETTLE_S)  # every run starts after the same pause (the last run's files written out)
             *speed, seconds = train_speed(run_dir, episodes)
             speeds[condition].append(speed)
             if condition == "watched":

@@ -8,7 +8,8 @@ finished, interrupted or failed, and the newest trace (``traces.py``) becomes th
 replay page's episode data (``replay.episode_data``: the path on the mat and the truth,
 or a robot's readings and actions; the policy grid where the replay draws one), with
 the reward lab's flags (``exploits.py``) for the line follower in the simulator.
-``SweepFollower`` follows a results database: every run's state and a curve per group.
+``SweepFollower`` follows a results database: every run's state (the runs a sweep has
+yet to start among them) and a curve per group.
 
 Nothing here runs in the training loop: a follower is polled by the page's requests
 (``watch_server.py``), at most every ``POLL_S``, and answers only what the page lacks.
@@ -425,7 +426,7 @@ class SweepFollower:
             known = self._runs.get(rid)
             if known is not None and known["sig"] == sig:
                 continue
-            cfg, spec, label = _read_config(task, agent, config)
+            spec, label = _read_config(task, agent, config)
             rows = []
             if spec is not None:
                 query = ("SELECT episode, mode, return, steps, metrics FROM episodes WHERE run_id = ? "
@@ -444,7 +445,7 @@ class SweepFollower:
                 "figure": spec.test_label if spec else None}}
         waiting = []
         for job_hash, task, agent, seed, config in queued:
-            _, spec, label = _read_config(task, agent, config)
+            spec, label = _read_config(task, agent, config)
             waiting.append({"id": None, "task": task, "agent": agent, "seed": seed, "group": label,
                             "status": "queued" if sweeping else "stopped",
                             "error": None if sweeping else "its sweep is gone before it started",
@@ -495,16 +496,16 @@ class SweepFollower:
 
 
 def _read_config(task, agent, config):
-    """(RunConfig, TaskSpec, group label) of a database row's configuration; (None, None,
-    a label saying so) when it is not one brickrl can read."""
+    """(TaskSpec, group label) of a database row's configuration; (None, a label saying
+    so) when it is not one brickrl can read."""
     from ..runs.config import RunConfig
     from ..tasks import task_spec
 
     try:
         cfg = RunConfig.from_dict(json.loads(config))
-        return cfg, task_spec(cfg.task), settings_label(cfg, seed=False)
+        return task_spec(cfg.task), settings_label(cfg, seed=False)
     except (ValueError, TypeError, KeyError, AttributeError):
-        return None, None, "{} {} (its configuration is unreadable)".format(task, agent)
+        return None, "{} {} (its configuration is unreadable)".format(task, agent)
 
 
 def follower(source, kind=None):
