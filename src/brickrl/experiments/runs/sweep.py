@@ -34,7 +34,7 @@ While a sweep runs, its live page (``brickrl watch DB``) reads every run's state
 database: the runs not yet started are listed as queued (``ResultsDB.queue_runs``), and
 a local worker reports each episode as it ends (``_Live``), which the client writes as
 the run's episodes so far at most every ``LIVE_S``; the run's record replaces them when
-it ends. Dask workers report nothing until a run ends.
+it ends. Dask workers, and a batched group of seeds, report nothing until their runs end.
 
 Faults: a Dask worker lost for good (Dask's ``KilledWorker``, after its retries) stops
 the sweep with one line naming it and what the database keeps (the runs finished
