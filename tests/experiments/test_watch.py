@@ -6,6 +6,7 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -168,6 +169,91 @@ def test_a_sweeps_runs_and_a_curve_per_group(tmp_path):
     assert "runs" not in f.state({"version": state["version"]})
 
 
+SLOW_REWARD = """import time
+
+
+def reward(obs, action, next_obs):
+    time.sleep(0.0005)  # a run of a few seconds: long enough to be seen running
+    return 1.0 if min(next_obs) < 0.0 else 0.0
+"""
+
+
+def _slow_sweep(tmp_path, episodes):
+    """Two runs of a few seconds each."""
+    (tmp_path / "slow.py").write_text(SLOW_REWARD)
+    spec = tmp_path / "spec.toml"
+    spec.write_text('task = "line-follow"\nepisodes = {}\nseeds = 1\nengine = "scalar"\nreward = "slow.py:reward"\n'
+                    'task_params = {{ max_steps = 150 }}\n[[run]]\nagent = "linear-sarsa"\n'
+                    'params = {{ alpha = [0.05, 0.1] }}\n'.format(episodes))
+    return spec
+
+
+def _sweep_states(f):
+    state = f.state({})
+    return [(r["status"], r["episodes"]) for r in state.get("runs", [])], state
+
+
+def test_a_sweeps_runs_show_queued_running_with_their_episodes_then_complete(tmp_path):
+    """A real ``brickrl sweep`` (one worker: its runs played in its own process), followed as it runs."""
+    spec = _slow_sweep(tmp_path, 30)
+    db = tmp_path / "results.db"
+    sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                             cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    f = SweepFollower(str(db))
+    seen = set()
+    while sweep.poll() is None:
+        runs, _ = _sweep_states(f)
+        seen.update(runs)
+        time.sleep(0.05)
+    assert sweep.returncode == 0, sweep.stderr.read()
+    runs, state = _sweep_states(f)
+    assert runs == [("complete", 30)] * 2 and state["error"] is None
+    assert ("queued", 0) in seen and any(s == "running" and 0 < n < 30 for s, n in seen), seen
+    assert all(g["states"] == {"queued": 0, "running": 0, "complete": 1, "failed": 0, "stopped": 0}
+               for g in state["groups"])
+    # Seen from the database: nothing is left queued once the sweep ends.
+    from brickrl.experiments.runs.results import ResultsDB
+
+    conn = ResultsDB(str(db)).conn
+    assert conn.execute("SELECT COUNT(*) FROM queued").fetchone() == (0,)
+
+
+@pytest.mark.parametrize("stop", ["SIGINT", "SIGKILL"])
+def test_a_sweep_stopped_midway_leaves_no_run_looking_running(tmp_path, stop):
+    """Ctrl-C: the run it was playing is failed as interrupted (and the sweep run again plays
+    it); killed: the page says its sweep is gone."""
+    import signal
+
+    spec = _slow_sweep(tmp_path, 15)
+    db = tmp_path / "results.db"
+    sweep = subprocess.Popen([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                             cwd=tmp_path, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    f = SweepFollower(str(db))
+    deadline = time.time() + 60
+    while time.time() < deadline and sweep.poll() is None:
+        runs, _ = _sweep_states(f)
+        if runs and runs[0][0] == "running" and runs[0][1] >= 3:
+            break
+        time.sleep(0.05)
+    assert runs[0][0] == "running" and runs[1] == ("queued", 0), runs
+    sweep.send_signal(getattr(signal, stop))
+    sweep.wait(60)
+    time.sleep(0.3)
+    runs, state = _sweep_states(f)
+    if stop == "SIGINT":
+        assert [s for s, _ in runs] == ["failed"] and state["runs"][0]["error"].startswith("interrupted"), runs
+    else:
+        assert [s for s, _ in runs] == ["stopped", "stopped"], runs
+        assert "its sweep is gone" in state["runs"][0]["error"] and runs[0][1] >= 3
+        return
+    # Run again, the sweep plays both runs whole.
+    again = subprocess.run([sys.executable, "-m", "brickrl", "sweep", str(spec), "--db", str(db), "--workers", "1"],
+                           cwd=tmp_path, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr
+    time.sleep(0.3)
+    assert _sweep_states(f)[0] == [("complete", 15)] * 2
+
+
 def _get(url):
     try:
         with urllib.request.urlopen(url, timeout=10) as response:
@@ -181,8 +267,6 @@ def _serving(tmp_path, host):
     train(RunConfig("beacon", "q-learning", episodes=1), str(run), show_progress=False)
     sock = bind(host)
     token = new_token(host)
-    import threading
-
     thread = threading.Thread(target=serve, args=(sock, follower(str(run)), token), daemon=True)
     thread.start()
     return "http://{}:{}/".format(host, sock.getsockname()[1]), token
@@ -207,6 +291,38 @@ def test_another_address_needs_the_token(tmp_path):
     assert _get(base + token + "/")[0] == 200 and json.loads(_get(base + token + "/api/state")[2])["kind"] == "run"
     status, headers, _ = _get(base + token)
     assert status == 200  # redirected to the token's folder, where the page's relative addresses work
+
+
+def test_a_page_that_has_everything_is_answered_when_the_run_changes(tmp_path, monkeypatch):
+    from brickrl.experiments.report import watch_server
+
+    monkeypatch.setattr(watch_server, "HOLD_S", 3.0)
+    base, _ = _serving(tmp_path, "127.0.0.1")
+    first = json.loads(_get(base + "api/state")[2])  # no tag: answered at once
+    query = "api/state?gen={gen}&rows={rows_total}&trace={trace_key}&mat={mat_key}&flags=0&tag={tag}".format(**first)
+    asked = time.monotonic()
+    held = json.loads(_get(base + query)[2])  # nothing changed: held, then answered as it is
+    assert 2.9 <= time.monotonic() - asked and held["tag"] == first["tag"] and held["rows"] == []
+
+    def appended_after(delay_s, wait_ms):
+        def append():
+            time.sleep(delay_s)
+            with open(tmp_path / "run" / "episodes.jsonl", "a") as f:
+                f.write(_line(first["rows_total"] + len(appended)))
+            appended.append(time.monotonic())
+
+        thread = threading.Thread(target=append)
+        asked = time.monotonic()
+        thread.start()
+        answer = json.loads(_get(base + query.replace("tag=", "wait={}&tag=".format(wait_ms)))[2])
+        thread.join()
+        return answer, time.monotonic() - asked, time.monotonic() - appended[-1]
+
+    appended = []
+    answer, _, since_change = appended_after(0.5, 0)
+    assert answer["tag"] != first["tag"] and len(answer["rows"]) == 1 and since_change < 0.6
+    answer, waited, _ = appended_after(0.1, 1500)  # a change within the page's gap: answered at its end
+    assert len(answer["rows"]) == 2 and 1.5 <= waited < 2.5
 
 
 def test_user_mistakes_are_one_line(tmp_path):

@@ -8,7 +8,8 @@ finished, interrupted or failed, and the newest trace (``traces.py``) becomes th
 replay page's episode data (``replay.episode_data``: the path on the mat and the truth,
 or a robot's readings and actions; the policy grid where the replay draws one), with
 the reward lab's flags (``exploits.py``) for the line follower in the simulator.
-``SweepFollower`` follows a results database: every run's state and a curve per group.
+``SweepFollower`` follows a results database: every run's state (the runs a sweep has
+yet to start among them) and a curve per group.
 
 Nothing here runs in the training loop: a follower is polled by the page's requests
 (``watch_server.py``), at most every ``POLL_S``, and answers only what the page lacks.
@@ -16,6 +17,7 @@ A run directory may come from someone else: what it holds reaches the page as JS
 data only, and a line or trace that is not what brickrl writes is named, not shown.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -61,6 +63,12 @@ def settings_label(config, seed=True):
 
 def _value(v):
     return v if isinstance(v, str) else json.dumps(v)
+
+
+def state_tag(summary):
+    """A short fingerprint of what a page has been shown (``summary``: JSON data): a
+    page that sends back the tag of its last answer is answered again only when it changed."""
+    return hashlib.sha1(json.dumps(summary, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _finite(value):
@@ -139,13 +147,13 @@ class LogTail:
         return True
 
 
-def _writer_alive(run_dir):
-    """Whether the run's writer lock names a live process (another host's: assumed alive)."""
+def _writer_alive(lock):
+    """Whether a writer's lock file names a live process (another host's: assumed alive)."""
     try:
-        with open(os.path.join(run_dir, LOCK), encoding="utf-8") as f:
+        with open(lock, encoding="utf-8") as f:
             holder = json.load(f)
     except (OSError, ValueError):
-        return os.path.exists(os.path.join(run_dir, LOCK))  # just created, not yet written
+        return os.path.exists(lock)  # just created, not yet written
     if not isinstance(holder, dict) or not isinstance(holder.get("pid"), int):
         return False
     if holder.get("host") != socket.gethostname():
@@ -238,7 +246,7 @@ class RunFollower:
                 resume_command(self.run_dir, self.config))}
         elif state == "failed":
             self.status = {"state": "failed", "text": "failed: {}".format(error)}
-        elif _writer_alive(self.run_dir):
+        elif _writer_alive(os.path.join(self.run_dir, LOCK)):
             self.status = {"state": "running", "text": "running"}
         else:
             self.status = {"state": "interrupted", "text": "stopped without finishing (its process is gone; "
@@ -324,6 +332,7 @@ class RunFollower:
             if have.get("flags") != len(self.flags):
                 out["flags"] = self.flags
             if self.config is None:
+                out["tag"] = state_tag([out["status"], out["error"], out["gen"], len(self.flags)])
                 return out
             c = self.config
             out["run"] = {"task": c.task, "agent": c.agent, "seed": c.seed, "label": settings_label(c),
@@ -344,11 +353,20 @@ class RunFollower:
                             out["mat_png"] = mat["png"]
                         trace["data"] = dict(trace["data"], mat={k: v for k, v in mat.items() if k != "png"})
                     out["trace"] = trace
+            out["tag"] = state_tag([out["status"], out["error"], out["gen"], out["bad_lines"], out["rows_total"],
+                                    out.get("trace_key"), len(self.flags), out["run"]])
             return out
 
     def close(self):
-        if self._run is not None:
-            self._run.close()
+        with self.lock:
+            if self._run is not None:
+                self._run.close()
+                self._run = None
+
+
+STATES = ("queued", "running", "complete", "failed", "stopped")
+"""A sweep's run: not started yet, training (its episodes so far), finished, failed, or left
+unfinished by a sweep that is gone (killed)."""
 
 
 class SweepFollower:
@@ -392,24 +410,23 @@ class SweepFollower:
             return "waiting for the results database {}".format(self.db_path)
         runs = conn.execute(
             "SELECT r.id, r.task, r.agent, r.seed, r.config, r.run_dir, r.status, r.error, r.started, "
-            "(SELECT COUNT(*) FROM episodes e WHERE e.run_id = r.id) FROM runs r ORDER BY r.id").fetchall()
-        signature = tuple((r[0], r[6], r[8], r[9]) for r in runs)
+            "(SELECT COUNT(*) FROM episodes e WHERE e.run_id = r.id), r.config_hash FROM runs r "
+            "ORDER BY r.id").fetchall()
+        queued = []
+        if conn.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'queued'").fetchone():
+            queued = conn.execute("SELECT config_hash, task, agent, seed, config FROM queued ORDER BY rowid").fetchall()
+        sweeping = _writer_alive(self.db_path + ".lock")
+        signature = (tuple((r[0], r[6], r[8], r[9]) for r in runs), tuple(q[0] for q in queued), sweeping)
         if signature == self._signature:
             return None
-        from ..runs.config import RunConfig
-        from ..tasks import task_spec
-
-        for rid, task, agent, seed, config, run_dir, status, error, started, count in runs:
+        for rid, task, agent, seed, config, run_dir, status, error, started, count, job_hash in runs:
+            if status == "running" and job_hash and not sweeping:
+                status, error = "stopped", "its sweep is gone (run the sweep again to run it)"
             sig = (status, started, count)
             known = self._runs.get(rid)
             if known is not None and known["sig"] == sig:
                 continue
-            try:
-                cfg = RunConfig.from_dict(json.loads(config))
-                spec = task_spec(cfg.task)
-                label = settings_label(cfg, seed=False)
-            except (ValueError, TypeError, KeyError):
-                cfg, spec, label = None, None, "{} {} (its configuration is unreadable)".format(task, agent)
+            spec, label = _read_config(task, agent, config)
             rows = []
             if spec is not None:
                 query = ("SELECT episode, mode, return, steps, metrics FROM episodes WHERE run_id = ? "
@@ -426,16 +443,25 @@ class SweepFollower:
                 "error": error, "run_dir": run_dir, "episodes": sum(1 for r in rows if r[1] == "train"),
                 "last_return": next((r[2] for r in reversed(rows) if r[1] == "train"), None),
                 "figure": spec.test_label if spec else None}}
+        waiting = []
+        for job_hash, task, agent, seed, config in queued:
+            spec, label = _read_config(task, agent, config)
+            waiting.append({"id": None, "task": task, "agent": agent, "seed": seed, "group": label,
+                            "status": "queued" if sweeping else "stopped",
+                            "error": None if sweeping else "its sweep is gone before it started",
+                            "run_dir": None, "episodes": 0, "last_return": None,
+                            "figure": spec.test_label if spec else None})
         self._signature = signature
         self.version += 1
-        self._payload = {"runs": [v["run"] for _, v in sorted(self._runs.items())], "groups": self._groups()}
+        self._payload = {"runs": [v["run"] for _, v in sorted(self._runs.items())] + waiting,
+                         "groups": self._groups(waiting)}
         return None
 
-    def _groups(self):
+    def _groups(self, waiting):
         """Per group of settings (every seed): the mean training return and mean test
         figure by episode, over the runs that reached it."""
         groups = {}
-        for _, v in sorted(self._runs.items()):
+        for v in [v for _, v in sorted(self._runs.items())] + [{"run": w, "rows": []} for w in waiting]:
             groups.setdefault(v["run"]["group"], []).append(v)
         out = []
         for name, members in groups.items():
@@ -448,7 +474,7 @@ class SweepFollower:
                         test.setdefault(episode, []).append(figure)
             out.append({"name": name, "runs": len(members), "figure": members[0]["run"]["figure"],
                         "states": {s: sum(1 for v in members if v["run"]["status"] == s)
-                                   for s in ("running", "complete", "failed")},
+                                   for s in STATES},
                         "train": [[e, sum(r) / len(r)] for e, r in sorted(train.items())],
                         "test": [[e, sum(r) / len(r)] for e, r in sorted(test.items())]})
         return out
@@ -456,14 +482,30 @@ class SweepFollower:
     def state(self, have):
         self.poll()
         with self.lock:
-            out = {"kind": self.kind, "source": self.db_path, "error": self.error, "version": self.version}
+            out = {"kind": self.kind, "source": self.db_path, "error": self.error, "version": self.version,
+                   "tag": state_tag([self.error, self.version])}
             if have.get("version") != self.version:
                 out.update(self._payload)
             return out
 
     def close(self):
-        if self._conn is not None:
-            self._conn.close()
+        with self.lock:
+            if self._conn is not None:
+                self._conn.close()
+                self._conn = None
+
+
+def _read_config(task, agent, config):
+    """(TaskSpec, group label) of a database row's configuration; (None, a label saying
+    so) when it is not one brickrl can read."""
+    from ..runs.config import RunConfig
+    from ..tasks import task_spec
+
+    try:
+        cfg = RunConfig.from_dict(json.loads(config))
+        return task_spec(cfg.task), settings_label(cfg, seed=False)
+    except (ValueError, TypeError, KeyError, AttributeError):
+        return None, "{} {} (its configuration is unreadable)".format(task, agent)
 
 
 def follower(source, kind=None):

@@ -1,12 +1,17 @@
 // brickrl's live page: polls api/state (JSON) and draws with canvas. Every string from
 // the run is data, shown with textContent only: a run directory may be anyone's.
+// The page always has one question out, with the tag of what it has: the server answers
+// when something changed, but not sooner than `wait` ms (the gap since the last answer).
 "use strict";
-const POLL_MS = 500;
+const GAP_MS = {run: 1000, sweep: 500};  // at most one redraw a second while a run trains, two for a sweep
+const HIDDEN_GAP_MS = 10000;             // a page nobody sees (another tab, a minimised window): rarely
+const RETRY_MS = 1000;                   // the server cannot be reached: asked again this often
+const STATES = ["complete", "running", "queued", "failed", "stopped"];
 const COLORS = ["#2a9d3a", "#1f6fd1", "#e07b00", "#8e44ad", "#c0392b", "#16a085", "#7f8c8d", "#d4ac0d"];
 const $ = id => document.getElementById(id);
-const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null};
+const have = {gen: null, rows: 0, trace: null, mat: null, flags: null, version: null, tag: null};
 const rows = [];
-let kind = null, updates = 0, lastMs = null, errors = [], drawn = false;
+let kind = null, updates = 0, lastMs = null, errors = [], drawn = false, answered = -Infinity, asking = null;
 window.addEventListener("error", e => errors.push("error: " + e.message));
 
 // Written only when changed: an unchanged page costs the browser no layout or paint.
@@ -195,21 +200,28 @@ function showSweep(d) {
   if (d.version === have.version || !d.runs) return;
   have.version = d.version;
   const groups = d.groups, color = k => COLORS[k % COLORS.length];
-  legend("group-legend", groups.map((g, k) => [g.name + " (" + g.runs + " runs: " + g.states.complete + " complete, " +
-                                                 g.states.running + " running, " + g.states.failed + " failed)", color(k)]));
+  legend("group-legend", groups.map((g, k) => [g.name + " (" + g.runs + " runs: " + counts(g.states) + ")", color(k)]));
   plot($("group-return"), "mean training return per episode", groups.map((g, k) => ({points: g.train, color: color(k)})));
   plot($("group-figure"), "mean greedy test figure (" + [...new Set(groups.map(g => g.figure))].join(", ") + ")",
        groups.map((g, k) => ({points: g.test, color: color(k), dots: true})));
   $("runs").replaceChildren(...d.runs.map(r => {
     const tr = el("tr");
-    tr.append(el("td", r.id), el("td", r.group), el("td", r.seed), el("td", r.status, r.status), el("td", r.episodes),
+    tr.append(el("td", r.id === null ? "-" : r.id), el("td", r.group), el("td", r.seed), el("td", r.status, r.status), el("td", r.episodes),
               el("td", r.last_return === null ? "-" : fmt(r.last_return)), el("td", r.error || r.run_dir || ""));
     return tr;
   }));
-  const n = s => d.runs.filter(r => r.status === s).length;
-  text("progress", d.runs.length + " runs: " + n("complete") + " complete, " + n("running") + " running, " + n("failed") + " failed");
-  const state = n("running") ? "running" : n("failed") ? "failed" : d.runs.length ? "finished" : "waiting";
-  status({state: state, text: d.runs.length ? (n("running") ? "running" : "no run running") : "waiting for runs"});
+  const n = {};
+  for (const s of STATES) n[s] = d.runs.filter(r => r.status === s).length;
+  text("progress", d.runs.length + " runs: " + counts(n));
+  const busy = n.running + n.queued;
+  const state = busy ? "running" : n.failed || n.stopped ? "failed" : d.runs.length ? "finished" : "waiting";
+  status({state: state, text: d.runs.length ? (busy ? "running" : "no run running") : "waiting for runs"});
+}
+
+// "2 complete, 1 running, 3 queued": the states a sweep's runs are in, those with none left out
+// (but complete and running, always said).
+function counts(n) {
+  return STATES.filter(s => n[s] || s === "complete" || s === "running").map(s => n[s] + " " + s).join(", ");
 }
 
 function status(s) {
@@ -219,30 +231,43 @@ function status(s) {
 }
 
 async function poll() {
-  const started = performance.now();
+  const gap = document.hidden ? HIDDEN_GAP_MS : GAP_MS[kind] || GAP_MS.run;
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(have)) if (v !== null) q.set(k, v);
+  q.set("wait", Math.max(0, Math.round(gap - (performance.now() - answered))));
+  const ask = asking = new AbortController();
+  let retry = 0;
   try {
-    const q = new URLSearchParams();
-    for (const [k, v] of Object.entries(have)) if (v !== null) q.set(k, v);
-    const response = await fetch("api/state?" + q.toString(), {cache: "no-store"});
+    const response = await fetch("api/state?" + q.toString(), {cache: "no-store", signal: ask.signal});
     if (!response.ok) throw new Error("the server answered " + response.status);
     const d = await response.json();
+    const started = performance.now();  // the answer's drawing, not its wait
     kind = d.kind;
     text("source", d.source);
     text("error", d.error || (d.bad_lines ? d.bad_lines + " lines of the log are not episodes (skipped)" : ""));
     if (d.kind === "run") { status(d.status); showRun(d); } else showSweep(d);
+    have.tag = d.tag;
     updates += 1;
-    lastMs = performance.now() - started;
+    answered = performance.now();
+    lastMs = answered - started;
   } catch (e) {
+    if (ask.signal.aborted) return;  // asked again instead (the page was shown again)
+    have.tag = null;  // answered at once when the server is back
+    retry = RETRY_MS;
     const last = $("status");
     if (!/server/.test(last.textContent)) status({state: last.className || "failed", text: last.textContent +
                                                    " (the watch server has stopped: " + e.message + ")"});
   }
+  asking = null;
   const report = JSON.stringify({kind: kind, rows: rows.length, gen: have.gen, status: $("status").textContent, updates: updates,
                                      version: have.version, trace: have.trace, errors: errors});
   if ($("state").value !== report) $("state").value = report;
   $("state").dataset.lastMs = lastMs;
-  setTimeout(poll, POLL_MS);
+  setTimeout(poll, retry);
 }
 
+document.addEventListener("visibilitychange", () => {  // shown again: brought up to date at once
+  if (!document.hidden && asking) { asking.abort(); poll(); }
+});
 text("source", location.pathname);
 poll();
