@@ -85,6 +85,21 @@ def test_a_run_followed_from_its_start_through_interruption_failure_and_resume(t
     assert state["status"]["state"] == "finished" and state["trace"]["episode"] == 4
 
 
+def test_a_watched_run_traces_each_test_as_it_ends_and_its_files_end_the_same(tmp_path):
+    """With the default record="last", a watched run's mat shows each greedy test as it ends
+    (the one before replaced); the run's files at its end are an unwatched run's."""
+    from brickrl.experiments.runs.traces import list_traces
+
+    config = RunConfig("line-follow", "linear-sarsa", episodes=4, test_every=2, seed=2, task_params=SMALL)
+    seen = {"watched": [], "alone": []}
+    for name in seen:
+        train(config, str(tmp_path / name), show_progress=False, watched=name == "watched",
+              on_rows=lambda rows, name=name: seen[name].append(list_traces(str(tmp_path / name))))
+    assert seen == {"watched": [[], [("test", 1)], [("test", 1)], [("test", 3)]], "alone": [[], [], [], [("test", 3)]]}
+    for name in ("episodes.jsonl", os.path.join("traces", "test-0003.jsonl.gz")):
+        assert (tmp_path / "watched" / name).read_bytes() == (tmp_path / "alone" / name).read_bytes()
+
+
 def test_the_reward_labs_flags_appear_for_a_hack(tmp_path, monkeypatch):
     """Vamplew's on-track reward, linear Sarsa as in the paper: the lab's detectors flag it."""
     from brickrl.experiments.papers.reproduce import PAPER_AGENT

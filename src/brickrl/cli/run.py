@@ -228,7 +228,7 @@ def train(task, params, out, resume, restart, db, accept_loss, watch_page, watch
     try:
         with live_page(out, "run", watch_page, watch_host), tensorboard_run(tensorboard_dir, config, out) as on_rows:
             summary = train_run(config, out, results, resume=resume, reward_code=code, accept_loss=accept_loss,
-                                say=say, restart=restart, on_rows=on_rows)
+                                say=say, restart=restart, on_rows=on_rows, watched=watch_page)
     except KeyboardInterrupt as e:
         click.echo(_interrupted(e, task, config, out, db), err=True)
         raise SystemExit(130) from None

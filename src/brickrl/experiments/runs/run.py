@@ -47,6 +47,7 @@ class Run:
                                  "a real robot" if self.spec.improved else "the {} task".format(config.task)))
         self.engine = Engine(self.spec, self.view, self.agent, self.options["max_steps"], config.seed,
                              simulated=config.robot is None)
+        self.trace_each_test = False  # record="last" traces each test in turn (a watched run)
 
     def episode(self, episode, mode, record=False):
         """One episode: (``EpisodeRow``, trace or None); see ``Engine.play``."""
@@ -73,12 +74,13 @@ class Run:
     def records(self, episode, mode):
         """Whether episode ``episode`` of ``mode`` is traced. ``record="last"`` traces the
         last greedy test: the run's final one, known in advance, or, when a time limit may
-        stop the run sooner or the tests follow signs of improvement, each test in turn,
-        replacing the one before (``superseded``)."""
+        stop the run sooner, the tests follow signs of improvement or a live page shows the
+        last test on the mat (``trace_each_test``), each test in turn, replacing the one
+        before (``superseded``): the run's files end the same."""
         config = self.config
         if config.record == "last":
             last = (config.episodes // config.test_every) * config.test_every - 1
-            unknown = config.time_limit_s is not None or config.test_after != "every"
+            unknown = config.time_limit_s is not None or config.test_after != "every" or self.trace_each_test
             return mode == "test" and (episode == last or unknown)
         return config.record == "all" or (config.record == "test" and mode == "test")
 

@@ -457,7 +457,7 @@ def _say_kept(run_dir, config, kept, logged, say):
 
 
 def train(config, run_dir=None, db=None, resume=False, show_progress=True, reward_code=None, accept_loss=False,
-          say=_quiet, restart=False, on_rows=None):
+          say=_quiet, restart=False, on_rows=None, watched=False):
     """Train (and test) one run; returns its summary dict.
 
     Args:
@@ -480,6 +480,8 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
         on_rows: called with each episode's rows (its training row and its test's) once
             they are logged; a batched run with a directory calls it once, with all its
             rows, at its end.
+        watched: a live page follows the run, so with ``record="last"`` each greedy
+            test is traced as it ends (the one before replaced), not only the run's last.
 
     Raises:
         ValueError: bad configuration, a reward function that fails, a run directory
@@ -521,6 +523,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
         code = reward_code
         meta = {"identity": new_identity(config)}
     run = Run(config, code)
+    run.trace_each_test = watched
     if run.reward_code is not None:
         meta["reward_sha256"] = run.reward_code.sha256
     with lock_dir(run_dir, "run directory {}".format(run_dir)):
