@@ -17,6 +17,28 @@ __all__ = ["LinearSarsa"]
 TRACES = ("replacing", "accumulating")
 
 
+def traced_step(weights, traces, features, action, step, decay, accumulating):
+    """The traces' update of ``weights`` (a list per action, bias last) by the TD error
+    times the step size, ``step``: every trace decays by ``decay`` (gamma * lambda), the
+    taken action's adds ``features`` and 1 for the bias (``accumulating``) or takes each
+    nonzero feature and 1, then every weight moves ``step`` times its trace."""
+    n = len(features)
+    for z in traces:
+        for i in range(n + 1):
+            z[i] *= decay
+    z = traces[action]
+    for i in range(n):
+        x = features[i]
+        if accumulating:
+            z[i] += x
+        elif x:
+            z[i] = x
+    z[n] = z[n] + 1.0 if accumulating else 1.0
+    for w, z in zip(weights, traces):
+        for i in range(n + 1):
+            w[i] += step * z[i]
+
+
 class LinearSarsa(Agent):
     """Linear Sarsa over a ``LinearApproximator``.
 
@@ -63,23 +85,8 @@ class LinearSarsa(Agent):
         if not self.lam:
             approx.step(features, action, step)
             return
-        decay = self.gamma * self.lam
-        n = self.n_features
-        for z in self.traces:
-            for i in range(n + 1):
-                z[i] *= decay
-        z = self.traces[action]
-        for i in range(n):
-            x = features[i]
-            if self.trace == "accumulating":
-                z[i] += x
-            elif x:
-                z[i] = x
-        z[n] = z[n] + 1.0 if self.trace == "accumulating" else 1.0
-        for b in range(self.n_actions):
-            w, z = approx.weights[b], self.traces[b]
-            for i in range(n + 1):
-                w[i] += step * z[i]
+        traced_step(approx.weights, self.traces, features, action, step, self.gamma * self.lam,
+                    self.trace == "accumulating")
         if terminated:
             self.clear_traces()
 

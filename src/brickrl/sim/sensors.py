@@ -57,20 +57,31 @@ class InfraredModel:
     def read(self, dx_mm, dy_mm, theta, time_ms, rng):
         """(distance, heading) of a beacon at (dx, dy) mm from the sensor, for a sensor
         facing ``theta``; (None, None) when not seen."""
-        if self.stick_after_ms and time_ms >= self.stick_after_ms:
-            return 100, 0
-        d_cm = _hypot(dx_mm, dy_mm) / 10.0
-        # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
-        bearing = ((_atan2(dy_mm, dx_mm) - theta) * _RAD_TO_DEG + 180.0) % 360.0 - 180.0
-        fov = self.fov_deg
-        if d_cm > self.max_range_cm or bearing > fov or bearing < -fov:  # abs(bearing) > fov
-            return None, None
-        near, rand = self.near_quirk_cm, rng.random
-        if near and d_cm < near:
-            dn, hn = self.distance_noise * 5, self.heading_noise * 4
-        else:
-            dn, hn = self.distance_noise, self.heading_noise
-        distance = round(d_cm * 100.0 / self.full_scale_cm + (rand() - 0.5) * 2 * dn)
-        heading = round(-bearing / self.degrees_per_unit + (rand() - 0.5) * 2 * hn)
-        return (0 if distance < 0 else (100 if distance > 100 else distance),
-                -25 if heading < -25 else (25 if heading > 25 else heading))
+        return self.reader(rng.random)(dx_mm, dy_mm, theta, time_ms)
+
+    def reader(self, rand):
+        """``read`` drawing from ``rand`` (a generator's ``random``), with this model's
+        constants bound once: a function (dx_mm, dy_mm, theta, time_ms), for loops that
+        read every step."""
+        stick, fov, max_range, near = self.stick_after_ms, self.fov_deg, self.max_range_cm, self.near_quirk_cm
+        full_scale, per_unit = self.full_scale_cm, self.degrees_per_unit
+        # (rand() - 0.5) * 2 * dn: doubling is exact, so 2 * dn first is the same float.
+        far_noise = 2 * self.distance_noise, 2 * self.heading_noise
+        near_noise = 2 * (self.distance_noise * 5), 2 * (self.heading_noise * 4)
+        hypot, atan2, to_deg = _hypot, _atan2, _RAD_TO_DEG
+
+        def read(dx_mm, dy_mm, theta, time_ms):
+            if stick and time_ms >= stick:
+                return 100, 0
+            d_cm = hypot(dx_mm, dy_mm) / 10.0
+            # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
+            bearing = ((atan2(dy_mm, dx_mm) - theta) * to_deg + 180.0) % 360.0 - 180.0
+            if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
+                return None, None
+            dn, hn = near_noise if near and d_cm < near else far_noise
+            distance = round(d_cm * 100.0 / full_scale + (rand() - 0.5) * dn)
+            heading = round(-bearing / per_unit + (rand() - 0.5) * hn)
+            return (0 if distance < 0 else (100 if distance > 100 else distance),
+                    -25 if heading < -25 else (25 if heading > 25 else heading))
+
+        return read

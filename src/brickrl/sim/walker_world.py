@@ -85,6 +85,56 @@ def _wrap(deg):
     return (deg + 180.0) % 360.0 - 180.0
 
 
+_RAD = math.pi / 180.0
+
+
+def crank_step(k0, k1, m0, m1, on0, on1, slip, lock, lock_step, crank_mm, full_traction):
+    """One sub-step of the cranks (the module docstring's mechanics; angles in crank
+    degrees) at ``k0``, ``k1``: a powered crank (``on``) turns by its ``m``, an unpowered
+    one back toward rest by at most ``slip``; both powered within ``lock`` of each
+    other turn at their mean while the gap closes by at most ``lock_step``. Returns the
+    cranks after it, each one's turn and the body's move forward (mm): (k0, k1, d0, d1, dx)."""
+    if not on0:  # back toward rest (a multiple of 360), never past it
+        back = -_wrap(k0)
+        back = back if back < slip else slip
+        m0 = back if back > -slip else -slip
+    if not on1:
+        back = -_wrap(k1)
+        back = back if back < slip else slip
+        m1 = back if back > -slip else -slip
+    if on0 and on1:
+        gap = _wrap(k0 - k1)
+        if -lock < gap < lock:  # abs(gap) < lock, without the call
+            mean = (m0 + m1) / 2.0
+            close = gap if gap < lock_step else lock_step
+            close = (close if close > -lock_step else -lock_step) / 2.0
+            m0, m1 = mean - close, mean + close
+    n0, n1 = k0 + m0, k1 + m1
+    # The side with the lower feet (the greater extension at the sub-step's middle)
+    # carries the body, by the opposite of its feet's motion.
+    e0 = (1.0 - math.cos((k0 + n0) / 2.0 * _RAD)) / 2.0
+    e1 = (1.0 - math.cos((k1 + n1) / 2.0 * _RAD)) / 2.0
+    if e0 >= e1:  # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
+        foot = crank_mm * (math.sin(n0 * _RAD) - math.sin(k0 * _RAD))
+        traction = (e0 - e1) / full_traction
+    else:
+        foot = crank_mm * (math.sin(n1 * _RAD) - math.sin(k1 * _RAD))
+        traction = (e1 - e0) / full_traction
+    return n0, n1, m0, m1, -(traction if traction < 1.0 else 1.0) * foot
+
+
+def extension_at(k):
+    """How far a side's feet reach below the body with its crank at ``k`` degrees, 0
+    (rest) .. 1."""
+    return (1.0 - math.cos(math.radians(k))) / 2.0
+
+
+def rise(k0, k1, crank_mm):
+    """How far the front sensor rises above its resting height with the cranks at
+    ``k0``, ``k1`` (degrees): 2 crank times the greater extension."""
+    return 2.0 * crank_mm * max(extension_at(k0), extension_at(k1))
+
+
 class WalkerWorld(World):
     """The walker on a mat, facing +x (toward the light end of the ``gradient`` mat).
 
@@ -124,7 +174,7 @@ class WalkerWorld(World):
 
     def extension(self, side):
         """How far the side's feet reach below the body, 0 (rest) .. 1."""
-        return (1.0 - math.cos(math.radians(self.cranks[SIDES.index(side)]))) / 2.0
+        return extension_at(self.cranks[SIDES.index(side)])
 
     def phase_difference(self):
         """Left crank minus right crank, degrees in -180..180."""
@@ -147,41 +197,20 @@ class WalkerWorld(World):
         rates = [p / 100.0 * legs.max_speed_dps / legs.gear_ratio
                  * (1.0 + jitter * (2.0 * self.rng.random() - 1.0) if jitter else 1.0)
                  for p in self.powers]
-        slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0)
+        slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0) * dt
+        on0, on1 = bool(self.powers[0]), bool(self.powers[1])
+        k0, k1 = self.cranks
         for _ in range(steps):
-            self._substep(rates, slip * dt, dt)
-        self.height_mm = 2.0 * legs.crank_mm * max(self.extension("left"), self.extension("right"))
+            k0, k1, d0, d1, dx = crank_step(k0, k1, rates[0] * dt, rates[1] * dt, on0, on1, slip, legs.lock_deg,
+                                            legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
+            self.angles[0] += d0 * legs.gear_ratio
+            self.angles[1] += d1 * legs.gear_ratio
+            self.distance_mm += dx
+            self.x += dx * self.cos_theta
+            self.y += dx * self.sin_theta
+        self.cranks = [k0, k1]
+        self.height_mm = rise(k0, k1, legs.crank_mm)
         self.time_ms += ms
-
-    def _substep(self, rates, slip, dt):
-        legs = self.legs
-        old = list(self.cranks)
-        moves = [0.0, 0.0]
-        for i in (0, 1):
-            if self.powers[i]:
-                moves[i] = rates[i] * dt
-            else:  # back toward rest (a multiple of 360), never past it
-                back = -_wrap(old[i])
-                moves[i] = max(-slip, min(slip, back))
-        if self.powers[0] and self.powers[1] and abs(_wrap(old[0] - old[1])) < legs.lock_deg:
-            mean = (moves[0] + moves[1]) / 2.0
-            gap = _wrap(old[0] - old[1])
-            close = max(-legs.lock_dps * dt, min(legs.lock_dps * dt, gap)) / 2.0
-            moves = [mean - close, mean + close]
-        new = [old[i] + moves[i] for i in (0, 1)]
-        self.cranks = new
-        for i in (0, 1):
-            self.angles[i] += moves[i] * legs.gear_ratio
-        rad = math.pi / 180.0
-        mid = [(old[i] + new[i]) / 2.0 * rad for i in (0, 1)]
-        ext = [(1.0 - math.cos(m)) / 2.0 for m in mid]
-        carrier = 0 if ext[0] >= ext[1] else 1
-        traction = min(1.0, abs(ext[0] - ext[1]) / legs.full_traction)
-        foot = legs.crank_mm * (math.sin(new[carrier] * rad) - math.sin(old[carrier] * rad))
-        dx = -traction * foot
-        self.distance_mm += dx
-        self.x += dx * self.cos_theta
-        self.y += dx * self.sin_theta
 
 
 class WalkerBrick(SimBrick):

@@ -2,9 +2,8 @@
 
 ``Random`` keeps xoshiro128** as 16-bit halves (MicroPython's small ints); its
 ``getstate()`` gives the four state words, and these functions step them exactly as
-``Random`` does, with no ``setstate``/``getstate`` round trip. The fused loops inline
-``word``'s body in their hot draw (a call there costs 2-4% of a step, measured) and call
-``below`` and ``greedy_pick`` for the rarer draws (exploration, ties).
+``Random`` does, with no ``setstate``/``getstate`` round trip: the fused loops draw
+through them (``epsilon_greedy`` each step, ``below`` for SOQ's rarer exploring draws).
 """
 
 M32 = 0xFFFFFFFF
@@ -48,3 +47,17 @@ def greedy_pick(values, g0, g1, g2, g3):
         return ties[0], g0, g1, g2, g3
     i, g0, g1, g2, g3 = below(len(ties), g0, g1, g2, g3)
     return ties[i], g0, g1, g2, g3
+
+
+def epsilon_greedy(values, eps_words, g0, g1, g2, g3):
+    """``EpsilonGreedy.select(values, eps, rng)`` on whole words, ``eps_words`` being
+    eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps * 2**32: both
+    scalings are exact): (index, state after). No draw when eps is 0."""
+    if eps_words:
+        r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
+        if r < eps_words:
+            return below(len(values), g0, g1, g2, g3)
+    top = max(values)
+    if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
+        return values.index(top), g0, g1, g2, g3
+    return greedy_pick(values, g0, g1, g2, g3)
