@@ -22,7 +22,7 @@ from . import checks
 from .agent import TabularAgent, moved, td_target
 from .policies import UntriedFirst
 from .serialize import register
-from .tables import BestActionTable
+from .tables import NO_ACTION, BestActionTable
 
 __all__ = ["SOQ"]
 
@@ -30,16 +30,20 @@ EXPLORE = ("untried", "random")
 CHALLENGER = ("one-step", "target")
 
 
-def challenged(has_best, is_best, value, target, alpha, initial, one_step):
-    """SOQ's update of a state's stored value by an update of one action: the value the
-    action stores as the state's best, or None when the stored best stays. ``value`` is
-    the stored best's (when ``has_best``); ``is_best``: the action is the stored best."""
-    if is_best:
-        return moved(value, alpha, target)
-    estimate = moved(initial, alpha, target) if one_step else target
-    if not has_best or estimate > value:
-        return estimate
-    return None
+def update_best(table, state, action, target, alpha, one_step):
+    """SOQ's update of ``table`` (a ``BestActionTable``) by an update of ``action`` in
+    ``state`` toward ``target``: the action is marked tried; the stored best takes a
+    step ``alpha``; another action's estimate (one step from ``initial``, or with
+    ``one_step`` False the target) becomes the best if the state has none or it is larger."""
+    table.mark_tried(state, action)
+    best, values = table.actions[state], table.values
+    if action == best:
+        values[state] = moved(values[state], alpha, target)
+        return
+    estimate = moved(table.initial, alpha, target) if one_step else target
+    if best == NO_ACTION or estimate > values[state]:
+        table.actions[state] = action
+        values[state] = estimate
 
 
 class SOQ(TabularAgent):
@@ -76,14 +80,9 @@ class SOQ(TabularAgent):
 
     def update(self, state, action, reward, next_state, next_action, terminated):
         table = self.table
-        table.mark_tried(state, action)
         target = td_target(reward, self.gamma, 0.0 if terminated else table.value(next_state), terminated)
-        alpha = self.alpha_for(state * self.n_actions + action)
-        best = table.best_action(state)
-        value = challenged(best is not None, action == best, table.value(state) if best is not None else 0.0,
-                           target, alpha, table.initial, self.challenger == "one-step")
-        if value is not None:
-            table.set_best(state, action, value)
+        update_best(table, state, action, target, self.alpha_for(state * self.n_actions + action),
+                    self.challenger == "one-step")
 
     def _params(self):
         params = TabularAgent._params(self)

@@ -7,12 +7,12 @@ learning together. Here a fused loop is a course (the task's steps, a generator:
 an action, it yields the observation, the reward and whether the episode ended) and an
 agent's loop over it (``fused_agents``). Both are compositions of the layers' own
 functions, in the same order and with the same draws from the same generators: the
-motion (``sim.kinematics.arc``, ``along``, ``drive``, ``wrapped``), the light and IR
+motion (``sim.kinematics.drive``, ``wrapped``), the light and IR
 readings (``sim.sensors.light_reading``, ``InfraredModel.reader``), the calibration
 (``Calibration.scale``, tabulated over the 101 readings), the truth and the lap
 (``sim.line_follow.look``), the mat's edges (``Mat.contains``). What a layer recomputes
-every step from constants (a move's turn and chord, the IR model's settings) a course
-takes once per episode.
+every step from constants (a command's wheel speeds and travels, the IR model's
+settings) a course takes once per episode.
 
 The arguments are checked once, at the episode boundary, by choosing the loop
 (``fused_loop``): only objects exactly of the types a loop covers (``covers``), in an
@@ -38,7 +38,7 @@ from brickrl.core.features import TileCoder
 from brickrl.core.soq import SOQ
 from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
-from brickrl.sim.kinematics import arc, along, drive, wrapped
+from brickrl.sim.kinematics import drive, wrapped
 from brickrl.sim.line_follow import look
 from brickrl.sim.sensors import light_reading
 
@@ -134,7 +134,7 @@ def _line_follow_course(view):
     task, world, track = sim.task, sim.world, sim.track
     r, period = world.robot, task.period_ms
     targets, sub = _moves(r.motors, tuple(task.commands), period, 1, world.mm_per_deg)
-    turns = [arc(sl, sr, r.axle_mm, r.turn_efficiency, world.radius_skid) for _, _, sl, sr in sub]
+    axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
     rows, n_rows, n_cols, px = world.light_rows, world.n_rows, world.n_cols, world.px_per_mm
     (fl, ll), (fr, lr), noise = world.light_spots["left"], world.light_spots["right"], world.light_noise
     scaled = [task.calibration.scale(v) for v in range(101)]  # a reading is a whole 0..100
@@ -152,9 +152,10 @@ def _line_follow_course(view):
     try:
         while True:
             last = action
-            a0 += sub[action][0]
-            a1 += sub[action][1]
-            x, y, th = along(x, y, th, turns[action])
+            dl, dr, sl, sr = sub[action]
+            a0 += dl
+            a1 += dr
+            x, y, th = drive(x, y, th, sl, sr, 1, 0.0, None, axle, eff, radius_skid)
             th = wrapped(th)
             c, s = cos(th), sin(th)
             time_ms += period

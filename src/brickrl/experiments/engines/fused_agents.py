@@ -5,17 +5,17 @@ A course is a generator: sent an action, it yields (observation, reward, termina
 the task's step. Each loop here is the agent's ``act`` and ``learn`` with the checks
 left out (``fused_loop`` checked the agent once) and its generator (``core.rng.Random``)
 stepped on whole words (``words``): the same draws, the same updates, by the agents'
-own rules (``core.agent.td_target``, ``moved``, ``core.soq.challenged``,
+own rules (``core.agent.td_target``, ``moved``, ``core.soq.update_best``,
 ``core.linear_sarsa.traced_step``, ``LinearApproximator.step``) and the policy's
 (``words.epsilon_greedy``). It returns (return, steps, terminated).
 """
 
 from brickrl.core.agent import moved, td_target
 from brickrl.core.linear_sarsa import traced_step
-from brickrl.core.soq import challenged
+from brickrl.core.soq import update_best
 from brickrl.core.tables import NO_ACTION
 
-from .words import below, epsilon_greedy, word
+from .words import below, epsilon_greedy, draws, state_of
 
 
 def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
@@ -29,8 +29,9 @@ def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
     alpha = None if agent.step_size.counts else agent.step_size(1)
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
-    action, g0, g1, g2, g3 = epsilon_greedy([q(w_a, feats), q(w_b, feats), q(w_c, feats)], eps_words,
-                                            *agent.rng.getstate())
+    words = draws(agent.rng.getstate())
+    draw = words.__next__
+    action = epsilon_greedy([q(w_a, feats), q(w_b, feats), q(w_c, feats)], eps_words, draw)
     total, steps, terminated, q_next = 0.0, 0, False, 0.0
     try:
         while steps < max_steps:
@@ -42,7 +43,7 @@ def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
                 next_action = None
             else:
                 values = [q(w_a, next_feats), q(w_b, next_feats), q(w_c, next_feats)]
-                next_action, g0, g1, g2, g3 = epsilon_greedy(values, eps_words, g0, g1, g2, g3)
+                next_action = epsilon_greedy(values, eps_words, draw)
                 q_next = values[next_action]
             if learn:
                 step = (agent.alpha_for(0) if alpha is None else alpha) * (
@@ -58,7 +59,7 @@ def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
                 break
             action, feats = next_action, next_feats
     finally:
-        agent.rng.setstate([g0, g1, g2, g3])
+        agent.rng.setstate(state_of(words))
     return total, steps, terminated
 
 
@@ -68,7 +69,9 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
     feats = learner.features(readings[0], readings[1])
-    action, g0, g1, g2, g3 = epsilon_greedy(learner.values(feats), eps_words, *agent.rng.getstate())
+    words = draws(agent.rng.getstate())
+    draw = words.__next__
+    action = epsilon_greedy(learner.values(feats), eps_words, draw)
     total, steps, terminated = 0.0, 0, False
     try:
         while steps < max_steps:
@@ -79,8 +82,7 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                next_action, g0, g1, g2, g3 = epsilon_greedy(learner.values(next_feats), eps_words,
-                                                             g0, g1, g2, g3)
+                next_action = epsilon_greedy(learner.values(next_feats), eps_words, draw)
             if learn:
                 learner.update(feats, action, reward, next_feats, next_action, terminated)
                 agent.updates += 1
@@ -88,7 +90,7 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
                 break
             action, feats = next_action, next_feats
     finally:
-        agent.rng.setstate([g0, g1, g2, g3])
+        agent.rng.setstate(state_of(words))
         learner.sync()
     return total, steps, terminated
 
@@ -100,7 +102,9 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
     start = state * n_actions
-    action, g0, g1, g2, g3 = epsilon_greedy(values[start:start + n_actions], eps_words, *agent.rng.getstate())
+    words = draws(agent.rng.getstate())
+    draw = words.__next__
+    action = epsilon_greedy(values[start:start + n_actions], eps_words, draw)
     total, steps, terminated = 0.0, 0, False
     try:
         while steps < max_steps:
@@ -112,7 +116,7 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                next_action, g0, g1, g2, g3 = epsilon_greedy(row, eps_words, g0, g1, g2, g3)
+                next_action = epsilon_greedy(row, eps_words, draw)
             if learn:
                 if alpha is None:
                     agent.update(state, action, reward, next_state, next_action, terminated)
@@ -124,21 +128,21 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
                 break
             state, action = next_state, next_action
     finally:
-        agent.rng.setstate([g0, g1, g2, g3])
+        agent.rng.setstate(state_of(words))
     return total, steps, terminated
 
 
 def soq(course, agent, state, max_steps, greedy_mode):
     """``SOQ`` with ``UntriedFirst`` over ``course``, from state ``state``."""
     table, gamma = agent.table, agent.gamma
-    actions, values, mark_tried = table.actions, table.values, table.mark_tried
-    initial, one_step = table.initial, agent.challenger == "one-step"
+    actions, values, one_step = table.actions, table.values, agent.challenger == "one-step"
     alpha = None if agent.step_size.counts else agent.step_size(1)
     eps = 0 if greedy_mode else agent.epsilon
     eps_words = eps * 4294967296.0
     learn, send = not greedy_mode, course.send
     action = agent.policy.select_best(table, state, eps, agent.rng)
-    g0, g1, g2, g3 = agent.rng.getstate()
+    words = draws(agent.rng.getstate())
+    draw = words.__next__
     total, steps, terminated = 0.0, 0, False
     try:
         while steps < max_steps:
@@ -148,42 +152,29 @@ def soq(course, agent, state, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                next_action, g0, g1, g2, g3 = _untried_first(table, next_state, eps_words, g0, g1, g2, g3)
+                next_action = actions[next_state]
+                if next_action == NO_ACTION or eps_words and draw() < eps_words:
+                    next_action = _untried(table, next_state, draw)
             if learn:
                 if alpha is None:
                     agent.update(state, action, reward, next_state, next_action, terminated)
                 else:
-                    mark_tried(state, action)
-                    best = actions[state]
-                    value = challenged(best != NO_ACTION, action == best, values[state],
-                                       td_target(reward, gamma, values[next_state], terminated),
-                                       alpha, initial, one_step)
-                    if value is not None:
-                        actions[state], values[state] = action, value
+                    update_best(table, state, action, td_target(reward, gamma, values[next_state], terminated),
+                                alpha, one_step)
                 agent.updates += 1
             if terminated:
                 break
             state, action = next_state, next_action
     finally:
-        agent.rng.setstate([g0, g1, g2, g3])
+        agent.rng.setstate(state_of(words))
     return total, steps, terminated
 
 
-def _untried_first(table, state, eps_words, g0, g1, g2, g3):
-    """``UntriedFirst.select_best(table, state, eps, rng)`` on whole words: (action, state
-    after)."""
-    best = table.actions[state]
-    if best != NO_ACTION:
-        if not eps_words:
-            return best, g0, g1, g2, g3
-        r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
-        if not r < eps_words:
-            return best, g0, g1, g2, g3
+def _untried(table, state, draw):
+    """``UntriedFirst.select_best``'s exploring step on whole words from ``draw``: an action
+    not yet tried in ``state``, else any."""
     untried = table.untried(state)
-    if untried:
-        i, g0, g1, g2, g3 = below(len(untried), g0, g1, g2, g3)
-        return untried[i], g0, g1, g2, g3
-    return below(table.n_actions, g0, g1, g2, g3)
+    return untried[below(len(untried), draw)] if untried else below(table.n_actions, draw)
 
 
 class Learner:

@@ -1,41 +1,66 @@
 """``core.rng.Random``'s generator on whole 32-bit words, for the fused loops.
 
 ``Random`` keeps xoshiro128** as 16-bit halves (MicroPython's small ints); its
-``getstate()`` gives the four state words, and these functions step them exactly as
-``Random`` does, with no ``setstate``/``getstate`` round trip: the fused loops draw
-through them (``epsilon_greedy`` each step, ``below`` for SOQ's rarer exploring draws).
+``getstate()`` gives the four state words, and ``stream`` (started by ``draws``) steps them exactly as
+``Random`` does: a generator whose ``next`` is the next output (a resumed generator
+costs less than a call that passes and returns the state). The policies' draws on it
+(``below``, ``greedy_pick``, ``epsilon_greedy``) take its ``__next__``; ``state_of``
+gives the state to ``setstate`` back.
 """
 
 M32 = 0xFFFFFFFF
+_STATE = object()
 
 
-def word(g0, g1, g2, g3):
-    """``core.rng.Random``'s next output on whole 32-bit words (the stream of its 16-bit
-    halves): (output, g0, g1, g2, g3), the state after it."""
-    r = (g1 * 5) & M32
-    r = ((r << 7) | (r >> 25)) * 9 & M32  # bits above 32 before * 9 drop out
-    t = (g1 << 9) & M32
-    g2 ^= g0
-    g3 ^= g1
-    g1 ^= g2
-    g0 ^= g3
-    g2 ^= t
-    return r, g0, g1, g2, ((g3 << 11) | (g3 >> 21)) & M32
+def stream(state):
+    """``Random``'s outputs from ``state`` (``getstate()``'s four words), one per ``next``;
+    ``state_of`` asks it for the state after the outputs drawn so far."""
+    g0, g1, g2, g3 = state
+    m32 = M32
+    asked = yield  # started by ``state_of`` or the first ``next``'s prime (``draws``)
+    while True:
+        while asked is _STATE:
+            asked = yield [g0, g1, g2, g3]
+        r = (g1 * 5) & m32
+        r = ((r << 7) | (r >> 25)) * 9 & m32  # bits above 32 before * 9 drop out
+        t = (g1 << 9) & m32
+        g2 ^= g0
+        g3 ^= g1
+        g1 ^= g2
+        g0 ^= g3
+        g2 ^= t
+        g3 = ((g3 << 11) | (g3 >> 21)) & m32
+        asked = yield r
 
 
-def below(n, g0, g1, g2, g3):
-    """``Random.randrange(n)`` on whole words: (index, state after). Its rejection on the
-    halves (``hi == 0xFFFF and 0xFFFF - lo < 2**32 % n``) is ``r >= 2**32 - 2**32 % n``
-    on the word, and ``((hi % n) * (2**16 % n) + lo) % n`` is ``r % n``."""
+def draws(state):
+    """A started ``stream`` from ``state``."""
+    words = stream(state)
+    next(words)
+    return words
+
+
+def state_of(words):
+    """The state of a ``draws`` stream after the outputs it gave, for ``setstate``."""
+    return words.send(_STATE)
+
+
+def below(n, draw):
+    """``Random.randrange(n)`` on whole words from ``draw`` (a ``stream``'s ``__next__``).
+    Its rejection on the halves (``hi == 0xFFFF and 0xFFFF - lo < 2**32 % n``) is ``r >=
+    2**32 - 2**32 % n`` on the word, and ``((hi % n) * (2**16 % n) + lo) % n`` is ``r % n``."""
     limit = 4294967296 - 4294967296 % n
-    r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
+    r = draw()
     while r >= limit:
-        r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
-    return r % n, g0, g1, g2, g3
+        r = draw()
+    return r % n
 
 
-def greedy_pick(values, g0, g1, g2, g3):
-    """``policies.greedy(values, rng)`` on whole words: (index, state after)."""
+def greedy_pick(values, draw):
+    """``policies.greedy(values, rng)`` on whole words from ``draw``."""
+    top = max(values)
+    if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
+        return values.index(top)
     best, ties = values[0], [0]
     for a in range(1, len(values)):
         v = values[a]
@@ -43,21 +68,13 @@ def greedy_pick(values, g0, g1, g2, g3):
             best, ties = v, [a]
         elif v == best:
             ties.append(a)
-    if len(ties) == 1:
-        return ties[0], g0, g1, g2, g3
-    i, g0, g1, g2, g3 = below(len(ties), g0, g1, g2, g3)
-    return ties[i], g0, g1, g2, g3
+    return ties[0] if len(ties) == 1 else ties[below(len(ties), draw)]
 
 
-def epsilon_greedy(values, eps_words, g0, g1, g2, g3):
-    """``EpsilonGreedy.select(values, eps, rng)`` on whole words, ``eps_words`` being
-    eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps * 2**32: both
-    scalings are exact): (index, state after). No draw when eps is 0."""
-    if eps_words:
-        r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
-        if r < eps_words:
-            return below(len(values), g0, g1, g2, g3)
-    top = max(values)
-    if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
-        return values.index(top), g0, g1, g2, g3
-    return greedy_pick(values, g0, g1, g2, g3)
+def epsilon_greedy(values, eps_words, draw):
+    """``EpsilonGreedy.select(values, eps, rng)`` on whole words from ``draw``, with
+    ``eps_words`` eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps
+    * 2**32: both scalings are exact). No draw when eps is 0."""
+    if eps_words and draw() < eps_words:
+        return below(len(values), draw)
+    return greedy_pick(values, draw)
