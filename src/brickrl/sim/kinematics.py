@@ -1,8 +1,9 @@
 """A tracked or wheeled robot's motion over one sub-step: the one copy of its formulas.
 
 ``World.advance`` moves the robot by these functions, and the fast engines call them
-(``experiments.fused``) or vectorise them (``experiments.batch``) and are checked
-against them. Each side travels ``sl`` and ``sr`` mm; the heading turns by the travel
+(``experiments.engines.fused``: ``mover``, the same function with the robot's constants
+bound once) or vectorise them (``experiments.engines.batch_*``) and are checked against
+them. Each side travels ``sl`` and ``sr`` mm; the heading turns by the travel
 difference over the axle, less what skidding takes (``turn_efficiency``, or with
 ``radius_skid`` a loss that grows as the turn tightens, see ``world.World``), and the
 centre moves along the exact arc: the chord of the turn, at the mean heading.
@@ -21,33 +22,43 @@ def drive(x, y, th, sl, sr, n_sub, slip, rand, axle_mm, turn_efficiency, radius_
     each: each side first loses a fraction ``slip * rand()`` of its travel (left, then
     right; none when ``slip`` is 0), then the heading turns by the travel difference
     over the axle less the skid, and the centre moves along the exact arc (its chord,
-    at the mean heading). The heading is not wrapped (``wrapped``)."""
-    cos_, sin_, straight = cos, sin, STRAIGHT  # locals: the loop runs every sub-step
-    for _ in range(n_sub):
-        if slip:
-            a = sl * (1.0 - slip * rand())
-            b = sr * (1.0 - slip * rand())
-        else:
-            a, b = sl, sr
-        if radius_skid and b != a:
-            loss = (1.0 - turn_efficiency) * abs(b - a) / (abs(b - a) + abs(a + b))
-            dth = (b - a) / axle_mm * (1.0 - loss)
-        else:
-            dth = (b - a) / axle_mm * turn_efficiency
-        if -straight < dth < straight:  # abs(dth) < STRAIGHT, without the call
-            ds = (a + b) / 2.0
-            x += ds * cos_(th)
-            y += ds * sin_(th)
-        else:
-            # The chord 2 ds / dth sin(dth / 2), with 2 ds as a + b: halving and doubling
-            # are exact for any travel above 2**-1021 mm, so the same float.
-            half = dth / 2.0
-            chord = (a + b) / dth * sin_(half)
-            half += th  # the mean heading
-            x += chord * cos_(half)
-            y += chord * sin_(half)
-        th += dth
-    return x, y, th
+    at the mean heading). The heading is not wrapped (``wrapped``). ``mover``'s function."""
+    return mover(n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid)(x, y, th, sl, sr)
+
+
+def mover(n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid):
+    """``drive`` for one robot, with its constants bound once: a function (x, y, th, sl,
+    sr), for loops that move every step."""
+    subs, straight = range(n_sub), STRAIGHT
+
+    def move(x, y, th, sl, sr):
+        for _ in subs:
+            if slip:
+                a = sl * (1.0 - slip * rand())
+                b = sr * (1.0 - slip * rand())
+            else:
+                a, b = sl, sr
+            if radius_skid and b != a:
+                loss = (1.0 - turn_efficiency) * abs(b - a) / (abs(b - a) + abs(a + b))
+                dth = (b - a) / axle_mm * (1.0 - loss)
+            else:
+                dth = (b - a) / axle_mm * turn_efficiency
+            if -straight < dth < straight:  # abs(dth) < STRAIGHT, without the call
+                ds = (a + b) / 2.0
+                x += ds * cos(th)
+                y += ds * sin(th)
+            else:
+                # The chord 2 ds / dth sin(dth / 2), with 2 ds as a + b: halving and
+                # doubling are exact for any travel above 2**-1021 mm, so the same float.
+                half = dth / 2.0
+                chord = (a + b) / dth * sin(half)
+                half += th  # the mean heading
+                x += chord * cos(half)
+                y += chord * sin(half)
+            th += dth
+        return x, y, th
+
+    return move
 
 
 def wrapped(th):

@@ -39,19 +39,30 @@ def look(track, x, y, at_s, at_x, at_y, progress):
     centreline, where s is measured and the move since the last located look (arc
     ``at_s`` at (at_x, at_y)) counts: any move backward, a move forward no longer than
     pi/2 times the straight distance plus a line width, else none (a shortcut); a lap
-    is progress of the circuit's length. Not located: ``progress`` as given, lap None."""
-    s, d = track.locate(x, y)
-    width = track.width
-    on_line = d <= width / 2
-    if not d <= width:
-        return on_line, False, s, progress, None
-    L = track.length
-    delta = (s - at_s + L / 2) % L - L / 2
-    # delta <= width implies the shortcut test (a sum with a distance's share is no less
-    # than width), so the distance is measured only for longer moves.
-    if delta <= width or delta <= _HALF_PI * _hypot(x - at_x, y - at_y) + width:
-        progress += delta
-    return on_line, True, s, progress, progress >= L
+    is progress of the circuit's length. Not located: ``progress`` as given, lap None.
+    ``looker``'s function."""
+    return looker(track)(x, y, at_s, at_x, at_y, progress)
+
+
+def looker(track):
+    """``look`` on one track, its maps and sizes bound once: a function (x, y, at_s, at_x,
+    at_y, progress), for loops that look every step."""
+    locate, width, L = track.locate, track.width, track.length
+    half_width, half_L, half_pi, hypot = width / 2, L / 2, _HALF_PI, _hypot
+
+    def look_(x, y, at_s, at_x, at_y, progress):
+        s, d = locate(x, y)
+        on_line = d <= half_width
+        if not d <= width:
+            return on_line, False, s, progress, None
+        delta = (s - at_s + half_L) % L - half_L
+        # delta <= width implies the shortcut test (a sum with a distance's share is no
+        # less than width), so the distance is measured only for longer moves.
+        if delta <= width or delta <= half_pi * hypot(x - at_x, y - at_y) + width:
+            progress += delta
+        return on_line, True, s, progress, progress >= L
+
+    return look_
 
 
 class LineFollowSim:

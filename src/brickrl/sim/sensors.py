@@ -29,14 +29,24 @@ def light_reading(rows, n_rows, n_cols, px_per_mm, x, y, c, s, forward, left, di
     row, ``n_rows`` by ``n_cols``; 0 off the mat: nothing reflects) at the spot
     ``forward``, ``left`` pixels from a robot at (x, y) mm heading (c, s) = (cos, sin),
     times ``dim`` (the height term, None: none), plus ``u``'s share of the noise span
-    (``u`` a uniform draw), rounded half up."""
-    col = int(x * px_per_mm + c * forward - s * left)
-    row = int(y * px_per_mm + s * forward + c * left)
-    value = rows[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
-    if dim is not None:
-        value *= dim
-    value += (u - 0.5) * noise
-    return 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+    (``u`` a uniform draw), rounded half up (``light_reader``'s function)."""
+    return light_reader(rows, n_rows, n_cols, px_per_mm, forward, left, noise)(x, y, c, s, dim, u)
+
+
+def light_reader(rows, n_rows, n_cols, px_per_mm, forward, left, noise):
+    """``light_reading`` of one sensor on one mat, with those constants bound once: a
+    function (x, y, c, s, dim, u), for loops that read every step."""
+
+    def read(x, y, c, s, dim, u):
+        col = int(x * px_per_mm + c * forward - s * left)
+        row = int(y * px_per_mm + s * forward + c * left)
+        value = rows[row][col] if 0 <= row < n_rows and 0 <= col < n_cols else 0
+        if dim is not None:
+            value *= dim
+        value += (u - 0.5) * noise
+        return 0 if value < 0 else (100 if value > 100 else int(value + 0.5))
+
+    return read
 
 
 _hypot, _atan2 = math.hypot, math.atan2

@@ -88,39 +88,45 @@ def _wrap(deg):
 _RAD = math.pi / 180.0
 
 
-def crank_step(k0, k1, m0, m1, on0, on1, slip, lock, lock_step, crank_mm, full_traction):
-    """One sub-step of the cranks (the module docstring's mechanics; angles in crank
-    degrees) at ``k0``, ``k1``: a powered crank (``on``) turns by its ``m``, an unpowered
-    one back toward rest by at most ``slip``; both powered within ``lock`` of each
-    other turn at their mean while the gap closes by at most ``lock_step``. Returns the
-    cranks after it, each one's turn and the body's move forward (mm): (k0, k1, d0, d1, dx)."""
-    if not on0:  # back toward rest (a multiple of 360), never past it
-        back = -_wrap(k0)
-        back = back if back < slip else slip
-        m0 = back if back > -slip else -slip
-    if not on1:
-        back = -_wrap(k1)
-        back = back if back < slip else slip
-        m1 = back if back > -slip else -slip
-    if on0 and on1:
-        gap = _wrap(k0 - k1)
-        if -lock < gap < lock:  # abs(gap) < lock, without the call
-            mean = (m0 + m1) / 2.0
-            close = gap if gap < lock_step else lock_step
-            close = (close if close > -lock_step else -lock_step) / 2.0
-            m0, m1 = mean - close, mean + close
-    n0, n1 = k0 + m0, k1 + m1
-    # The side with the lower feet (the greater extension at the sub-step's middle)
-    # carries the body, by the opposite of its feet's motion.
-    e0 = (1.0 - math.cos((k0 + n0) / 2.0 * _RAD)) / 2.0
-    e1 = (1.0 - math.cos((k1 + n1) / 2.0 * _RAD)) / 2.0
-    if e0 >= e1:  # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
-        foot = crank_mm * (math.sin(n0 * _RAD) - math.sin(k0 * _RAD))
-        traction = (e0 - e1) / full_traction
-    else:
-        foot = crank_mm * (math.sin(n1 * _RAD) - math.sin(k1 * _RAD))
-        traction = (e1 - e0) / full_traction
-    return n0, n1, m0, m1, -(traction if traction < 1.0 else 1.0) * foot
+def crank_steps(cranks, moves, on, n_sub, slip, lock, lock_step, crank_mm, full_traction):
+    """``n_sub`` sub-steps of the cranks (the module docstring's mechanics; angles in crank
+    degrees) at ``cranks`` (k0, k1): a powered crank (``on``) turns by its ``moves`` each
+    sub-step, an unpowered one back toward rest by at most ``slip``; both powered within
+    ``lock`` of each other turn at their mean while the gap closes by at most
+    ``lock_step``. Yields per sub-step (k0, k1, d0, d1, dx): the cranks after it, each
+    one's turn and the body's move forward (mm)."""
+    (k0, k1), (m0, m1), (on0, on1) = cranks, moves, on
+    for _ in range(n_sub):
+        # Angles into -180..180 as _wrap, written out: this runs every sub-step.
+        if not on0:  # back toward rest (a multiple of 360), never past it
+            back = -((k0 + 180.0) % 360.0 - 180.0)
+            back = back if back < slip else slip
+            m0 = back if back > -slip else -slip
+        if not on1:
+            back = -((k1 + 180.0) % 360.0 - 180.0)
+            back = back if back < slip else slip
+            m1 = back if back > -slip else -slip
+        d0, d1 = m0, m1
+        if on0 and on1:
+            gap = (k0 - k1 + 180.0) % 360.0 - 180.0
+            if -lock < gap < lock:  # abs(gap) < lock, without the call
+                mean = (m0 + m1) / 2.0
+                close = gap if gap < lock_step else lock_step
+                close = (close if close > -lock_step else -lock_step) / 2.0
+                d0, d1 = mean - close, mean + close
+        n0, n1 = k0 + d0, k1 + d1
+        # The side with the lower feet (the greater extension at the sub-step's middle)
+        # carries the body, by the opposite of its feet's motion.
+        e0 = (1.0 - math.cos((k0 + n0) / 2.0 * _RAD)) / 2.0
+        e1 = (1.0 - math.cos((k1 + n1) / 2.0 * _RAD)) / 2.0
+        if e0 >= e1:  # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
+            foot = crank_mm * (math.sin(n0 * _RAD) - math.sin(k0 * _RAD))
+            traction = (e0 - e1) / full_traction
+        else:
+            foot = crank_mm * (math.sin(n1 * _RAD) - math.sin(k1 * _RAD))
+            traction = (e1 - e0) / full_traction
+        k0, k1 = n0, n1
+        yield k0, k1, d0, d1, -(traction if traction < 1.0 else 1.0) * foot
 
 
 def extension_at(k):
@@ -198,11 +204,10 @@ class WalkerWorld(World):
                  * (1.0 + jitter * (2.0 * self.rng.random() - 1.0) if jitter else 1.0)
                  for p in self.powers]
         slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0) * dt
-        on0, on1 = bool(self.powers[0]), bool(self.powers[1])
         k0, k1 = self.cranks
-        for _ in range(steps):
-            k0, k1, d0, d1, dx = crank_step(k0, k1, rates[0] * dt, rates[1] * dt, on0, on1, slip, legs.lock_deg,
-                                            legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
+        for k0, k1, d0, d1, dx in crank_steps(self.cranks, (rates[0] * dt, rates[1] * dt),
+                                              (bool(self.powers[0]), bool(self.powers[1])), steps, slip,
+                                              legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction):
             self.angles[0] += d0 * legs.gear_ratio
             self.angles[1] += d1 * legs.gear_ratio
             self.distance_mm += dx

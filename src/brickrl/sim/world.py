@@ -14,7 +14,7 @@ All randomness (noise, slip) comes from one injected ``random.Random``.
 
 import math
 
-from .kinematics import drive, wrapped
+from .kinematics import mover, wrapped
 from .robots import robot_spec
 from .sensors import InfraredModel, LightModel, light_reading
 from .timing import timing as timing_profile
@@ -122,7 +122,7 @@ class World:
         # exact arc is the same motion as any number of sub-steps.
         steps = max(1, int(math.ceil(ms / self.substep_ms))) if r.slip or ramping else 1
         dt = ms / 1000.0 / steps
-        slip, rand = r.slip, self.rng.random
+        move = mover(1, r.slip, self.rng.random, r.axle_mm, r.turn_efficiency, self.radius_skid)
         mm = self.mm_per_deg
         x, y, th = self.x, self.y, self.theta
         for _ in range(steps):
@@ -140,8 +140,7 @@ class World:
                 dr = right_dps * dt
             self.angles[0] += dl
             self.angles[1] += dr
-            x, y, th = drive(x, y, th, dl * mm, dr * mm, 1, slip, rand, r.axle_mm, r.turn_efficiency,
-                             self.radius_skid)
+            x, y, th = move(x, y, th, dl * mm, dr * mm)
         self.x, self.y, self.theta = x, y, wrapped(th)
         self.cos_theta, self.sin_theta = math.cos(self.theta), math.sin(self.theta)
         self.dps = (left_dps, right_dps)

@@ -7,10 +7,10 @@ learning together. Here a fused loop is a course (the task's steps, a generator:
 an action, it yields the observation, the reward and whether the episode ended) and an
 agent's loop over it (``fused_agents``). Both are compositions of the layers' own
 functions, in the same order and with the same draws from the same generators: the
-motion (``sim.kinematics.drive``, ``wrapped``), the light and IR
-readings (``sim.sensors.light_reading``, ``InfraredModel.reader``), the calibration
+motion (``sim.kinematics.mover``, ``wrapped``), the light and IR
+readings (``sim.sensors.light_reader``, ``InfraredModel.reader``), the calibration
 (``Calibration.scale``, tabulated over the 101 readings), the truth and the lap
-(``sim.line_follow.look``), the mat's edges (``Mat.contains``). What a layer recomputes
+(``sim.line_follow.looker``), the mat's edges (``Mat.contains``). What a layer recomputes
 every step from constants (a command's wheel speeds and travels, the IR model's
 settings) a course takes once per episode.
 
@@ -38,9 +38,9 @@ from brickrl.core.features import TileCoder
 from brickrl.core.soq import SOQ
 from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
-from brickrl.sim.kinematics import drive, wrapped
-from brickrl.sim.line_follow import look
-from brickrl.sim.sensors import light_reading
+from brickrl.sim.kinematics import mover, wrapped
+from brickrl.sim.line_follow import looker
+from brickrl.sim.sensors import light_reader
 
 from . import covers, fused_agents
 from .fused_walker import walker_loop
@@ -131,12 +131,12 @@ def _line_follow_course(view):
     """The line follower's steps (``LineFollowTask.step`` over ``SimBrick`` and ``World``,
     ``LineFollowSim``'s truth) as a course; first yields the task's calibrated readings."""
     sim = view.task
-    task, world, track = sim.task, sim.world, sim.track
+    task, world, look = sim.task, sim.world, looker(sim.track)
     r, period = world.robot, task.period_ms
     targets, sub = _moves(r.motors, tuple(task.commands), period, 1, world.mm_per_deg)
-    axle, eff, radius_skid = r.axle_mm, r.turn_efficiency, world.radius_skid
-    rows, n_rows, n_cols, px = world.light_rows, world.n_rows, world.n_cols, world.px_per_mm
-    (fl, ll), (fr, lr), noise = world.light_spots["left"], world.light_spots["right"], world.light_noise
+    move = mover(1, 0.0, None, r.axle_mm, r.turn_efficiency, world.radius_skid)
+    left, right = (light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm,
+                                *world.light_spots[role], world.light_noise) for role in ("left", "right"))
     scaled = [task.calibration.scale(v) for v in range(101)]  # a reading is a whole 0..100
     (f1, l1), (f2, l2) = r.light_sensors["left"], r.light_sensors["right"]
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0  # the truth point between the sensors
@@ -155,12 +155,11 @@ def _line_follow_course(view):
             dl, dr, sl, sr = sub[action]
             a0 += dl
             a1 += dr
-            x, y, th = drive(x, y, th, sl, sr, 1, 0.0, None, axle, eff, radius_skid)
+            x, y, th = move(x, y, th, sl, sr)
             th = wrapped(th)
             c, s = cos(th), sin(th)
             time_ms += period
-            readings = [scaled[light_reading(rows, n_rows, n_cols, px, x, y, c, s, fl, ll, None, noise, wrand())],
-                        scaled[light_reading(rows, n_rows, n_cols, px, x, y, c, s, fr, lr, None, noise, wrand())]]
+            readings = [scaled[left(x, y, c, s, None, wrand())], scaled[right(x, y, c, s, None, wrand())]]
             sensed = readings[0] + readings[1] < ON_TRACK_THRESHOLD
             on_count += sensed  # LineFollowSim.step's count
             if builtin:
@@ -169,7 +168,7 @@ def _line_follow_course(view):
                 reward = checks.number("reward", reward_fn(prev, action, readings))
             prev = readings
             tx, ty = x + c * tf - s * tl, y + s * tf + c * tl
-            on_line, located, arc_s, progress, now_lap = look(track, tx, ty, at_s, at_x, at_y, progress)
+            on_line, located, arc_s, progress, now_lap = look(tx, ty, at_s, at_x, at_y, progress)
             if located:
                 at_s, at_x, at_y, lap = arc_s, tx, ty, now_lap
                 best = progress if progress > best else best
@@ -236,8 +235,8 @@ def _beacon_course(view):
     # (``_turned``): nothing reads them during the steps.
     taken = []
     took = taken.append
-    travels = [(dl_mm, dr_mm) for _, _, dl_mm, dr_mm in sub]
-    slip, wrand, axle, eff, radius_skid = r.slip, world.rng.random, r.axle_mm, r.turn_efficiency, world.radius_skid
+    travels, wrand = [(dl_mm, dr_mm) for _, _, dl_mm, dr_mm in sub], world.rng.random
+    move = mover(n_sub, r.slip, wrand, r.axle_mm, r.turn_efficiency, world.radius_skid)
     cos, sin, contains = math.cos, math.sin, world.mat.contains
     (ir_f, ir_l), (bx, by) = r.ir_sensor, world.beacon_at
     read = world.infrared.reader(wrand)
@@ -252,7 +251,7 @@ def _beacon_course(view):
             last = action
             took(action)
             sl, sr = travels[action]
-            x, y, th = drive(x, y, th, sl, sr, n_sub, slip, wrand, axle, eff, radius_skid)
+            x, y, th = move(x, y, th, sl, sr)
             th = wrapped(th)
             c, s = cos(th), sin(th)
             time_ms += period

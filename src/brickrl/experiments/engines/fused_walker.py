@@ -2,8 +2,8 @@
 with linear Sarsa, the glue left out (see ``fused.py`` for the idea and its guarantees).
 
 A course does what ``TaskView``, ``WalkerTask.step``, ``WalkerBrick`` and
-``WalkerWorld.advance`` do, by their functions (``walker_world.crank_step``, ``rise``,
-``sensors.light_reading``): the same draws from the world's generator (two motor
+``WalkerWorld.advance`` do, by their functions (``walker_world.crank_steps``, ``rise``,
+``sensors.light_reader``): the same draws from the world's generator (two motor
 jitters and one light noise per decision), the same world and task; the agent is
 ``fused_agents.linear_sarsa3``. Covered: both observations (3 step-count features, or 9
 with ``encoders``), TD(0) or traces, any step size, ``EpsilonGreedy`` or ``Greedy``, the
@@ -15,8 +15,8 @@ Anything else (I/O time, the heuristic, recorded episodes) is played by
 import math
 
 from brickrl.core import checks
-from brickrl.sim.sensors import light_reading
-from brickrl.sim.walker_world import crank_step, rise
+from brickrl.sim.sensors import light_reader
+from brickrl.sim.walker_world import crank_steps, rise
 
 from . import fused_agents
 
@@ -76,7 +76,8 @@ def _walker_course(view):
     cranks = (legs.slip_dps * (legs.brake_factor if world.stop_action == "brake" else 1.0) * dt,
               legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
     light = world.front_light()
-    look = (light.rows, len(light.rows), len(light.rows[0]), light.px)
+    read = light_reader(light.rows, len(light.rows), len(light.rows[0]), light.px, light.forward_px, light.left_px,
+                        light.noise)
     c, s = world.heading()
     pf, pl = world.robot.light_sensors["front"]
     cpf, spl, spf, cpl, contains = c * pf, s * pl, s * pf, c * pl, mat.contains  # World.point's terms
@@ -92,8 +93,7 @@ def _walker_course(view):
             on0, on1 = MOTORS_ON[action]
             m0 = (full if on0 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
             m1 = (full if on1 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
-            for _ in range(n_sub):
-                k0, k1, d0, d1, dx = crank_step(k0, k1, m0, m1, on0, on1, *cranks)
+            for k0, k1, d0, d1, dx in crank_steps((k0, k1), (m0, m1), (on0, on1), n_sub, *cranks):
                 a0 += d0 * legs.gear_ratio
                 a1 += d1 * legs.gear_ratio
                 distance += dx
@@ -101,9 +101,8 @@ def _walker_course(view):
                 y += dx * s
             height, time_ms = rise(k0, k1, legs.crank_mm), time_ms + period
             c0, c1 = _counted(c0, on0, k0, legs.contact_deg), _counted(c1, on1, k1, legs.contact_deg)
-            value = light_reading(*look, x, y, c, s, light.forward_px, light.left_px,
-                                  max(0.0, 1.0 - light.height_gain * height) if light.height_gain else None,
-                                  light.noise, wrand())
+            value = read(x, y, c, s, max(0.0, 1.0 - light.height_gain * height) if light.height_gain else None,
+                         wrand())
             reward = checks.number("reward", reward_fn(bright, value)) if dead_band is None \
                 else (1.0 if value - bright > dead_band else (-1.0 if value - bright < -dead_band else 0.0))
             bright = value

@@ -58,6 +58,15 @@ def below(n, draw):
 
 def greedy_pick(values, draw):
     """``policies.greedy(values, rng)`` on whole words from ``draw``."""
+    return epsilon_greedy(values, 0, draw)
+
+
+def epsilon_greedy(values, eps_words, draw):
+    """``EpsilonGreedy.select(values, eps, rng)`` on whole words from ``draw``, with
+    ``eps_words`` eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps
+    * 2**32: both scalings are exact). No draw when eps is 0, nor for one best value."""
+    if eps_words and draw() < eps_words:
+        return below(len(values), draw)
     top = max(values)
     if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
         return values.index(top)
@@ -69,12 +78,3 @@ def greedy_pick(values, draw):
         elif v == best:
             ties.append(a)
     return ties[0] if len(ties) == 1 else ties[below(len(ties), draw)]
-
-
-def epsilon_greedy(values, eps_words, draw):
-    """``EpsilonGreedy.select(values, eps, rng)`` on whole words from ``draw``, with
-    ``eps_words`` eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps
-    * 2**32: both scalings are exact). No draw when eps is 0."""
-    if eps_words and draw() < eps_words:
-        return below(len(values), draw)
-    return greedy_pick(values, draw)
