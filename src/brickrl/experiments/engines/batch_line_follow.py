@@ -28,6 +28,7 @@ import dataclasses
 import math
 import os
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -122,11 +123,18 @@ class BatchLineFollow(BatchEngine):
                                  "q-learning or soq; use --engine scalar".format(why))
         run = runs[0]
         self.spec = run.spec
-        self.sim = sim = run.task
-        world, track = sim.world, sim.track
+        self.sim = run.task
         self.n = len(runs)
         self.max_steps = run.options["max_steps"]
-        # The task: motion per action, the mat, the sensors, each seed's calibration.
+        self._take_task(runs)
+        self._take_learners(runs)
+        self.draws = draws or NumpyDraws([c.seed for c in configs] + [0xBA7C4])
+
+    def _take_task(self, runs):
+        """The task's constants: motion per action, the mat, the sensors, the truth's maps,
+        each seed's calibration."""
+        sim = self.sim
+        world, track = sim.world, sim.track
         period = sim.task.period_ms
         dps = [world.robot.motors.speeds(l, r) for l, r in sim.task.commands]
         seen, truth = world.arrays(), track.arrays()
@@ -156,7 +164,10 @@ class BatchLineFollow(BatchEngine):
         self.start = sim.start_pose()
         self.jitter = sim.start_jitter
         self.forward_only = sim.task.reward is forward_on_track
-        # The learners: each seed's initial weights, one schedule.
+
+    def _take_learners(self, runs):
+        """The learners: each seed's initial weights, one schedule."""
+        run = runs[0]
         agent = run.agent
         self.kind = run.view.spec["kind"]
         if self.kind == "tiles":
@@ -172,7 +183,6 @@ class BatchLineFollow(BatchEngine):
         self.accumulating = agent.trace == "accumulating"
         self.policy = agent.policy
         self.agents = [r.agent for r in runs]
-        self.draws = draws or NumpyDraws([c.seed for c in configs] + [0xBA7C4])
 
     # -- the steps ----------------------------------------------------------------------
 
@@ -247,88 +257,94 @@ class BatchLineFollow(BatchEngine):
     def stepper(self):
         """Play the plans one lockstep step per ``next``, which returns the robots that
         stepped; the rows so far are ``self.rows``."""
-        n = self.n
+        n, L = self.n, self.length
         plans = Plans(self.configs, self.spec, self.policy)
         self.rows = plans.rows
-        x, y, th = np.zeros(n), np.zeros(n), np.zeros(n)
-        progress, best, at_s, at_x, at_y, start_s = (np.zeros(n) for _ in range(6))
-        on_line, lap = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
-        steps, ret = np.zeros(n, dtype=np.int64), np.zeros(n)
-        sensed = np.zeros(n, dtype=np.int64)  # decisions on the line by the robot's test
-        feats = None
-        action = np.zeros(n, dtype=np.int64)
-        L = self.length
-
-        def reset(who):
-            nonlocal feats
-            plans.start(who)
-            self.draws.begin(who)
-            x0, y0, th0 = self.start
-            mm, deg = self.jitter
-            u = self.draws.uniform("start", who, (len(who), 3), axis=0)
-            x[who] = x0 + (u[:, 0] - 0.5) * 2 * mm
-            y[who] = y0 + (u[:, 1] - 0.5) * 2 * mm
-            th[who] = th0 + np.radians((u[:, 2] - 0.5) * 2 * deg)
-            c, s = np.cos(th[who]), np.sin(th[who])
-            px, py, arc, _ = self._locate(x[who], y[who], c, s)
-            progress[who] = best[who] = 0.0
-            on_line[who], lap[who] = True, False
-            at_s[who], at_x[who], at_y[who], start_s[who] = arc, px, py, arc
-            steps[who], ret[who], sensed[who] = 0, 0.0, 0
-            if self.Z is not None:
-                self.Z[who] = 0.0
-            f = self._features(self._read(who, x[who], y[who], c, s))
-            if feats is None:
-                feats = np.zeros((n,) + f.shape[1:], dtype=f.dtype)
-            feats[who] = f
-            action[who] = self._choose(who, self._values(f, who), plans.eps[who])
-
-        reset(np.arange(n))
+        r = SimpleNamespace(x=np.zeros(n), y=np.zeros(n), th=np.zeros(n), progress=np.zeros(n), best=np.zeros(n),
+                            at_s=np.zeros(n), at_x=np.zeros(n), at_y=np.zeros(n), start_s=np.zeros(n),
+                            on_line=np.ones(n, dtype=bool), lap=np.zeros(n, dtype=bool),
+                            steps=np.zeros(n, dtype=np.int64), ret=np.zeros(n),
+                            sensed=np.zeros(n, dtype=np.int64),  # decisions on the line by the robot's test
+                            feats=None, action=np.zeros(n, dtype=np.int64))
+        self._reset(r, plans, np.arange(n))
         # Every robot steps every time (whole arrays, no gathers); one whose plan is
         # done is no longer recorded and no longer learns.
         every = np.arange(n)
-        w_, h_ = self.mat_size
         while plans.live.any():
             stepped = plans.n_live
-            a = action
-            c, s = np.cos(th), np.sin(th)
-            dx, dy = self.dx[a], self.dy[a]
-            x += dx * c - dy * s
-            y += dx * s + dy * c
-            th[:] = wrapped(th + self.dth[a])
-            c, s = np.cos(th), np.sin(th)
-            obs = self._read(every, x, y, c, s)
-            on = obs.sum(axis=1) < ON_TRACK_THRESHOLD
-            sensed += on
-            reward = (on & (a == 0) if self.forward_only else on).astype(float)
-            # The truth (LineFollowSim._update_truth), for every robot at once.
-            on_line[:], near, arc, px, py, progress[:], laps = self.look(x, y, c, s, at_s, at_x, at_y, progress)
-            np.copyto(at_s, arc, where=near)
-            np.copyto(at_x, px, where=near)
-            np.copyto(at_y, py, where=near)
-            np.maximum(best, progress, out=best)
-            np.copyto(lap, laps, where=near)
-            terminated = ~((x >= 0) & (x <= w_) & (y >= 0) & (y <= h_)) | lap
-            steps += 1
-            ret += reward
-            truncated = ~terminated & (steps >= self.max_steps)
+            a = r.action
+            obs, reward, terminated = self._step_task(r, every)
+            truncated = ~terminated & (r.steps >= self.max_steps)
             # The learners: act on the next features, then learn (the Sarsa order).
             nf = self._features(obs)
             q_next = self._values(nf, every)
             next_action = self._choose(every, q_next, plans.eps, ~terminated)
-            self._learn(plans.learning & plans.live, feats, a, reward, q_next[every, next_action], terminated)
-            feats[:] = nf
-            action = next_action
+            self._learn(plans.learning & plans.live, r.feats, a, reward, q_next[every, next_action], terminated)
+            r.feats[:] = nf
+            r.action = next_action
             ended = np.flatnonzero((terminated | truncated) & plans.live)
             if len(ended):
-                again = plans.end(ended, ret, steps, terminated, lambda i: {
-                    "progress": progress[i] / L, "best_progress": best[i] / L,
-                    "bends": self.sim.track.bends_before(float(best[i]), float(start_s[i])), "lap": bool(lap[i]),
-                    "on_track_decisions": int(sensed[i])})
+                again = plans.end(ended, r.ret, r.steps, terminated, lambda i: {
+                    "progress": r.progress[i] / L, "best_progress": r.best[i] / L,
+                    "bends": self.sim.track.bends_before(float(r.best[i]), float(r.start_s[i])),
+                    "lap": bool(r.lap[i]), "on_track_decisions": int(r.sensed[i])})
                 if len(again):
-                    reset(again)
+                    self._reset(r, plans, again)
             yield stepped
         self._finish(plans.trained)
+
+    def _reset(self, r, plans, who):
+        """Start the robots ``who``'s next episodes: the jittered start pose, the truth,
+        the first readings and actions."""
+        plans.start(who)
+        self.draws.begin(who)
+        x0, y0, th0 = self.start
+        mm, deg = self.jitter
+        u = self.draws.uniform("start", who, (len(who), 3), axis=0)
+        r.x[who] = x0 + (u[:, 0] - 0.5) * 2 * mm
+        r.y[who] = y0 + (u[:, 1] - 0.5) * 2 * mm
+        r.th[who] = th0 + np.radians((u[:, 2] - 0.5) * 2 * deg)
+        c, s = np.cos(r.th[who]), np.sin(r.th[who])
+        px, py, arc, _ = self._locate(r.x[who], r.y[who], c, s)
+        r.progress[who] = r.best[who] = 0.0
+        r.on_line[who], r.lap[who] = True, False
+        r.at_s[who], r.at_x[who], r.at_y[who], r.start_s[who] = arc, px, py, arc
+        r.steps[who], r.ret[who], r.sensed[who] = 0, 0.0, 0
+        if self.Z is not None:
+            self.Z[who] = 0.0
+        f = self._features(self._read(who, r.x[who], r.y[who], c, s))
+        if r.feats is None:
+            r.feats = np.zeros((self.n,) + f.shape[1:], dtype=f.dtype)
+        r.feats[who] = f
+        r.action[who] = self._choose(who, self._values(f, who), plans.eps[who])
+
+    def _step_task(self, r, every):
+        """Every robot's step of the task (``LineFollowTask.step``, ``LineFollowSim``'s
+        truth, ``episode_over``): (calibrated readings, reward, terminated)."""
+        a = r.action
+        c, s = np.cos(r.th), np.sin(r.th)
+        dx, dy = self.dx[a], self.dy[a]
+        r.x += dx * c - dy * s
+        r.y += dx * s + dy * c
+        r.th[:] = wrapped(r.th + self.dth[a])
+        c, s = np.cos(r.th), np.sin(r.th)
+        obs = self._read(every, r.x, r.y, c, s)
+        on = obs.sum(axis=1) < ON_TRACK_THRESHOLD
+        r.sensed += on
+        reward = (on & (a == 0) if self.forward_only else on).astype(float)
+        # The truth (LineFollowSim._update_truth), for every robot at once.
+        r.on_line[:], near, arc, px, py, r.progress[:], laps = self.look(r.x, r.y, c, s, r.at_s, r.at_x, r.at_y,
+                                                                         r.progress)
+        np.copyto(r.at_s, arc, where=near)
+        np.copyto(r.at_x, px, where=near)
+        np.copyto(r.at_y, py, where=near)
+        np.maximum(r.best, r.progress, out=r.best)
+        np.copyto(r.lap, laps, where=near)
+        w_, h_ = self.mat_size
+        terminated = ~((r.x >= 0) & (r.x <= w_) & (r.y >= 0) & (r.y <= h_)) | r.lap
+        r.steps += 1
+        r.ret += reward
+        return obs, reward, terminated
 
     def _learn(self, learn, feats, a, reward, q_next, terminated):
         """One update of each robot where ``learn``."""
