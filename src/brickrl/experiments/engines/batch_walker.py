@@ -19,6 +19,7 @@ The mechanics and the light model come from each simulator's public views
 """
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -295,116 +296,122 @@ class BatchWalker(BatchEngine):
         """Play the plans one lockstep step per ``next``, which returns the robots that
         stepped; the rows so far are ``self.rows``, and per row the number of
         decisions of each action, ``self.actions``."""
-        n, plans, legs = self.n, self.plans, self.legs
-        rows = self.rows = [[] for _ in range(n)]
-        taken = self.actions = [[] for _ in range(n)]
-        pos = np.zeros(n, dtype=np.int64)
-        trained = np.array([a.episodes if self.learner[i] else 0 for i, a in enumerate(self.agents)],
-                           dtype=np.int64)
-        x, y, distance, height, bright, ret = (np.zeros(n) for _ in range(6))
+        n, plans = self.n, self.plans
+        self.rows, self.actions = [[] for _ in range(n)], [[] for _ in range(n)]
         # Per side (left, right) and robot: crank (radians, -pi..pi) and motor (degrees)
-        # angles, step counts.
-        K, A, C = (np.zeros((2, n)) for _ in range(3))
-        steps, counts = np.zeros(n, dtype=np.int64), np.zeros((n, 3), dtype=np.int64)
-        eps, learning, limit = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=np.int64)
-        remaining, armed = np.zeros((n, 2), dtype=np.int64), np.ones((n, 2), dtype=bool)
-        action = np.zeros(n, dtype=np.int64)
-        feats = np.zeros((n, ENCODER_FEATURES + 1))
-        learner, gait, encoders = self.learner, np.flatnonzero(~self.learner), self.encoders
-        rad, c, s = math.pi / 180.0, self.heading[0], self.heading[1]
+        # angles K and A, step counts C.
+        r = SimpleNamespace(pos=np.zeros(n, dtype=np.int64), trained=np.array(
+                                [a.episodes if self.learner[i] else 0 for i, a in enumerate(self.agents)],
+                                dtype=np.int64),
+                            x=np.zeros(n), y=np.zeros(n), distance=np.zeros(n), height=np.zeros(n),
+                            bright=np.zeros(n), ret=np.zeros(n), K=np.zeros((2, n)), A=np.zeros((2, n)),
+                            C=np.zeros((2, n)), steps=np.zeros(n, dtype=np.int64),
+                            counts=np.zeros((n, 3), dtype=np.int64), eps=np.zeros(n),
+                            learning=np.zeros(n, dtype=bool), limit=np.zeros(n, dtype=np.int64),
+                            remaining=np.zeros((n, 2), dtype=np.int64), armed=np.ones((n, 2), dtype=bool),
+                            action=np.zeros(n, dtype=np.int64), feats=np.zeros((n, ENCODER_FEATURES + 1)))
+        gait, every = np.flatnonzero(~self.learner), np.arange(n)
+        self._reset(r, every)
+        live, n_live = np.ones(n, dtype=bool), n
+        while live.any():
+            stepped = n_live
+            reward, terminated, nf = self._step_task(r, every)
+            truncated = ~terminated & (r.steps >= r.limit)
+            # The learners: act on the next features, then learn (the Sarsa order).
+            q_next = self._values(nf)
+            next_action = self._choose(every, q_next, r.eps, ~terminated)
+            if len(gait):
+                next_action[gait] = self._gait_actions(r, gait)
+            who = np.flatnonzero(r.learning & live)
+            if len(who):
+                self._learn(who, r.feats, r.action, reward, q_next[every, next_action], terminated)
+            r.feats, r.action = nf, next_action
+            ended = np.flatnonzero((terminated | truncated) & live)
+            if len(ended):
+                self._record(r, ended, terminated)
+                live = r.pos < np.array([len(p) for p in plans])
+                again = ended[live[ended]]
+                if len(again):
+                    self._reset(r, again)
+                n_live = int(live.sum())
+            yield stepped
+        self._finish(r.trained)
+
+    def _touch(self, k):
+        """Whether each crank is within the contact window of rest (cranks stay in -pi..pi)."""
+        return np.abs(k) <= self.legs.contact_deg * (math.pi / 180.0)
+
+    def _gait_actions(self, r, ids):
+        """The heuristic robots ``ids``' next actions, from their contact sensors."""
+        remaining, armed = r.remaining[ids], r.armed[ids]
+        out = self._gait(self._touch(r.K[:, ids]), remaining, armed, self.pause[ids])
+        r.remaining[ids], r.armed[ids] = remaining, armed
+        return out
+
+    def _reset(self, r, who):
+        """Start the robots ``who``'s next episodes (their plans' next): at rest at the
+        start, the first reading and action."""
+        self.draws.begin(who)
+        for i in who:
+            mode = self.plans[i][r.pos[i]][1]
+            r.learning[i] = mode == "train" and self.learner[i]
+            r.eps[i] = self.policy.epsilon_at(r.trained[i]) if r.learning[i] else 0.0
+            r.trained[i] += mode == "train"
+            r.limit[i] = self.max_steps[mode]
+        r.x[who], r.y[who] = self.start[0], self.start[1]
+        for v in (r.distance, r.height, r.ret):
+            v[who] = 0.0
+        r.K[:, who] = r.A[:, who] = r.C[:, who] = 0.0
+        r.steps[who], r.counts[who] = 0, 0
+        r.remaining[who], r.armed[who] = 0, True
+        if self.Z is not None:
+            self.Z[who] = 0.0
+        r.bright[who] = self._read(who, r.x[who], r.y[who], r.height[who])
+        r.feats[who] = self._features(r.C[:, who], r.A[:, who], self.encoders[who])
+        r.action[who] = self._choose(who, self._values(r.feats[who], who), r.eps[who])
+        walking = who[~self.learner[who]]
+        if len(walking):
+            r.action[walking] = self._gait_actions(r, walking)
+
+    def _step_task(self, r, every):
+        """Every robot's decision (``WalkerTask.step`` over ``WalkerWorld``, then
+        ``WalkerSim.episode_over``): (reward, terminated, next features)."""
+        legs, (c, s) = self.legs, self.heading
+        ON = np.stack([r.action != RIGHT_ONLY, r.action != LEFT_ONLY])
+        r.counts[every, r.action] += 1
+        r.K, turned, walked = self._advance(r.K, ON, ON[0] & ON[1])
+        r.A += turned * (legs.gear_ratio / (math.pi / 180.0))  # radians to motor degrees
+        r.distance += walked
+        r.x += walked * c
+        if s:
+            r.y += walked * s
+        r.height[:] = legs.crank_mm * (1.0 - np.cos(r.K)).max(axis=0)  # 2 crank (1 - cos) / 2
+        r.C = np.where(self._touch(r.K), 0.0, r.C + ON)
+        value = self._read(every, r.x, r.y, r.height)
+        change = value - r.bright
+        reward = np.where(change > self.dead_band, 1.0, np.where(change < -self.dead_band, -1.0, 0.0))
+        r.bright[:] = value
         # WalkerSim.episode_over: the centre and the front sensor both on the mat, as bounds
         # on the centre (the body never turns).
         (pf, pl), (w_, h_) = self.sensor, self.mat_size
         ox, oy = c * pf - s * pl, s * pf + c * pl
-        x_lo, x_hi, y_lo, y_hi = max(0.0, -ox), min(w_, w_ - ox), max(0.0, -oy), min(h_, h_ - oy)
-        every = np.arange(n)
-        contact = legs.contact_deg * rad
+        terminated = (r.x < max(0.0, -ox)) | (r.x > min(w_, w_ - ox)) | (r.y < max(0.0, -oy)) \
+            | (r.y > min(h_, h_ - oy))
+        r.steps += 1
+        r.ret += reward
+        return reward, terminated, self._features(r.C, r.A, self.encoders)
 
-        def touch(k):  # a crank within the contact window of rest; cranks stay in -pi..pi
-            return np.abs(k) <= contact
-
-        def gait_actions(ids):
-            r, a = remaining[ids], armed[ids]
-            out = self._gait(touch(K[:, ids]), r, a, self.pause[ids])
-            remaining[ids], armed[ids] = r, a
-            return out
-
-        def reset(who):
-            self.draws.begin(who)
-            for i in who:
-                mode = plans[i][pos[i]][1]
-                learning[i] = mode == "train" and learner[i]
-                eps[i] = self.policy.epsilon_at(trained[i]) if learning[i] else 0.0
-                trained[i] += mode == "train"
-                limit[i] = self.max_steps[mode]
-            x[who], y[who] = self.start[0], self.start[1]
-            for v in (distance, height, ret):
-                v[who] = 0.0
-            K[:, who] = A[:, who] = C[:, who] = 0.0
-            steps[who], counts[who] = 0, 0
-            remaining[who], armed[who] = 0, True
-            if self.Z is not None:
-                self.Z[who] = 0.0
-            bright[who] = self._read(who, x[who], y[who], height[who])
-            feats[who] = self._features(C[:, who], A[:, who], encoders[who])
-            action[who] = self._choose(who, self._values(feats[who], who), eps[who])
-            walking = who[~learner[who]]
-            if len(walking):
-                action[walking] = gait_actions(walking)
-
-        reset(every)
-        live = np.ones(n, dtype=bool)
-        n_live = n
-        gear = legs.gear_ratio
-        while live.any():
-            stepped = n_live
-            ON = np.stack([action != RIGHT_ONLY, action != LEFT_ONLY])
-            both = ON[0] & ON[1]
-            counts[every, action] += 1
-            K, turned, walked = self._advance(K, ON, both)
-            A += turned * (gear / rad)
-            distance += walked
-            x += walked * c
-            if s:
-                y += walked * s
-            height[:] = legs.crank_mm * (1.0 - np.cos(K)).max(axis=0)  # 2 crank (1 - cos) / 2
-            C = np.where(touch(K), 0.0, C + ON)
-            value = self._read(every, x, y, height)
-            change = value - bright
-            reward = np.where(change > self.dead_band, 1.0, np.where(change < -self.dead_band, -1.0, 0.0))
-            bright[:] = value
-            nf = self._features(C, A, encoders)
-            terminated = (x < x_lo) | (x > x_hi) | (y < y_lo) | (y > y_hi)
-            steps += 1
-            ret += reward
-            truncated = ~terminated & (steps >= limit)
-            # The learners: act on the next features, then learn (the Sarsa order).
-            q_next = self._values(nf)
-            next_action = self._choose(every, q_next, eps, ~terminated)
-            if len(gait):
-                next_action[gait] = gait_actions(gait)
-            who = np.flatnonzero(learning & live)
-            if len(who):
-                self._learn(who, feats, action, reward, q_next[every, next_action], terminated)
-            feats, action = nf, next_action
-            ended = np.flatnonzero((terminated | truncated) & live)
-            if len(ended):
-                seconds = steps * self.period / 1000.0  # WalkerSim.info's time_ms / 1000
-                for i in ended:
-                    episode, mode = plans[i][pos[i]]
-                    metrics = self.spec.metrics({"distance_mm": float(distance[i]),
-                                                 "speed_mm_s": float(distance[i] / seconds[i])})
-                    metrics["truncated"] = not terminated[i]
-                    rows[i].append(EpisodeRow(episode, mode, float(ret[i]), int(steps[i]), metrics))
-                    taken[i].append(counts[i].tolist())
-                    pos[i] += 1
-                live = pos < np.array([len(p) for p in plans])
-                again = ended[live[ended]]
-                if len(again):
-                    reset(again)
-                n_live = int(live.sum())
-            yield stepped
-        self._finish(trained)
+    def _record(self, r, ended, terminated):
+        """The rows of the episodes of robots ``ended``, and their plans' next."""
+        seconds = r.steps * self.period / 1000.0  # WalkerSim.info's time_ms / 1000
+        for i in ended:
+            episode, mode = self.plans[i][r.pos[i]]
+            metrics = self.spec.metrics({"distance_mm": float(r.distance[i]),
+                                         "speed_mm_s": float(r.distance[i] / seconds[i])})
+            metrics["truncated"] = not terminated[i]
+            self.rows[i].append(EpisodeRow(episode, mode, float(r.ret[i]), int(r.steps[i]), metrics))
+            self.actions[i].append(r.counts[i].tolist())
+            r.pos[i] += 1
 
     def _finish(self, trained):
         """Leave each learner with its learned weights and counters."""
