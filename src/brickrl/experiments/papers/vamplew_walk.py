@@ -123,6 +123,23 @@ def _batched(seed_list, pauses, episodes, steps, test_steps, sim_options):
     return runs[:len(seed_list)], runs[len(seed_list):], table
 
 
+def _checked(seeds, pauses, engine):
+    """The reproduction's seeds, pauses and engine ("auto" resolved), refused before any work."""
+    seeds = int(seeds)
+    if seeds < 1:
+        raise ValueError("seeds must be >= 1, got {!r}".format(seeds))
+    pauses = list(pauses)
+    if not pauses:
+        raise ValueError("pauses must list at least one pause length")
+    for pause in pauses:
+        PauseGait(pause)  # refuses a bad pause length
+    if engine not in CHOICES:
+        raise ValueError("engine must be one of {}, got {!r}".format(", ".join(CHOICES), engine))
+    if engine == "auto":
+        engine = "batch" if seeds >= SPEC.batch_seeds else "scalar"
+    return seeds, pauses, engine
+
+
 def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
                            light_noise=LIGHT.noise, height_gain=LIGHT.height_gain, first_seed=0,
                            engine="auto", **sim_options):
@@ -157,18 +174,7 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         the encoder learner's mean test speed exceeds it. Speeds are true distance
         over simulated time, in mm/s.
     """
-    seeds = int(seeds)
-    if seeds < 1:
-        raise ValueError("seeds must be >= 1, got {!r}".format(seeds))
-    pauses = list(pauses)
-    if not pauses:
-        raise ValueError("pauses must list at least one pause length")
-    for pause in pauses:
-        PauseGait(pause)  # refuses a bad pause length before any work
-    if engine not in CHOICES:
-        raise ValueError("engine must be one of {}, got {!r}".format(", ".join(CHOICES), engine))
-    if engine == "auto":
-        engine = "batch" if seeds >= SPEC.batch_seeds else "scalar"
+    seeds, pauses, engine = _checked(seeds, pauses, engine)
     sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
     seed_list = list(range(first_seed, first_seed + seeds))
     if engine == "batch":
