@@ -120,7 +120,7 @@ class Agent:
     def clear_traces(self):
         """Forget the eligibility traces (an agent without them has none to forget)."""
 
-    def _params(self):
+    def params(self):
         """The constructor arguments that are plain values."""
         raise NotImplementedError
 
@@ -134,7 +134,7 @@ class Agent:
         """
         data = header(self, self.VERSION)
         data.update(
-            params=self._params(),
+            params=self.params(),
             table=self.table.to_dict(),
             alpha=self.step_size.to_dict(),
             epsilon=self.policy.to_dict(),
@@ -188,5 +188,5 @@ class TabularAgent(Agent):
     def _checked_obs(self, name, obs):
         return checks.index(name, obs, self.n_states)
 
-    def _params(self):
+    def params(self):
         return {"n_states": self.n_states, "n_actions": self.n_actions}

@@ -93,7 +93,7 @@ class LinearSarsa(Agent):
     def clear_traces(self):
         self.traces = [[0.0] * (self.n_features + 1) for _ in range(self.n_actions)] if self.lam else []
 
-    def _params(self):
+    def params(self):
         return {"n_features": self.n_features, "n_actions": self.n_actions,
                 "lam": self.lam, "trace": self.trace}
 

@@ -70,8 +70,8 @@ class QLearning(TabularAgent):
         alpha = self.alpha_for(state * self.n_actions + action)
         self.table.set(state, action, moved(self.table.get(state, action), alpha, target))
 
-    def _params(self):
-        params = TabularAgent._params(self)
+    def params(self):
+        params = TabularAgent.params(self)
         if self.explore != "random":
             # Only when set, so a store saved before the option existed keeps its settings.
             params["explore"] = self.explore

@@ -68,8 +68,8 @@ class SarsaLambda(TabularAgent):
     def clear_traces(self):
         self.traces = {}
 
-    def _params(self):
-        params = TabularAgent._params(self)
+    def params(self):
+        params = TabularAgent.params(self)
         params.update(lam=self.lam, trace=self.trace, cutoff=self.cutoff)
         return params
 

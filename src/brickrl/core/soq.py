@@ -84,8 +84,8 @@ class SOQ(TabularAgent):
         update_best(table, state, action, target, self.alpha_for(state * self.n_actions + action),
                     self.challenger == "one-step")
 
-    def _params(self):
-        params = TabularAgent._params(self)
+    def params(self):
+        params = TabularAgent.params(self)
         params.update(explore=self.explore, challenger=self.challenger)
         return params
 
