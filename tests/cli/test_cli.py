@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import pytest
 from click.testing import CliRunner
 
 from brickrl import __version__
@@ -62,5 +63,9 @@ def test_bench_prints_figures_and_json():
     assert figures["line_follow_linear_sarsa_steps_per_s"] > 0
     assert figures["beacon_vs_cartpole"] == figures["beacon_soq_steps_per_s"] / figures["cartpole_random_steps_per_s"]
     assert figures["walker_vs_cartpole"] > 0 and figures["batch_walker_vs_cartpole"] > 0
+    for name in ("line_follow", "beacon", "walker"):  # the same workloads through the layered loop
+        assert figures[name + "_fused_vs_layered"] == pytest.approx(
+            figures[name + "_vs_cartpole"] / figures[name + "_layered_vs_cartpole"])
     table = _run("bench", "--steps", "2000")
     assert "x CartPole" in table.output and "beacon, SOQ learning" in table.output
+    assert "beacon, layered loop (run_episode)" in table.output

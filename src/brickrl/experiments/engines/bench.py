@@ -6,7 +6,9 @@ policy. The figures, each as steps/s and as a ratio to the reference:
 - ``line_follow``: the line follower with linear Sarsa learning, ``beacon``: the
   beacon search with SOQ learning, ``walker``: Vamplew's walker with linear Sarsa, each
   as the trainer plays them (``Engine.play``, whose fused loops give
-  ``core.run_episode``'s episodes bit for bit);
+  ``core.run_episode``'s episodes bit for bit), and the same through the layered loop
+  (``core.run_episode`` itself, ``*_layered``): ``*_fused_vs_layered`` is what the
+  fused loops gain;
 - ``batch_line_follow``, ``batch_beacon``, ``batch_walker``: the batched engine
   (``experiments.batch``) with ``batch_n`` robots and their learners (linear Sarsa, SOQ,
   linear Sarsa) in lockstep (robot-steps/s);
@@ -33,6 +35,7 @@ import time
 
 import gymnasium as gym
 
+from brickrl.experiments.engines.episode import Engine
 from brickrl.experiments.runs.run import Run
 from brickrl.experiments.runs.config import RunConfig
 
@@ -70,8 +73,10 @@ def cartpole_stepper():
     return episode
 
 
-def _trainer(task, agent):
+def _trainer(task, agent, fused=True):
     run = Run(RunConfig(task=task, agent=agent, seed=1))
+    if not fused:
+        run.engine = Engine(run.spec, run.view, run.agent, run.options["max_steps"], 1, fused=False)
     count = [0]
 
     def episode():
@@ -123,6 +128,11 @@ RATIOS = (("line_follow_vs_cartpole", "line_follow_linear_sarsa_steps_per_s"),
           ("batch_beacon_vs_cartpole", "batch_beacon_steps_per_s"),
           ("batch_walker_vs_cartpole", "batch_walker_steps_per_s"))
 
+LAYERED = (("line_follow", "line-follow", "linear-sarsa", "line_follow_linear_sarsa_steps_per_s"),
+           ("beacon", "beacon", "soq", "beacon_soq_steps_per_s"),
+           ("walker", "walker", "linear-sarsa", "walker_linear_sarsa_steps_per_s"))
+"""Each scalar workload again through the layered loop: (name, task, agent, fused key)."""
+
 
 def _batch(task, agent, n):
     """The batched engine (``experiments.batch``) at ``n`` seeds: lockstep steps of all
@@ -146,6 +156,8 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
                  "line_follow_linear_sarsa_steps_per_s": _trainer("line-follow", "linear-sarsa"),
                  "beacon_soq_steps_per_s": _trainer("beacon", "soq"),
                  "walker_linear_sarsa_steps_per_s": _trainer("walker", "linear-sarsa")}
+    for name, task, agent, _ in LAYERED:
+        workloads[name + "_layered_steps_per_s"] = _trainer(task, agent, fused=False)
     if batch_n:
         workloads["batch_line_follow_steps_per_s"] = _batch("line-follow", "linear-sarsa", batch_n)
         workloads["batch_beacon_steps_per_s"] = _batch("beacon", "soq", batch_n)
@@ -158,6 +170,9 @@ def measure(steps=30000, rounds=3, train=True, batch_n=1024):
     for ratio, key in RATIOS:
         if key in workloads:
             figures[ratio] = figures[key] / ref
+    for name, _, _, key in LAYERED:
+        figures[name + "_layered_vs_cartpole"] = figures[name + "_layered_steps_per_s"] / ref
+        figures[name + "_fused_vs_layered"] = figures[key] / figures[name + "_layered_steps_per_s"]
     if batch_n:
         figures["batch_n"] = batch_n
     if train:
