@@ -98,11 +98,6 @@ def _inlined(view, agent):
         and agent.n_actions == 3
 
 
-def _q2(w, f):
-    """``LinearApproximator.value`` for 2 features (the same sum, in the same order)."""
-    return w[2] + w[0] * f[0] + w[1] * f[1]
-
-
 def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     """The line follower's episode with linear Sarsa; ``play_fused`` quiets ``Learner``'s
     NumPy overflows, as Python's floats are quiet."""
@@ -110,7 +105,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     readings = next(course)
     try:
         if _inlined(view, agent):
-            return fused_agents.linear_sarsa3(course, agent, list(obs), _q2, max_steps, greedy_mode)
+            return fused_agents.linear_sarsa3(course, agent, list(obs), max_steps, greedy_mode)
         coder = TileCoder.from_dict(view.spec["coder"]) if view.spec["kind"] != "raw" else None
         learner = fused_agents.Learner(agent, coder)
         return fused_agents.learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode)

@@ -6,7 +6,7 @@ the task's step. Each loop here is the agent's ``act`` and ``learn`` with the ch
 left out (``fused_loop`` checked the agent once) and its generator (``core.rng.Random``)
 stepped on whole words (``words``): the same draws, the same updates, by the agents'
 own rules (``core.agent.td_target``, ``moved``, ``core.soq.update_best``,
-``core.linear_sarsa.traced_step``, ``LinearApproximator.step``) and the policy's
+``core.linear_sarsa.traced_step``, ``LinearApproximator``'s sums unrolled: ``linear_kernels``) and the policy's
 (``words.epsilon_greedy``). It returns (return, steps, terminated).
 """
 
@@ -15,14 +15,14 @@ from brickrl.core.linear_sarsa import traced_step
 from brickrl.core.soq import update_best
 from brickrl.core.tables import NO_ACTION
 
-from .words import below, epsilon_greedy, draws, state_of
+from .linear_kernels import kernels
+from .words import below, draws, epsilon_greedy, state_of
 
 
-def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
-    """``LinearSarsa`` of three actions over ``course``, from features ``feats``; ``q(w,
-    features)`` is ``LinearApproximator.value`` for the task's feature count."""
-    approx = agent.table
-    weights = approx.weights
+def linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
+    """``LinearSarsa`` of three actions over ``course``, from features ``feats``."""
+    values_of, value, step_along = kernels(agent.n_features)
+    weights = agent.table.weights
     w_a, w_b, w_c = weights  # the agent's own rows, updated in place
     gamma, lam = agent.gamma, agent.lam
     decay, accumulating = agent.gamma * agent.lam, agent.trace == "accumulating"
@@ -31,8 +31,8 @@ def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
     learn, send = not greedy_mode, course.send
     words = draws(agent.rng.getstate())
     draw = words.__next__
-    action = epsilon_greedy([q(w_a, feats), q(w_b, feats), q(w_c, feats)], eps_words, draw)
-    total, steps, terminated, q_next = 0.0, 0, False, 0.0
+    action = epsilon_greedy(values_of(w_a, w_b, w_c, feats), eps_words, draw)
+    total, steps, terminated, q_next, updates = 0.0, 0, False, 0.0, agent.updates
     try:
         while steps < max_steps:
             next_feats, reward, terminated = send(action)
@@ -42,24 +42,25 @@ def linear_sarsa3(course, agent, feats, q, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                values = [q(w_a, next_feats), q(w_b, next_feats), q(w_c, next_feats)]
+                values = values_of(w_a, w_b, w_c, next_feats)
                 next_action = epsilon_greedy(values, eps_words, draw)
                 q_next = values[next_action]
             if learn:
                 step = (agent.alpha_for(0) if alpha is None else alpha) * (
-                    td_target(reward, gamma, q_next, terminated) - q(weights[action], feats))
+                    td_target(reward, gamma, q_next, terminated) - value(weights[action], feats))
                 if not lam:
-                    approx.step(feats, action, step)
+                    step_along(weights[action], feats, step)
                 else:
                     traced_step(weights, agent.traces, feats, action, step, decay, accumulating)
                     if terminated:
                         agent.clear_traces()
-                agent.updates += 1
+                updates += 1
             if terminated:
                 break
             action, feats = next_action, next_feats
     finally:
         agent.rng.setstate(state_of(words))
+        agent.updates = updates
     return total, steps, terminated
 
 

@@ -39,24 +39,12 @@ def walker_loop(view, agent):
     return None
 
 
-def _q3(w, f):
-    """``LinearApproximator.value`` for 3 features (the same sum, in the same order)."""
-    return w[3] + w[0] * f[0] + w[1] * f[1] + w[2] * f[2]
-
-
-def _q9(w, f):
-    """``LinearApproximator.value`` for 9 features."""
-    return (w[9] + w[0] * f[0] + w[1] * f[1] + w[2] * f[2] + w[3] * f[3] + w[4] * f[4] + w[5] * f[5]
-            + w[6] * f[6] + w[7] * f[7] + w[8] * f[8])
-
-
 def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
     """The walker's episode with linear Sarsa; returns (return, steps, terminated)."""
     course = _walker_course(view)
     next(course)
     try:
-        return fused_agents.linear_sarsa3(course, agent, obs, _q3 if agent.n_features == 3 else _q9, max_steps,
-                                          greedy_mode)
+        return fused_agents.linear_sarsa3(course, agent, obs, max_steps, greedy_mode)
     finally:
         course.close()
 
