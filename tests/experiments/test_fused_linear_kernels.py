@@ -31,3 +31,20 @@ def test_a_bad_feature_count_is_refused():
     for n in (0, -1, 2.0, "3"):
         with pytest.raises(ValueError):
             kernels(n)
+
+
+@pytest.mark.parametrize("accumulating", [True, False])
+def test_traced_step_decays_then_marks_the_taken_action(accumulating):
+    """``core.linear_sarsa.traced_step``, the traces' rule the agent and the fused loops
+    share: decay by gamma lambda, the taken action's trace adds (accumulating) or takes
+    (replacing) its nonzero features and 1 for the bias, then every weight moves."""
+    from brickrl.core.linear_sarsa import traced_step
+
+    weights = [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]
+    traces = [[0.5, 0.0, 1.0], [0.0, 2.0, 1.0]]
+    traced_step(weights, traces, [0.25, 0.0], 0, 2.0, 0.5, accumulating)
+    if accumulating:
+        assert traces == [[0.5, 0.0, 1.5], [0.0, 1.0, 0.5]]
+    else:
+        assert traces == [[0.25, 0.0, 1.0], [0.0, 1.0, 0.5]]
+    assert weights == [[2.0 * z for z in traces[0]], [1.0 + 2.0 * z for z in traces[1]]]
