@@ -88,14 +88,22 @@ def _wrap(deg):
 _RAD = math.pi / 180.0
 
 
-def crank_steps(cranks, moves, on, n_sub, slip, lock, lock_step, crank_mm, full_traction):
+def mechanics(legs, stop_action, dt):
+    """The constants of ``walk`` for legs ``legs`` over sub-steps of ``dt`` s: (gear ratio,
+    slip per sub-step, lock, lock step per sub-step, crank, full traction)."""
+    return (legs.gear_ratio, legs.slip_dps * (legs.brake_factor if stop_action == "brake" else 1.0) * dt,
+            legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
+
+
+def walk(k0, k1, a0, a1, x, y, distance, m0, m1, on0, on1, c, s, n_sub, mech):
     """``n_sub`` sub-steps of the cranks (the module docstring's mechanics; angles in crank
-    degrees) at ``cranks`` (k0, k1): a powered crank (``on``) turns by its ``moves`` each
-    sub-step, an unpowered one back toward rest by at most ``slip``; both powered within
-    ``lock`` of each other turn at their mean while the gap closes by at most
-    ``lock_step``. Yields per sub-step (k0, k1, d0, d1, dx): the cranks after it, each
-    one's turn and the body's move forward (mm)."""
-    (k0, k1), (m0, m1), (on0, on1) = cranks, moves, on
+    degrees) at ``k0``, ``k1``, their motors' angles ``a0``, ``a1`` (degrees), the body at
+    (x, y) mm heading (c, s), ``distance`` walked: a powered crank (``on``) turns by its
+    ``m`` each sub-step, an unpowered one back toward rest by at most the slip; both
+    powered within the lock of each other turn at their mean while the gap closes by at
+    most the lock step (``mech``: ``mechanics``). Returns (k0, k1, a0, a1, x, y, distance)."""
+    gear, slip, lock, lock_step, crank_mm, full_traction = mech
+    cos, sin, rad = math.cos, math.sin, _RAD
     for _ in range(n_sub):
         # Angles into -180..180 as _wrap, written out: this runs every sub-step.
         if not on0:  # back toward rest (a multiple of 360), never past it
@@ -115,18 +123,24 @@ def crank_steps(cranks, moves, on, n_sub, slip, lock, lock_step, crank_mm, full_
                 close = (close if close > -lock_step else -lock_step) / 2.0
                 d0, d1 = mean - close, mean + close
         n0, n1 = k0 + d0, k1 + d1
+        a0 += d0 * gear
+        a1 += d1 * gear
         # The side with the lower feet (the greater extension at the sub-step's middle)
         # carries the body, by the opposite of its feet's motion.
-        e0 = (1.0 - math.cos((k0 + n0) / 2.0 * _RAD)) / 2.0
-        e1 = (1.0 - math.cos((k1 + n1) / 2.0 * _RAD)) / 2.0
+        e0 = (1.0 - cos((k0 + n0) / 2.0 * rad)) / 2.0
+        e1 = (1.0 - cos((k1 + n1) / 2.0 * rad)) / 2.0
         if e0 >= e1:  # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
-            foot = crank_mm * (math.sin(n0 * _RAD) - math.sin(k0 * _RAD))
+            foot = crank_mm * (sin(n0 * rad) - sin(k0 * rad))
             traction = (e0 - e1) / full_traction
         else:
-            foot = crank_mm * (math.sin(n1 * _RAD) - math.sin(k1 * _RAD))
+            foot = crank_mm * (sin(n1 * rad) - sin(k1 * rad))
             traction = (e1 - e0) / full_traction
+        dx = -(traction if traction < 1.0 else 1.0) * foot
+        distance += dx
+        x += dx * c
+        y += dx * s
         k0, k1 = n0, n1
-        yield k0, k1, d0, d1, -(traction if traction < 1.0 else 1.0) * foot
+    return k0, k1, a0, a1, x, y, distance
 
 
 def extension_at(k):
@@ -203,16 +217,11 @@ class WalkerWorld(World):
         rates = [p / 100.0 * legs.max_speed_dps / legs.gear_ratio
                  * (1.0 + jitter * (2.0 * self.rng.random() - 1.0) if jitter else 1.0)
                  for p in self.powers]
-        slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0) * dt
-        k0, k1 = self.cranks
-        for k0, k1, d0, d1, dx in crank_steps(self.cranks, (rates[0] * dt, rates[1] * dt),
-                                              (bool(self.powers[0]), bool(self.powers[1])), steps, slip,
-                                              legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction):
-            self.angles[0] += d0 * legs.gear_ratio
-            self.angles[1] += d1 * legs.gear_ratio
-            self.distance_mm += dx
-            self.x += dx * self.cos_theta
-            self.y += dx * self.sin_theta
+        on0, on1 = bool(self.powers[0]), bool(self.powers[1])
+        k0, k1, self.angles[0], self.angles[1], self.x, self.y, self.distance_mm = walk(
+            self.cranks[0], self.cranks[1], self.angles[0], self.angles[1], self.x, self.y, self.distance_mm,
+            rates[0] * dt, rates[1] * dt, on0, on1, self.cos_theta, self.sin_theta, steps,
+            mechanics(legs, self.stop_action, dt))
         self.cranks = [k0, k1]
         self.height_mm = rise(k0, k1, legs.crank_mm)
         self.time_ms += ms

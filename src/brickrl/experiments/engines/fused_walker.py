@@ -2,7 +2,7 @@
 with linear Sarsa, the glue left out (see ``fused.py`` for the idea and its guarantees).
 
 A course does what ``TaskView``, ``WalkerTask.step``, ``WalkerBrick`` and
-``WalkerWorld.advance`` do, by their functions (``walker_world.crank_steps``, ``rise``,
+``WalkerWorld.advance`` do, by their functions (``walker_world.walk``, ``rise``,
 ``sensors.light_reader``): the same draws from the world's generator (two motor
 jitters and one light noise per decision), the same world and task; the agent is
 ``fused_agents.linear_sarsa3``. Covered: both observations (3 step-count features, or 9
@@ -16,7 +16,7 @@ import math
 
 from brickrl.core import checks
 from brickrl.sim.sensors import light_reader
-from brickrl.sim.walker_world import crank_steps, rise
+from brickrl.sim.walker_world import mechanics, rise, walk
 
 from . import fused_agents
 
@@ -61,8 +61,7 @@ def _walker_course(view):
     dt = period / 1000.0 / n_sub
     jitter, wrand = legs.speed_jitter, world.rng.random
     full = FULL / 100.0 * legs.max_speed_dps / legs.gear_ratio  # a powered crank's rate, deg/s
-    cranks = (legs.slip_dps * (legs.brake_factor if world.stop_action == "brake" else 1.0) * dt,
-              legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
+    mech = mechanics(legs, world.stop_action, dt)
     light = world.front_light()
     read = light_reader(light.rows, len(light.rows), len(light.rows[0]), light.px, light.forward_px, light.left_px,
                         light.noise)
@@ -81,12 +80,7 @@ def _walker_course(view):
             on0, on1 = MOTORS_ON[action]
             m0 = (full if on0 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
             m1 = (full if on1 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
-            for k0, k1, d0, d1, dx in crank_steps((k0, k1), (m0, m1), (on0, on1), n_sub, *cranks):
-                a0 += d0 * legs.gear_ratio
-                a1 += d1 * legs.gear_ratio
-                distance += dx
-                x += dx * c
-                y += dx * s
+            k0, k1, a0, a1, x, y, distance = walk(k0, k1, a0, a1, x, y, distance, m0, m1, on0, on1, c, s, n_sub, mech)
             height, time_ms = rise(k0, k1, legs.crank_mm), time_ms + period
             c0, c1 = _counted(c0, on0, k0, legs.contact_deg), _counted(c1, on1, k1, legs.contact_deg)
             value = read(x, y, c, s, max(0.0, 1.0 - light.height_gain * height) if light.height_gain else None,
