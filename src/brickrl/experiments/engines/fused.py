@@ -137,7 +137,7 @@ def _line_follow_course(view):
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0  # the truth point between the sensors
     cos, sin, wrand, contains = math.cos, math.sin, world.rng.random, world.mat.contains
     reward_fn = task.reward
-    builtin = 1 if reward_fn is on_track else (2 if reward_fn is forward_on_track else 0)
+    builtin = reward_fn is on_track or reward_fn is forward_on_track
     x, y, th, c, s, time_ms = world.x, world.y, world.theta, world.cos_theta, world.sin_theta, world.time_ms
     a0, a1 = world.angles
     progress, best, lap, on_count = sim.progress, sim.best_progress, sim.lap, sim.on_track_decisions
@@ -157,10 +157,9 @@ def _line_follow_course(view):
             readings = [scaled[left(x, y, c, s, None, wrand())], scaled[right(x, y, c, s, None, wrand())]]
             sensed = readings[0] + readings[1] < ON_TRACK_THRESHOLD
             on_count += sensed  # LineFollowSim.step's count
-            if builtin:
-                reward = 1.0 if sensed and (builtin == 1 or action == 0) else 0.0
-            else:
-                reward = checks.number("reward", reward_fn(prev, action, readings))
+            reward = reward_fn(prev, action, readings)
+            if not builtin:  # a built-in reward is a number
+                checks.number("reward", reward)
             prev = readings
             tx, ty = x + c * tf - s * tl, y + s * tf + c * tl
             on_line, located, arc_s, progress, now_lap = look(tx, ty, at_s, at_x, at_y, progress)
