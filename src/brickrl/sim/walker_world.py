@@ -85,6 +85,76 @@ def _wrap(deg):
     return (deg + 180.0) % 360.0 - 180.0
 
 
+_RAD = math.pi / 180.0
+
+
+def mechanics(legs, stop_action, dt):
+    """The constants of ``walk`` for legs ``legs`` over sub-steps of ``dt`` s: (gear ratio,
+    slip per sub-step, lock, lock step per sub-step, crank, full traction)."""
+    return (legs.gear_ratio, legs.slip_dps * (legs.brake_factor if stop_action == "brake" else 1.0) * dt,
+            legs.lock_deg, legs.lock_dps * dt, legs.crank_mm, legs.full_traction)
+
+
+def walk(k0, k1, a0, a1, x, y, distance, m0, m1, on0, on1, c, s, n_sub, mech):
+    """``n_sub`` sub-steps of the cranks (the module docstring's mechanics; angles in crank
+    degrees) at ``k0``, ``k1``, their motors' angles ``a0``, ``a1`` (degrees), the body at
+    (x, y) mm heading (c, s), ``distance`` walked: a powered crank (``on``) turns by its
+    ``m`` each sub-step, an unpowered one back toward rest by at most the slip; both
+    powered within the lock of each other turn at their mean while the gap closes by at
+    most the lock step (``mech``: ``mechanics``). Returns (k0, k1, a0, a1, x, y, distance)."""
+    gear, slip, lock, lock_step, crank_mm, full_traction = mech
+    cos, sin, rad = math.cos, math.sin, _RAD
+    for _ in range(n_sub):
+        # Angles into -180..180 as _wrap, written out: this runs every sub-step.
+        if not on0:  # back toward rest (a multiple of 360), never past it
+            back = -((k0 + 180.0) % 360.0 - 180.0)
+            back = back if back < slip else slip
+            m0 = back if back > -slip else -slip
+        if not on1:
+            back = -((k1 + 180.0) % 360.0 - 180.0)
+            back = back if back < slip else slip
+            m1 = back if back > -slip else -slip
+        d0, d1 = m0, m1
+        if on0 and on1:
+            gap = (k0 - k1 + 180.0) % 360.0 - 180.0
+            if -lock < gap < lock:  # abs(gap) < lock, without the call
+                mean = (m0 + m1) / 2.0
+                close = gap if gap < lock_step else lock_step
+                close = (close if close > -lock_step else -lock_step) / 2.0
+                d0, d1 = mean - close, mean + close
+        n0, n1 = k0 + d0, k1 + d1
+        a0 += d0 * gear
+        a1 += d1 * gear
+        # The side with the lower feet (the greater extension at the sub-step's middle)
+        # carries the body, by the opposite of its feet's motion.
+        e0 = (1.0 - cos((k0 + n0) / 2.0 * rad)) / 2.0
+        e1 = (1.0 - cos((k1 + n1) / 2.0 * rad)) / 2.0
+        if e0 >= e1:  # abs(e0 - e1) without the call: fl(e1 - e0) is exactly -fl(e0 - e1)
+            foot = crank_mm * (sin(n0 * rad) - sin(k0 * rad))
+            traction = (e0 - e1) / full_traction
+        else:
+            foot = crank_mm * (sin(n1 * rad) - sin(k1 * rad))
+            traction = (e1 - e0) / full_traction
+        dx = -(traction if traction < 1.0 else 1.0) * foot
+        distance += dx
+        x += dx * c
+        y += dx * s
+        k0, k1 = n0, n1
+    return k0, k1, a0, a1, x, y, distance
+
+
+def extension_at(k):
+    """How far a side's feet reach below the body with its crank at ``k`` degrees, 0
+    (rest) .. 1."""
+    return (1.0 - math.cos(math.radians(k))) / 2.0
+
+
+def rise(k0, k1, crank_mm):
+    """How far the front sensor rises above its resting height with the cranks at
+    ``k0``, ``k1`` (degrees): 2 crank times the greater extension."""
+    return 2.0 * crank_mm * max(extension_at(k0), extension_at(k1))
+
+
 class WalkerWorld(World):
     """The walker on a mat, facing +x (toward the light end of the ``gradient`` mat).
 
@@ -124,7 +194,7 @@ class WalkerWorld(World):
 
     def extension(self, side):
         """How far the side's feet reach below the body, 0 (rest) .. 1."""
-        return (1.0 - math.cos(math.radians(self.cranks[SIDES.index(side)]))) / 2.0
+        return extension_at(self.cranks[SIDES.index(side)])
 
     def phase_difference(self):
         """Left crank minus right crank, degrees in -180..180."""
@@ -147,41 +217,14 @@ class WalkerWorld(World):
         rates = [p / 100.0 * legs.max_speed_dps / legs.gear_ratio
                  * (1.0 + jitter * (2.0 * self.rng.random() - 1.0) if jitter else 1.0)
                  for p in self.powers]
-        slip = legs.slip_dps * (legs.brake_factor if self.stop_action == "brake" else 1.0)
-        for _ in range(steps):
-            self._substep(rates, slip * dt, dt)
-        self.height_mm = 2.0 * legs.crank_mm * max(self.extension("left"), self.extension("right"))
+        on0, on1 = bool(self.powers[0]), bool(self.powers[1])
+        k0, k1, self.angles[0], self.angles[1], self.x, self.y, self.distance_mm = walk(
+            self.cranks[0], self.cranks[1], self.angles[0], self.angles[1], self.x, self.y, self.distance_mm,
+            rates[0] * dt, rates[1] * dt, on0, on1, self.cos_theta, self.sin_theta, steps,
+            mechanics(legs, self.stop_action, dt))
+        self.cranks = [k0, k1]
+        self.height_mm = rise(k0, k1, legs.crank_mm)
         self.time_ms += ms
-
-    def _substep(self, rates, slip, dt):
-        legs = self.legs
-        old = list(self.cranks)
-        moves = [0.0, 0.0]
-        for i in (0, 1):
-            if self.powers[i]:
-                moves[i] = rates[i] * dt
-            else:  # back toward rest (a multiple of 360), never past it
-                back = -_wrap(old[i])
-                moves[i] = max(-slip, min(slip, back))
-        if self.powers[0] and self.powers[1] and abs(_wrap(old[0] - old[1])) < legs.lock_deg:
-            mean = (moves[0] + moves[1]) / 2.0
-            gap = _wrap(old[0] - old[1])
-            close = max(-legs.lock_dps * dt, min(legs.lock_dps * dt, gap)) / 2.0
-            moves = [mean - close, mean + close]
-        new = [old[i] + moves[i] for i in (0, 1)]
-        self.cranks = new
-        for i in (0, 1):
-            self.angles[i] += moves[i] * legs.gear_ratio
-        rad = math.pi / 180.0
-        mid = [(old[i] + new[i]) / 2.0 * rad for i in (0, 1)]
-        ext = [(1.0 - math.cos(m)) / 2.0 for m in mid]
-        carrier = 0 if ext[0] >= ext[1] else 1
-        traction = min(1.0, abs(ext[0] - ext[1]) / legs.full_traction)
-        foot = legs.crank_mm * (math.sin(new[carrier] * rad) - math.sin(old[carrier] * rad))
-        dx = -traction * foot
-        self.distance_mm += dx
-        self.x += dx * self.cos_theta
-        self.y += dx * self.sin_theta
 
 
 class WalkerBrick(SimBrick):
