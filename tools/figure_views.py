@@ -528,12 +528,28 @@ def sb3(docs):
     return _table(("environment", "PPO seed", "first greedy lap", "trained steps", "then", "training time"), rows)
 
 
+def core_speed(doc):
+    """``benchmarks/core_speed.py``'s figures: each agent's steps per second under CPython
+    and MicroPython, and each as a multiple of its interpreter's reference loop, in the
+    benchmark's order."""
+    r = doc["result"]
+    ref, micro = r["reference"], r["micropython"] or {}
+    rows = []
+    for name in r["order"]:
+        value, m = r["cpython"][name], micro.get(name)
+        rows.append((name, number(value), "-" if m is None else number(m),
+                     "{:.2f}".format(value / r["cpython"][ref]), "-" if m is None else "{:.2f}".format(m / micro[ref])))
+    return _table(("agent", "CPython steps/s", "MicroPython steps/s", "CPython, x the reference",
+                   "MicroPython, x the reference"), rows)
+
+
 VIEWS = {"text": text, "bench": bench, "beacon": beacon, "walk": walk, "walk-pauses": walk_pauses,
          "storage-grid": storage_grid, "storage-seeds": storage_seeds, "lejos": lejos,
          "crossover": crossover, "crossover-budgets": crossover_budgets,
          "line-table1": line_table1, "line-margins": line_margins, "line-timing": line_timing,
          "line-readings": line_readings, "beacon-budgets": beacon_budgets, "challenger": challenger,
-         "walk-studies": walk_studies, "demo": demo, "sb3": sb3}
+         "walk-studies": walk_studies, "demo": demo, "sb3": sb3,
+         "core-speed": core_speed}
 
 
 def _journal_ratio(args, result):
@@ -656,9 +672,33 @@ def _curve_block(args, result):
     return sum(block) / len(block)
 
 
+def _lejos_off(args, *results):
+    """The farthest the leJOS text refresh of agent ``args[0]`` (``args[1]``: "minutes" as
+    learned or "full_minutes") lies from the paper's minutes, in percent, over every seed
+    of every file (soq-storage results)."""
+    agent, key = args
+    texts = [t for r in results for run in r["runs"] for t in run["lejos_text"] if t["agent"] == agent]
+    return max(abs(t[key] / t["paper_minutes"] - 1) for t in texts) * 100
+
+
+def _coverage_untried(args, result):
+    """Where Q-learning's untried values are at checkpoint ``args[0]`` (an index) of a
+    soq-table-coverage result, by ``args[1]``: "bins" (how many of the lowest distance
+    bins hold every state never acted in but the "not seen" ones), "distance" (the IR
+    distance those bins reach), "few" (untried actions of states acted in fewer than 5
+    times) or "all" (untried actions of the states acted in)."""
+    at = result["untried"][int(args[0])]
+    bins = max(int(b) for b in at["never_by_distance"]) + 1
+    visits = at["untried_by_visits"]
+    return {"bins": lambda: bins, "distance": lambda: bins * 100.0 / result["distance_bins"],
+            "few": lambda: visits.get("1", 0) + visits.get("2-4", 0),
+            "all": lambda: sum(visits.values())}[args[1]]()
+
+
 DERIVED = {"ratio": _ratio, "difference": _difference, "line-lap-seconds": _line_lap_seconds,
            "line-before-lap": _line_before_lap, "ci-holds": _ci_holds, "curve-block": _curve_block,
            "journal-ratio": _journal_ratio, "floor-ratio": _floor_ratio, "walk-count": _walk_count,
            "walk-beat": _walk_beat, "walk-fastest": _walk_fastest, "storage-span": _storage_span,
            "lejos-span": _lejos_span, "readings-within": _readings_within, "pace": _pace,
-           "beacon-verdict": _beacon_verdict, "beacon-claim": _beacon_claim}
+           "beacon-verdict": _beacon_verdict, "beacon-claim": _beacon_claim, "lejos-off": _lejos_off,
+           "coverage-untried": _coverage_untried}

@@ -265,6 +265,159 @@ def _bench(steps=30000):
     return measure(steps)
 
 
+BENCHMARKS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks")
+
+
+def _benchmark(name):
+    """The module ``benchmarks/NAME.py``, imported as the project's own benchmark."""
+    sys.path.insert(0, BENCHMARKS)
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
+
+
+MICROPYTHON_VERSION = ("import sys; v = sys.implementation.version; "
+                       "print('.'.join(str(n) for n in v[:3]) + (' ' + v[3] if len(v) > 3 and v[3] else ''))")
+
+
+def _micropython(name, *flags):
+    """``benchmarks/NAME.py`` run under the ``micropython`` executable beside this Python
+    (as the benchmark's own ``main`` runs it): (its JSON printout, its version), or
+    (None, None) without one."""
+    import shutil
+    import subprocess
+
+    exe = shutil.which("micropython", path=os.path.join(sys.prefix, "bin")) or shutil.which("micropython")
+    if exe is None:
+        return None, None
+    script = os.path.join(BENCHMARKS, name + ".py")
+    out = subprocess.run([exe] + list(flags) + [script], capture_output=True, text=True, check=True,
+                         cwd=os.path.dirname(BENCHMARKS)).stdout
+    version = subprocess.run([exe, "-c", MICROPYTHON_VERSION], capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1]), version.strip()
+
+
+CORE_SPEED_STEPS = 20000
+"""The steps ``benchmarks/core_speed.py`` times per agent (its ``main``, as micropython runs it)."""
+
+
+def _core_speed():
+    """``benchmarks/core_speed.py``: each core agent's act + learn steps per second under
+    this CPython and under MicroPython, in the same run, beside its reference loop (rng
+    draws); and the packed table sizes at its 1000 states x 8 actions."""
+    from brickrl.core import BestActionTable, QTable
+
+    bench = _benchmark("core_speed")
+    micro, version = _micropython("core_speed")
+    shape = (bench.STATES, bench.ACTIONS)
+    cpython = bench.measure(CORE_SPEED_STEPS)
+    return {"steps": CORE_SPEED_STEPS, "cpython": cpython, "micropython": micro, "micropython_version": version,
+            "order": list(cpython), "reference": "rng draws (reference)", "states": shape[0],
+            "actions": shape[1],
+            "table_bytes": {"q": QTable(*shape).nbytes(), "best_action": BestActionTable(*shape).nbytes(),
+                            "best_action_no_mask": BestActionTable(*shape, track_tried=False).nbytes()}}
+
+
+def _store_speed():
+    """``benchmarks/store_speed.py`` in memory: each strategy's save time under this
+    CPython and under MicroPython, in the same run, and the journal's scan for changes."""
+    bench = _benchmark("store_speed")
+    micro, version = _micropython("store_speed", "-X", "heapsize=16M")
+    return {"saves": bench.EPISODES, "states": bench.STATES, "actions": bench.ACTIONS,
+            "cpython": _by_table(bench.measure()), "micropython": micro and _by_table(micro),
+            "micropython_version": version}
+
+
+def _by_table(measured):
+    """store_speed's figures as {table: {strategy: figures}} and {"scan": {"chunked",
+    "per_entry"}} (in ms), names a page's inline values can reach."""
+    out = {"scan": {}}
+    for name, value in measured.items():
+        if name.startswith("scan "):
+            out["scan"]["chunked" if "chunked" in name else "per_entry"] = value
+        else:
+            table, strategy = name.split(" ")
+            out.setdefault(table, {})[strategy] = value
+    return out
+
+
+def _table_coverage(seed=0, checkpoints=(300, 3000, 10000)):
+    """``benchmarks/soq_table_coverage.py``: which values of the beacon task's tables
+    training reaches, and where Q-learning's untried values are."""
+    return _benchmark("soq_table_coverage").coverage(seed, checkpoints)
+
+
+GRID_CHALLENGERS = (
+    # (label, SOQ's challenger, training episodes, epsilon)
+    ("paper", "one-step", 300, 0.1),
+    ("target", "target", 300, 0.1),
+    ("target-1000", "target", 1000, 0.1),
+    ("target-explore", "target", 300, 0.3),
+)
+"""The challenger on the toy grid (agents.md, "SOQ as brickrl reads it"): the paper's
+one-step rule and the ``target`` variant at 300 episodes and epsilon 0.1, then the
+variant with more episodes and with more exploration."""
+
+
+def _grid_challenger(seeds=20, alpha=0.5, gamma=0.95, max_steps=200):
+    """Of ``seeds`` seeds, how many SOQ agents of each ``GRID_CHALLENGERS`` row end their
+    training on ``core.toy_tasks.Grid`` with a greedy policy that is a shortest path (a
+    greedy test episode as long as ``Grid.shortest_path()``)."""
+    from brickrl.core import SOQ, Random, run_episode
+    from brickrl.core.toy_tasks import Grid
+
+    grid = Grid()
+    out = {"seeds": seeds, "alpha": alpha, "gamma": gamma, "shortest_path": grid.shortest_path(), "rows": {}}
+    for label, challenger, episodes, epsilon in GRID_CHALLENGERS:
+        shortest = []
+        for seed in range(seeds):
+            rng = Random(seed)
+            agent = SOQ(grid.n_states, grid.n_actions, alpha=alpha, gamma=gamma, epsilon=epsilon, rng=rng,
+                        challenger=challenger)
+            for _ in range(episodes):
+                run_episode(grid, agent, rng, max_steps)
+            test = run_episode(grid, agent, rng, max_steps, greedy=True)
+            shortest.append(test["steps"] == grid.shortest_path())
+        out["rows"][label] = {"challenger": challenger, "episodes": episodes, "epsilon": epsilon,
+                              "shortest": sum(shortest), "per_seed": shortest}
+    return out
+
+
+def _sim_facts():
+    """The simulator's settings its page states, read from the code: the built-in mats'
+    sizes and the vamplew circuit, the robots' slip and light noise, the line follower's
+    and the beacon task's commands, rewards and decision periods."""
+    import inspect
+
+    from brickrl.core.tasks.beacon import BeaconTask
+    from brickrl.sim import LineFollowSim
+    from brickrl.sim.mats import make_mat
+    from brickrl.sim.robots import TRACKED
+    from brickrl.sim.sensors import LightModel
+
+    mats = {}
+    for name in ("vamplew", "gradient", "arena"):
+        mat = make_mat(name)
+        mats[name] = {"width_m": mat.width / 1000.0, "height_m": mat.height / 1000.0}
+    sim = LineFollowSim()
+    forward, turn = sim.task.commands[0], sim.task.commands[2]
+    beacon = dict((k, v.default) for k, v in inspect.signature(BeaconTask.__init__).parameters.items()
+                  if k in ("arrival_reward", "step_cost", "crash_cost"))
+    return {"mats": mats, "circuit_m": sim.track.length / 1000.0,
+            "tracked_slip_percent": 100.0 * TRACKED.slip, "light_noise_percent": LightModel().noise, "line_forward_power": forward[0],
+            "line_turn_powers": list(turn), "line_period_ms": sim.task.period_ms, "beacon_rewards": beacon}
+
+
+def _cost_presets():
+    """``core.cost``'s presets: each one's latency per write call and throughput, and
+    what one 4 KiB write then costs, as a throughput."""
+    from brickrl.core.cost import PRESETS
+
+    return dict((name, {"latency_ms": 1000.0 * m.latency, "throughput_mb_s": m.throughput / 1e6,
+                        "write_4k_mb_s": 4096 / m.seconds(4096, 1) / 1e6}) for name, m in PRESETS.items())
+
+
 FIGURES = {f.name: f for f in (
     Figure("vamplew-line", "vamplew-line", keep=_line_text),
     Figure("vamplew-line-paper", "vamplew-line", {"protocol": "paper"}, keep=_line_paper_variant),
@@ -303,6 +456,12 @@ FIGURES = {f.name: f for f in (
     Figure("line-facts", run=_line_facts),
     Figure("bench", run=_bench, machine_dependent=True),
     Figure("engine-crossover", run=_crossover, kwargs={"points": CROSSOVER_POINTS}, machine_dependent=True),
+    Figure("core-speed", run=_core_speed, machine_dependent=True),
+    Figure("store-speed", run=_store_speed, machine_dependent=True),
+    Figure("soq-table-coverage", run=_table_coverage),
+    Figure("grid-challenger", run=_grid_challenger),
+    Figure("sim-facts", run=_sim_facts),
+    Figure("cost-presets", run=_cost_presets),
 )}
 """name -> the figure; the page that quotes it says its size."""
 

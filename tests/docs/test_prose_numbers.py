@@ -23,7 +23,7 @@ MEASURED = re.compile(
 
 ALLOWED = (
     # The papers' own figures, quoted.
-    "variations of up to 10%",
+    "variations of up to 10%", "1,000 states x 10 actions",
     # Versions, and budgets given as commands' arguments.
     "MicroPython v1.11", "Python 3.5", "(3.10 or newer)",
     "10 seeds x 1,000 episodes", "12 seeds x 3,000 episodes",
@@ -60,8 +60,7 @@ def measured(text, allowed=ALLOWED):
     return out
 
 
-PENDING = tuple(os.path.join("docs", page) for page in ("agents.md", "simulator-speed.md", "simulator.md",
-                                                        "storage.md"))
+PENDING = tuple(os.path.join("docs", page) for page in ("simulator-speed.md",))
 """Pages that quote figure files and still write others by hand: expected to fail until
 their numbers are generated too (and then to be dropped from here)."""
 

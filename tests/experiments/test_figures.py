@@ -42,7 +42,7 @@ def test_every_figure_file_is_of_the_size_its_entry_says_and_the_pages_quote_the
         assert doc["machine_dependent"] == figure.machine_dependent
 
 
-@pytest.mark.parametrize("name", ["line-facts", "storage-grid"])
+@pytest.mark.parametrize("name", ["line-facts", "storage-grid", "sim-facts", "cost-presets"])
 def test_a_cheap_figure_rerun_gives_its_file_exactly(name):
     result, _ = FIGURES[name].compute()
     assert json.loads(json.dumps(result)) == load(name, FIGURES_DIR)["result"], (
