@@ -60,18 +60,12 @@ def measured(text, allowed=ALLOWED):
     return out
 
 
-PENDING = tuple(os.path.join("docs", page) for page in ("simulator-speed.md",))
-"""Pages that quote figure files and still write others by hand: expected to fail until
-their numbers are generated too (and then to be dropped from here)."""
-
-
 def checked_pages():
     """README.md and every page that quotes a figure file."""
     return [p for p in pages() if p == "README.md" or quoted(read(p))]
 
 
-@pytest.mark.parametrize("page", [pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="numbers by hand"))
-                                  if p in PENDING else p for p in checked_pages()])
+@pytest.mark.parametrize("page", checked_pages())
 def test_no_page_writes_a_measured_number_by_hand(page):
     found = ["{!r} in line {}: {}".format(number, n, line) for n, number, line in measured(read(page))]
     assert not found, ("{}: measured-looking numbers outside generated blocks (quote them from a figure file, "
