@@ -67,6 +67,37 @@ def test_the_progress_reward_is_the_truth_in_cm():
     assert info["lap"] and total == pytest.approx(info["progress"] * sim.track.length / 10.0, rel=1e-6)
 
 
+def test_the_progress_reward_pays_the_task_s_edge_only():
+    # The task's edge is the left; a right-edge follower started on the right edge laps
+    # forward, and every cm of it costs: the mirror image of the task is not the task.
+    import gymnasium as gym
+
+    import brickrl  # noqa: F401  (registers the environments)
+
+    env = gym.make("brickrl/EdgeFollow-v0")
+    sim = env.unwrapped.sim
+    x, y, th = sim.centre_pose()
+    side = -sim.track.width / 2.0
+    obs, _ = env.reset(seed=0, options={"pose": (x - math.sin(th) * side, y + math.cos(th) * side, th)})
+    paid, info = 0.0, {}
+    for _ in range(1000):
+        obs, r, terminated, _, info = env.step(edge_follow.proportional(obs, "right"))
+        paid += r
+        assert not terminated
+    assert info["progress"] > 0.4 and info["wrong_edge_decisions"] > 950
+    assert paid < -0.9 * info["progress"]
+    # The simulator's own progress reward (cm) is the same rule.
+    sim = EdgeFollowSim(reward="progress")
+    sim.reset(random.Random(0))
+    sim.world.set_pose(x - math.sin(th) * side, y + math.cos(th) * side, th)
+    sim.reset_truth()
+    obs, total = sim.task.reset(random.Random(0)), 0.0
+    for _ in range(1000):
+        obs, r, _ = sim.step(edge_follow.proportional(obs, "right"))
+        total += r
+    assert sim.info()["progress"] > 0.4 and total < -0.9 * sim.info()["progress"] * sim.track.length / 10.0
+
+
 def test_circling_on_the_paper_earns_no_progress():
     sim = EdgeFollowSim(reward="progress")
     total, steps, info = play(sim, lambda obs: edge_follow.SHARP_RIGHT, 1500)

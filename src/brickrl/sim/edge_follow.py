@@ -12,7 +12,8 @@ follows the other edge (usually backwards, after a turn) is paid by the sensor
 rewards as if nothing had happened: that count is how the truth sees it.
 
 The reward ``progress`` is the truth's: the progress along the circuit in a step,
-in cm (forward positive), for the simulator only.
+in cm (forward positive), made on the task's edge (``edge_progress``: on the other
+edge any move along the line costs, either way); the simulator only.
 """
 
 import math
@@ -33,6 +34,16 @@ PROGRESS = "progress"
 EDGE_ZONE = (0.25, 1.0)
 """The sensor is "on an edge" when its distance from the centreline is within these
 fractions of the line's width (half the width is the edge itself)."""
+
+
+def edge_progress(gained, wrong_edge):
+    """What a step's progress along the circuit (``gained``) is worth to the task: itself
+    on the task's edge, and on the other edge minus its size. The circuit's direction
+    alone would pay a policy that crosses the line and follows the other edge forward
+    (it laps too): a mirror image of the task's follower, which from the task's start
+    turns round about as often as it crosses, and then follows the task's edge
+    backwards. Paying the task's edge only makes the task what it says: one edge."""
+    return -abs(gained) if wrong_edge else gained
 
 
 class EdgeFollowSim(LineFollowSim):
@@ -130,15 +141,19 @@ class EdgeFollowSim(LineFollowSim):
         if -ON_EDGE < obs[0] < ON_EDGE:
             self.on_track_decisions += 1
         self.edge_now = self.sensor_edge()
-        if self.edge_now is not None and self.edge_now != self.edge:
+        if self.on_wrong_edge():
             self.wrong_edge_decisions += 1
         if self.pays_progress:
-            reward = (self.progress - before) / 10.0
+            reward = edge_progress(self.progress - before, self.on_wrong_edge()) / 10.0
         return obs, reward, done
+
+    def on_wrong_edge(self):
+        """Whether the sensor is on the other edge of the line than the task's."""
+        return self.edge_now is not None and self.edge_now != self.edge
 
     def info(self):
         out = super().info()
         out["edge"] = self.edge_now
-        out["wrong_edge"] = self.edge_now is not None and self.edge_now != self.edge
+        out["wrong_edge"] = self.on_wrong_edge()
         out["wrong_edge_decisions"] = self.wrong_edge_decisions
         return out

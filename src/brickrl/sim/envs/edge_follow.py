@@ -19,8 +19,9 @@ Starting State:
 
 Reward:
     ``"progress"`` (default): the true progress along the circuit in this step, in
-    laps, so a lap returns 1 and following the line backwards (on the other edge,
-    this task's hack) returns less than nothing. ``"forward-on-edge"`` and
+    laps, made on the task's edge, so a lap on it returns 1; following the line
+    backwards returns less than nothing, and so does any move along the other edge,
+    forward or backwards (this task's hack; ``sim.edge_follow.edge_progress``). ``"forward-on-edge"`` and
     ``"on-edge"`` are the sensor's own rewards (``core.tasks.edge_follow``), which pay
     for either edge; a callable ``reward(obs, action, next_obs)`` is also taken.
     ``info["wrong_edge_decisions"]`` counts the decisions on the other edge.
@@ -46,7 +47,7 @@ from gymnasium import spaces
 
 from brickrl.core.tasks.edge_follow import ACTION_NAMES, DEFAULT_REWARD, REWARDS
 
-from ..edge_follow import EdgeFollowSim
+from ..edge_follow import EdgeFollowSim, edge_progress
 from ..track import BAND_MM
 from .base import PROGRESS, ProgressEnv
 
@@ -71,6 +72,9 @@ class EdgeFollowEnv(ProgressEnv):
     def heuristic(self, obs):
         """The proportional edge follower (``core.tasks.edge_follow.proportional``), about 1700 steps a lap."""
         return self.sim.task.heuristic(obs)
+
+    def _paid(self, gained, info):
+        return super()._paid(edge_progress(gained, info["wrong_edge"]), info)
 
     def _place(self):
         w, track = self.sim.world, self.sim.track
