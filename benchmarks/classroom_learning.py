@@ -15,9 +15,11 @@ test kept from the wall (mean and spread of the centre's distance), beside the
 proportional heuristic's.
 
 With ``--ppo STEPS``: Stable-Baselines3 PPO, default hyperparameters, for STEPS steps on
-each environment (``brickrl/EdgeFollow-v0``, ``brickrl/WallFollow-v0``, their default
-``progress`` rewards), then 10 greedy episodes from ``reset(seed=1000 + i)``: laps and
-rounds of 10 (needs ``pip install torch==2.13.0 && pip install 'brickrl[sb3]'``).
+each environment of ``--tasks`` (``brickrl/EdgeFollow-v0``, ``brickrl/WallFollow-v0``,
+their default ``progress`` rewards), then 10 greedy episodes from ``reset(seed=1000 +
+i)``: laps and rounds of 10, and for edge-follow the laps made on the task's edge (fewer
+than ``FOLLOWED_WRONG_EDGE`` decisions on the other) and how the others ended (needs
+``pip install torch==2.13.0 && pip install 'brickrl[sb3]'``).
 
 Usage: python benchmarks/classroom_learning.py [--seeds-edge 20] [--seeds-wall 10] [--episodes 100]
        [--tasks edge-follow wall-follow] [--ppo 200000]
@@ -34,6 +36,7 @@ from brickrl.experiments.runs.run import Run
 from brickrl.experiments.runs.config import RunConfig
 from brickrl.experiments.report.stats import describe
 from brickrl.experiments.tasks import task_spec
+from brickrl.experiments.tasks.edge_follow import FOLLOWED_WRONG_EDGE
 
 LAST_TESTS = 5
 
@@ -94,7 +97,16 @@ def wall_follow(seeds, episodes):
     return out
 
 
-def ppo(steps, seed=0):
+def _ending(info):
+    """How a greedy episode that did not succeed ended."""
+    if info.get("crashed") or info.get("off_mat"):
+        return "crashed" if info.get("crashed") else "off the mat"
+    if info.get("bumped"):
+        return "bumped"
+    return "backwards" if info.get("progress", 0.0) < -0.25 else "time limit"
+
+
+def ppo(steps, tasks, seed=0):
     """PPO's greedy laps and rounds of 10 after ``steps`` of training on each environment."""
     try:
         import torch
@@ -107,13 +119,16 @@ def ppo(steps, seed=0):
 
     torch.set_num_threads(1)
     out = {}
-    for env_id, success in (("brickrl/EdgeFollow-v0", "lap"), ("brickrl/WallFollow-v0", "round")):
+    for task, env_id, success in (("edge-follow", "brickrl/EdgeFollow-v0", "lap"),
+                                  ("wall-follow", "brickrl/WallFollow-v0", "round")):
+        if task not in tasks:
+            continue
         env, probe = gym.make(env_id), gym.make(env_id)
         model = PPO("MlpPolicy", env, seed=seed, device="cpu")
         start = time.perf_counter()
         model.learn(steps)
         wall = time.perf_counter() - start
-        done_steps = []
+        done_steps, own_edge, endings = [], 0, {}
         for i in range(10):
             obs, info = probe.reset(seed=1000 + i)
             n, over = 0, False
@@ -123,9 +138,15 @@ def ppo(steps, seed=0):
                 n, over = n + 1, terminated or truncated
             if info[success]:
                 done_steps.append(n)
+                own_edge += info.get("wrong_edge_decisions", 0) < FOLLOWED_WRONG_EDGE
+            else:
+                ending = _ending(info)
+                endings[ending] = endings.get(ending, 0) + 1
         out[env_id] = {"trained_steps": model.num_timesteps, "greedy_{}s_of_10".format(success): len(done_steps),
                        "mean_greedy_steps": sum(done_steps) / len(done_steps) if done_steps else None,
-                       "train_wall_s": round(wall, 1)}
+                       "others_ended": endings, "train_wall_s": round(wall, 1)}
+        if task == "edge-follow":
+            out[env_id]["greedy_laps_on_the_task_s_edge"] = own_edge
         print(env_id, json.dumps(out[env_id]), flush=True)
     return out
 
@@ -137,10 +158,11 @@ def main():
     parser.add_argument("--episodes", type=int, default=100, help="wall-follow training episodes")
     parser.add_argument("--tasks", nargs="+", default=["edge-follow", "wall-follow"],
                         choices=["edge-follow", "wall-follow"])
-    parser.add_argument("--ppo", type=int, metavar="STEPS", help="only Stable-Baselines3 PPO, this many steps per env")
+    parser.add_argument("--ppo", type=int, metavar="STEPS",
+                        help="only Stable-Baselines3 PPO, this many steps on each of --tasks' environments")
     args = parser.parse_args()
     if args.ppo:
-        ppo(args.ppo)
+        ppo(args.ppo, args.tasks)
         return
     if "edge-follow" in args.tasks:
         start = time.perf_counter()

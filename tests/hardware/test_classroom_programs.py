@@ -47,9 +47,9 @@ def ev3dev2_source(tmp_path_factory):
     return str(out)
 
 
-def _folder(task, target, tmp_path, **params):
+def _folder(task, target, tmp_path, agent="linear-sarsa", **params):
     run = tmp_path / "run"
-    train(RunConfig(task, "linear-sarsa", episodes=1, seed=2, task_params=dict({"max_steps": 40}, **params)), str(run),
+    train(RunConfig(task, agent, episodes=1, seed=2, task_params=dict({"max_steps": 40}, **params)), str(run),
           show_progress=False)
     out = tmp_path / "brick"
     export(str(run), target, str(out))
@@ -72,9 +72,15 @@ def _start(target, folder, script, source, unplugged="", wall_mm="250", drift="0
     return subprocess.run(args, cwd=str(folder), env=env, capture_output=True, text=True, timeout=600)
 
 
-@pytest.mark.parametrize("task, target", CASES)
-def test_the_exported_program_learns_two_episodes(task, target, tmp_path, ev3dev2_source):
-    folder = _folder(task, target, tmp_path)
+def _with_agent(cases, agent):
+    return [pytest.param(*c.values, agent, marks=c.marks) for c in cases]
+
+
+@pytest.mark.parametrize("task, target, agent", _with_agent(CASES, "linear-sarsa") +
+                         _with_agent(_cases(("wall-follow",)), "q-learning"))
+def test_the_exported_program_learns_two_episodes(task, target, agent, tmp_path, ev3dev2_source):
+    # (q-learning: the wall follower's tabular state bins the reading alone, parts of 7 and 1 bins)
+    folder = _folder(task, target, tmp_path, agent)
     script = list(CALIBRATE) if record(task)["calibration"] else []
     for _ in range(2):
         script += [[2, ["center"]], [STEPS, ["center"]]]

@@ -14,21 +14,25 @@ from .features import Discretizer, StateIndex, TileCoder
 KINDS = ("identity", "one-hot", "index", "tiles", "raw")
 
 
-def encoding_spec(options, tabular, n_states=None, n_features=None):
+def encoding_spec(options, tabular, n_states=None, n_features=None, bins=None):
     """The spec for a task with ``n_states`` discrete states or ``n_features`` readings.
 
     Args:
         options: the task's options (``bins`` for tabular agents on readings;
             ``features`` "raw" or "tiles", with ``tiles`` and ``tilings``, for linear ones).
         tabular: whether the agent needs a state index.
+        bins: for a tabular agent on readings, the bins of each reading (1: the state
+            ignores it); None: ``options["bins"]`` for each.
     """
     if n_states is not None:
         return {"kind": "identity" if tabular else "one-hot", "size": n_states}
     if tabular:
         if "bins" not in options:
             raise ValueError("this task's observation is continuous: use linear-sarsa (or the heuristic)")
-        bins = options["bins"]
-        index = StateIndex([Discretizer(-0.5, 0.5, bins) for _ in range(n_features)])
+        counts = [options["bins"]] * n_features if bins is None else list(bins)
+        if len(counts) != n_features:
+            raise ValueError("bins must give one count per reading ({}), got {!r}".format(n_features, bins))
+        index = StateIndex([Discretizer(-0.5, 0.5, n) for n in counts])
         return {"kind": "index", "index": index.to_dict(), "size": index.n_states}
     features = options.get("features", "raw")
     if features == "tiles":

@@ -109,6 +109,8 @@ class TaskSpec:
             plays on the batched engine (``engine_choice``): where the batch passed the
             scalar engine end to end on the 2-core build machine
             (``benchmarks/engine_crossover.py``).
+        state_bins: ``state_bins(options, n_features)`` -> a tabular agent's bins for each
+            reading of the observation (1: the state ignores it); None: ``bins`` for each.
         record: the task's record (``core.tasks``), None for a task registered without one.
     """
 
@@ -137,6 +139,7 @@ class TaskSpec:
     # The line follower's crossover (docs/figures/engine-crossover.json): scalar time over
     # batch time 0.98 at 64 seeds, 1.56 at 128, and above 1 at every budget tried there.
     batch_seeds: int = 128
+    state_bins: object = None
     record: dict = None
 
     @classmethod

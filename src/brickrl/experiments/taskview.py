@@ -60,8 +60,11 @@ class TaskView:
         return self.task.info()
 
 
-def view(task, options, tabular):
+def view(task, options, tabular, state_bins=None):
     """Adapt ``task`` for a tabular (state index) or linear (feature vector) agent, as
-    ``core.encoding`` specifies; the encoding spec is kept as ``view.spec`` (a brick reuses it)."""
-    return TaskView(task, encoding_spec(options, tabular, getattr(task, "n_states", None),
-                                        getattr(task, "n_features", None)))
+    ``core.encoding`` specifies; the encoding spec is kept as ``view.spec`` (a brick reuses it).
+    ``state_bins(options, n_features)``: a tabular state's bins for each reading (a
+    ``TaskSpec``'s), None: ``options["bins"]`` for each."""
+    n_features = getattr(task, "n_features", None)
+    bins = state_bins(options, n_features) if tabular and state_bins and n_features else None
+    return TaskView(task, encoding_spec(options, tabular, getattr(task, "n_states", None), n_features, bins))

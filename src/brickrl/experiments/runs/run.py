@@ -33,7 +33,7 @@ class Run:
         kinds = ("tabular" if tabular else "linear", "robot" if config.robot else "sim")
         self.task, self.options = make_task(config.task, config.seed, config.task_params, reward, config.robot,
                                             kinds if config.agent != registry.HEURISTIC else None)
-        self.view = view(self.task, self.options, tabular)
+        self.view = view(self.task, self.options, tabular, self.spec.state_bins)
         self.rng = Random(config.seed)
         if config.agent == registry.HEURISTIC:
             self.agent = registry.HeuristicAgent(lambda: self.task.heuristic(self.view.raw_obs),

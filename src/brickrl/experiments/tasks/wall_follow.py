@@ -17,6 +17,8 @@ OPTIONS = (
     Option("features", "raw", "a linear agent's input: the readings, or tile-coded", choices=("raw", "tiles"),
            only="linear"),
     Option("bins", 7, "bins per reading for a tabular agent's state", low=2, high=64, only="tabular"),
+    Option("previous_bins", 1, "bins of the previous reading in a tabular agent's state (1: the state is the reading "
+           "alone, and the heading with the gyro; docs/classroom.md says why)", low=1, high=64, only="tabular"),
     Option("tiles", 4, "tiles per reading per tiling (features=tiles)", low=2, high=64, only="linear"),
     Option("tilings", 4, "offset tilings (features=tiles)", low=1, high=32, only="linear"),
     Option("target_cm", 25.0, "the ultrasonic reading to keep, cm (the sensor looks 45 degrees ahead of the wall)",
@@ -33,6 +35,18 @@ OPTIONS = (
     Option("timing", "ideal", "the simulated brick's I/O time and motor ramp (sim.timing)",
            choices=("ideal", "ev3dev", "pybricks"), only="sim"),
 )
+
+
+def state_bins(options, n_features):
+    """A tabular state's bins: ``bins`` for the reading (and the heading), ``previous_bins``
+    for the reading before it. One decision moves the robot about 1 cm, less than a bin's
+    5.7 cm, so the previous reading mostly falls in the reading's own bin: binned, it
+    multiplies the states by 7 and tells little, and what it does tell comes from rare
+    jumps (the beam passing from one wall to the next at a corner), whose states are
+    visited too seldom to be learned (measured: benchmarks/classroom_learning.py)."""
+    bins = [options["bins"]] * n_features
+    bins[1] = options["previous_bins"]
+    return bins
 
 
 def make_sim(options, seed, reward):
@@ -86,4 +100,4 @@ def outcome(last):
 SPEC = TaskSpec.of(
     RECORD, options=OPTIONS, make_sim=make_sim, metrics=metrics, summarize=summarize, evaluate=evaluate,
     test_figure=test_figure, success="round", test_label="rounds", reward_files=False, outcome=outcome,
-    obs_names=("distance", "previous"), truth_charts=("rounds", "wall_mm"))
+    obs_names=("distance", "previous"), truth_charts=("rounds", "wall_mm"), state_bins=state_bins)
