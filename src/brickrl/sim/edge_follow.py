@@ -31,6 +31,7 @@ from .track import SPACING_MM
 from .world import World
 
 PROGRESS = "progress"
+STARTS = ("straight", "anywhere")
 EDGE_ZONE = (0.25, 1.0)
 """The sensor is "on an edge" when its distance from the centreline is within these
 fractions of the line's width (half the width is the edge itself)."""
@@ -56,13 +57,18 @@ class EdgeFollowSim(LineFollowSim):
             a callable (obs, action, next_obs).
         edge: "left" or "right", the edge to follow in the circuit's direction.
         period_ms, power, gain: see ``EdgeFollowTask``.
+        start: "straight", half way along the first straight (the line follower's start),
+            or "anywhere" along the circuit, drawn per episode: every bend is then as
+            likely to come first, not met only by a robot that has got past the others.
         seed, light, start_jitter, substep_ms, timing, radius_skid, surface_margin:
             as for ``LineFollowSim``.
     """
 
     def __init__(self, mat="vamplew", robot=EDUCATOR, reward=DEFAULT_REWARD, edge="left", period_ms=30, seed=0,
                  light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, power=15, gain=None,
-                 timing="ideal", radius_skid=False, surface_margin=None):
+                 timing="ideal", radius_skid=False, surface_margin=None, start="straight"):
+        if start not in STARTS:
+            raise ValueError("start must be one of {}, got {!r}".format(", ".join(STARTS), start))
         if surface_margin is not None and not isinstance(mat, str):
             raise ValueError("surface_margin is for a mat given by name; a Mat brings its own size")
         self.mat = make_mat(mat, surface_margin) if isinstance(mat, str) else mat
@@ -75,6 +81,8 @@ class EdgeFollowSim(LineFollowSim):
             raise ValueError("edge following needs a 'front' light sensor on robot {}".format(self.world.robot.name))
         self.brick = SimBrick(self.world)
         self.start_jitter = start_jitter
+        self.start = start
+        self._start_at = int(START_MM / SPACING_MM)
         self.edge = edge
         self.pays_progress = reward == PROGRESS
         self.calibration = self.calibrate()
@@ -98,10 +106,17 @@ class EdgeFollowSim(LineFollowSim):
             samples[place] = sum(reads) / len(reads)
         return Calibration(light=samples["light"], dark=samples["dark"])
 
+    def reset(self, rng):
+        """As ``LineFollowSim.reset``, from a point along the circuit drawn by ``rng`` when ``start`` is "anywhere"."""
+        if self.start == "anywhere":
+            self._start_at = int(rng.random() * len(self.track.points))
+        return super().reset(rng)
+
     def centre_pose(self):
-        """The robot half way along the first straight, facing along it, its sensor over the centreline."""
+        """The robot at the episode's start point (half way along the first straight, or
+        the one drawn), facing along the line, its sensor over the centreline."""
         forward = self.world.robot.light_sensors["front"][0]
-        i = int(START_MM / SPACING_MM)
+        i = self._start_at
         th = self.track.heading_at(i)
         x0, y0 = self.track.points[i]
         return x0 - forward * math.cos(th), y0 - forward * math.sin(th), th

@@ -13,9 +13,10 @@ Observation Space:
     line and 0.5 over paper (0 on the edge), now and at the decision before.
 
 Starting State:
-    The sensor on the task's edge half way along the first straight, facing along the
-    line, within 5 mm and 3 degrees; or ``reset(options={"pose": (x_mm, y_mm,
-    theta_rad)})`` with the sensor within 100 mm of the line.
+    The sensor on the task's edge at a point drawn uniformly along the circuit, facing
+    along the line, within 5 mm and 3 degrees (``start="straight"``: half way along the
+    first straight, as ``brickrl train`` starts); or ``reset(options={"pose": (x_mm,
+    y_mm, theta_rad)})`` with the sensor within 100 mm of the line.
 
 Reward:
     ``"progress"`` (default): the true progress along the circuit in this step, in
@@ -33,7 +34,7 @@ Episode End:
 
 Arguments:
     render_mode: None or "rgb_array"; reward: see Reward; other keywords go to
-    ``sim.edge_follow.EdgeFollowSim`` (edge, period_ms, power, gain, light,
+    ``sim.edge_follow.EdgeFollowSim`` (edge, period_ms, power, gain, light, start,
     start_jitter, surface_margin), except ``seed``: seed with ``reset(seed=...)``.
 
 References:
@@ -64,10 +65,14 @@ class EdgeFollowEnv(ProgressEnv):
         self.observation_space = spaces.Box(-0.5, 0.5, shape=(2,), dtype=np.float32)
         self.action_space = spaces.Discrete(self.sim.n_actions)
 
-    def _make_sim(self, reward, **options):
+    def _make_sim(self, reward, start="anywhere", **options):
         # The calibration samples the sensor with the world's noise: a fixed seed makes it
-        # the same in every instance (reset reseeds the noise per episode).
-        return EdgeFollowSim(reward=DEFAULT_REWARD if reward == PROGRESS else reward, seed=0, **options)
+        # the same in every instance (reset reseeds the noise per episode). A learner that
+        # starts where the lap starts meets the later bends only once it gets past the
+        # earlier ones: PPO started there learned to follow the edge up to the first right
+        # bend and no further, so the env starts anywhere along the circuit.
+        return EdgeFollowSim(reward=DEFAULT_REWARD if reward == PROGRESS else reward, seed=0, start=start,
+                             **options)
 
     def heuristic(self, obs):
         """The proportional edge follower (``core.tasks.edge_follow.proportional``), about 1700 steps a lap."""
