@@ -98,6 +98,35 @@ def test_the_progress_reward_pays_the_task_s_edge_only():
     assert sim.info()["progress"] > 0.4 and total < -0.9 * sim.info()["progress"] * sim.track.length / 10.0
 
 
+def test_the_env_starts_anywhere_along_the_circuit_and_the_follower_laps_from_there():
+    import gymnasium as gym
+
+    import brickrl  # noqa: F401  (registers the environments)
+
+    env = gym.make("brickrl/EdgeFollow-v0")
+    sim = env.unwrapped.sim
+    starts = []
+    for seed in (3, 4):
+        obs, info = env.reset(seed=seed)
+        starts.append(sim.track.locate(*sim.truth_point())[0])
+        assert sim.sensor_edge() == "left" and info["progress"] == 0.0
+        for steps in range(1, 2500):
+            obs, _, terminated, truncated, info = env.step(env.unwrapped.heuristic(obs))
+            if terminated or truncated:
+                break
+        assert info["lap"] and info["bends"] == 10 and 1600 < steps < 2000 and info["wrong_edge_decisions"] == 0
+    assert abs(starts[0] - starts[1]) > 300
+    env.reset(seed=3)
+    assert sim.track.locate(*sim.truth_point())[0] == pytest.approx(starts[0])  # the seed draws the start
+    # brickrl train's simulator starts half way along the first straight, as before.
+    fixed = EdgeFollowSim()
+    assert fixed.start == "straight" and fixed.start_pose() == EdgeFollowSim().start_pose()
+    fixed.reset(random.Random(5))
+    assert fixed.track.locate(*fixed.truth_point())[0] < 200.0
+    with pytest.raises(ValueError, match="start must be one of straight, anywhere"):
+        EdgeFollowSim(start="middle")
+
+
 def test_circling_on_the_paper_earns_no_progress():
     sim = EdgeFollowSim(reward="progress")
     total, steps, info = play(sim, lambda obs: edge_follow.SHARP_RIGHT, 1500)
