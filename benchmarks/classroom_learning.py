@@ -22,7 +22,7 @@ than ``FOLLOWED_WRONG_EDGE`` decisions on the other) and how the others ended (n
 ``pip install torch==2.13.0 && pip install 'brickrl[sb3]'``).
 
 Usage: python benchmarks/classroom_learning.py [--seeds-edge 20] [--seeds-wall 10] [--episodes 100]
-       [--tasks edge-follow wall-follow] [--ppo 200000]
+       [--tasks edge-follow wall-follow] [--ppo 200000 [--ppo-seed 0]]
 """
 
 import argparse
@@ -160,9 +160,10 @@ def main():
                         choices=["edge-follow", "wall-follow"])
     parser.add_argument("--ppo", type=int, metavar="STEPS",
                         help="only Stable-Baselines3 PPO, this many steps on each of --tasks' environments")
+    parser.add_argument("--ppo-seed", type=int, default=0, help="PPO's seed")
     args = parser.parse_args()
     if args.ppo:
-        ppo(args.ppo, args.tasks)
+        ppo(args.ppo, args.tasks, args.ppo_seed)
         return
     if "edge-follow" in args.tasks:
         start = time.perf_counter()
