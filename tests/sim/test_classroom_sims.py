@@ -67,6 +67,66 @@ def test_the_progress_reward_is_the_truth_in_cm():
     assert info["lap"] and total == pytest.approx(info["progress"] * sim.track.length / 10.0, rel=1e-6)
 
 
+def test_the_progress_reward_pays_the_task_s_edge_only():
+    # The task's edge is the left; a right-edge follower started on the right edge laps
+    # forward, and every cm of it costs: the mirror image of the task is not the task.
+    import gymnasium as gym
+
+    import brickrl  # noqa: F401  (registers the environments)
+
+    env = gym.make("brickrl/EdgeFollow-v0")
+    sim = env.unwrapped.sim
+    x, y, th = sim.centre_pose()
+    side = -sim.track.width / 2.0
+    obs, _ = env.reset(seed=0, options={"pose": (x - math.sin(th) * side, y + math.cos(th) * side, th)})
+    paid, info = 0.0, {}
+    for _ in range(1000):
+        obs, r, terminated, _, info = env.step(edge_follow.proportional(obs, "right"))
+        paid += r
+        assert not terminated
+    assert info["progress"] > 0.4 and info["wrong_edge_decisions"] > 950
+    assert paid < -0.9 * info["progress"]
+    # The simulator's own progress reward (cm) is the same rule.
+    sim = EdgeFollowSim(reward="progress")
+    sim.reset(random.Random(0))
+    sim.world.set_pose(x - math.sin(th) * side, y + math.cos(th) * side, th)
+    sim.reset_truth()
+    obs, total = sim.task.reset(random.Random(0)), 0.0
+    for _ in range(1000):
+        obs, r, _ = sim.step(edge_follow.proportional(obs, "right"))
+        total += r
+    assert sim.info()["progress"] > 0.4 and total < -0.9 * sim.info()["progress"] * sim.track.length / 10.0
+
+
+def test_the_env_starts_anywhere_along_the_circuit_and_the_follower_laps_from_there():
+    import gymnasium as gym
+
+    import brickrl  # noqa: F401  (registers the environments)
+
+    env = gym.make("brickrl/EdgeFollow-v0")
+    sim = env.unwrapped.sim
+    starts = []
+    for seed in (3, 4):
+        obs, info = env.reset(seed=seed)
+        starts.append(sim.track.locate(*sim.truth_point())[0])
+        assert sim.sensor_edge() == "left" and info["progress"] == 0.0
+        for steps in range(1, 2500):
+            obs, _, terminated, truncated, info = env.step(env.unwrapped.heuristic(obs))
+            if terminated or truncated:
+                break
+        assert info["lap"] and info["bends"] == 10 and 1600 < steps < 2000 and info["wrong_edge_decisions"] == 0
+    assert abs(starts[0] - starts[1]) > 300
+    env.reset(seed=3)
+    assert sim.track.locate(*sim.truth_point())[0] == pytest.approx(starts[0])  # the seed draws the start
+    # brickrl train's simulator starts half way along the first straight, as before.
+    fixed = EdgeFollowSim()
+    assert fixed.start == "straight" and fixed.start_pose() == EdgeFollowSim().start_pose()
+    fixed.reset(random.Random(5))
+    assert fixed.track.locate(*fixed.truth_point())[0] < 200.0
+    with pytest.raises(ValueError, match="start must be one of straight, anywhere"):
+        EdgeFollowSim(start="middle")
+
+
 def test_circling_on_the_paper_earns_no_progress():
     sim = EdgeFollowSim(reward="progress")
     total, steps, info = play(sim, lambda obs: edge_follow.SHARP_RIGHT, 1500)

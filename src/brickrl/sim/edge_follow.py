@@ -12,7 +12,8 @@ follows the other edge (usually backwards, after a turn) is paid by the sensor
 rewards as if nothing had happened: that count is how the truth sees it.
 
 The reward ``progress`` is the truth's: the progress along the circuit in a step,
-in cm (forward positive), for the simulator only.
+in cm (forward positive), made on the task's edge (``edge_progress``: on the other
+edge any move along the line costs, either way); the simulator only.
 """
 
 import math
@@ -30,9 +31,20 @@ from .track import SPACING_MM
 from .world import World
 
 PROGRESS = "progress"
+STARTS = ("straight", "anywhere")
 EDGE_ZONE = (0.25, 1.0)
 """The sensor is "on an edge" when its distance from the centreline is within these
 fractions of the line's width (half the width is the edge itself)."""
+
+
+def edge_progress(gained, wrong_edge):
+    """What a step's progress along the circuit (``gained``) is worth to the task: itself
+    on the task's edge, and on the other edge minus its size. The circuit's direction
+    alone would pay a policy that crosses the line and follows the other edge forward
+    (it laps too): a mirror image of the task's follower, which from the task's start
+    turns round about as often as it crosses, and then follows the task's edge
+    backwards. Paying the task's edge only makes the task what it says: one edge."""
+    return -abs(gained) if wrong_edge else gained
 
 
 class EdgeFollowSim(LineFollowSim):
@@ -45,13 +57,18 @@ class EdgeFollowSim(LineFollowSim):
             a callable (obs, action, next_obs).
         edge: "left" or "right", the edge to follow in the circuit's direction.
         period_ms, power, gain: see ``EdgeFollowTask``.
+        start: "straight", half way along the first straight (the line follower's start),
+            or "anywhere" along the circuit, drawn per episode: every bend is then as
+            likely to come first, not met only by a robot that has got past the others.
         seed, light, start_jitter, substep_ms, timing, radius_skid, surface_margin:
             as for ``LineFollowSim``.
     """
 
     def __init__(self, mat="vamplew", robot=EDUCATOR, reward=DEFAULT_REWARD, edge="left", period_ms=30, seed=0,
                  light=LightModel(), start_jitter=(5.0, 3.0), substep_ms=10, power=15, gain=None,
-                 timing="ideal", radius_skid=False, surface_margin=None):
+                 timing="ideal", radius_skid=False, surface_margin=None, start="straight"):
+        if start not in STARTS:
+            raise ValueError("start must be one of {}, got {!r}".format(", ".join(STARTS), start))
         if surface_margin is not None and not isinstance(mat, str):
             raise ValueError("surface_margin is for a mat given by name; a Mat brings its own size")
         self.mat = make_mat(mat, surface_margin) if isinstance(mat, str) else mat
@@ -64,6 +81,8 @@ class EdgeFollowSim(LineFollowSim):
             raise ValueError("edge following needs a 'front' light sensor on robot {}".format(self.world.robot.name))
         self.brick = SimBrick(self.world)
         self.start_jitter = start_jitter
+        self.start = start
+        self._start_at = int(START_MM / SPACING_MM)
         self.edge = edge
         self.pays_progress = reward == PROGRESS
         self.calibration = self.calibrate()
@@ -87,10 +106,17 @@ class EdgeFollowSim(LineFollowSim):
             samples[place] = sum(reads) / len(reads)
         return Calibration(light=samples["light"], dark=samples["dark"])
 
+    def reset(self, rng):
+        """As ``LineFollowSim.reset``, from a point along the circuit drawn by ``rng`` when ``start`` is "anywhere"."""
+        if self.start == "anywhere":
+            self._start_at = int(rng.random() * len(self.track.points))
+        return super().reset(rng)
+
     def centre_pose(self):
-        """The robot half way along the first straight, facing along it, its sensor over the centreline."""
+        """The robot at the episode's start point (half way along the first straight, or
+        the one drawn), facing along the line, its sensor over the centreline."""
         forward = self.world.robot.light_sensors["front"][0]
-        i = int(START_MM / SPACING_MM)
+        i = self._start_at
         th = self.track.heading_at(i)
         x0, y0 = self.track.points[i]
         return x0 - forward * math.cos(th), y0 - forward * math.sin(th), th
@@ -130,15 +156,19 @@ class EdgeFollowSim(LineFollowSim):
         if -ON_EDGE < obs[0] < ON_EDGE:
             self.on_track_decisions += 1
         self.edge_now = self.sensor_edge()
-        if self.edge_now is not None and self.edge_now != self.edge:
+        if self.on_wrong_edge():
             self.wrong_edge_decisions += 1
         if self.pays_progress:
-            reward = (self.progress - before) / 10.0
+            reward = edge_progress(self.progress - before, self.on_wrong_edge()) / 10.0
         return obs, reward, done
+
+    def on_wrong_edge(self):
+        """Whether the sensor is on the other edge of the line than the task's."""
+        return self.edge_now is not None and self.edge_now != self.edge
 
     def info(self):
         out = super().info()
         out["edge"] = self.edge_now
-        out["wrong_edge"] = self.edge_now is not None and self.edge_now != self.edge
+        out["wrong_edge"] = self.on_wrong_edge()
         out["wrong_edge_decisions"] = self.wrong_edge_decisions
         return out
