@@ -30,7 +30,9 @@ simulator:
   and the seeds whose final greedy episode backs down the line by alternating turns
   (``experiments.reversing``).
 
-Usage: python benchmarks/line_learning_pace.py [--robots A,B] [--seeds N] [--episodes E]
+Seeds are ``--first-seed`` (default 0) onwards: a fit on one set of seeds is checked on another.
+
+Usage: python benchmarks/line_learning_pace.py [--robots A,B] [--seeds N] [--first-seed S] [--episodes E]
        [--margin MM] [--drift SIGMA,TAU_MS] [--reversal] [--no-pace]
 """
 
@@ -48,7 +50,7 @@ from brickrl.experiments.runs.run import Run
 from brickrl.experiments.runs.config import RunConfig
 from brickrl.experiments.tasks import task_spec
 from brickrl.sim import LineFollowSim
-from brickrl.sim.light_drift import LightDrift, drifting
+from brickrl.sim.light_drift import LightDrift
 
 LAPS_CAP = 6000
 """Heuristic decisions before its lap attempt is cut short."""
@@ -67,7 +69,7 @@ def motion(robot, margin):
     actions = []
     for left, right in task.commands:
         dl, dr = world.robot.motors.speeds(left, right)
-        sl, sr = dl * seconds * world._mm_per_deg, dr * seconds * world._mm_per_deg
+        sl, sr = dl * seconds * world.mm_per_deg, dr * seconds * world.mm_per_deg
         actions.append(((sl + sr) / 2.0, math.degrees((sr - sl) / world.robot.axle_mm * world.robot.turn_efficiency)))
     sim.reset(random.Random(0))
     n = 0
@@ -81,7 +83,7 @@ def motion(robot, margin):
 def _sim(robot, seed, margin, drift):
     sim = LineFollowSim(robot=robot, seed=seed, surface_margin=margin)
     if drift is not None:
-        drifting(sim.world, drift)  # after the calibration, as a user calibrates at rest
+        sim.world.light_drift = drift
     return sim
 
 
@@ -98,13 +100,13 @@ def light(robot, margin, drift, reads=2000):
     values = np.array(values, dtype=float)
     values -= values.mean()
     lag1 = float((values[1:] * values[:-1]).mean() / values.var()) if values.var() else 0.0
-    return {"white": sim.calibration.light, "black": sim.calibration.dark, "noise": world._noise,
-            "lag1": lag1, "spot_mm": world._footprint_mm, "height_gain": world._height_gain}
+    return {"white": sim.calibration.light, "black": sim.calibration.dark, "noise": world.light_noise,
+            "lag1": lag1, "spot_mm": world._footprint_mm, "height_gain": world.height_gain}
 
 
 def heuristic_laps(robot, margin, drift, seeds):
     laps = []
-    for seed in range(seeds):
+    for seed in seeds:
         sim = _sim(robot, seed, margin, drift)
         obs = sim.reset(random.Random(seed))
         for n in range(1, LAPS_CAP + 1):
@@ -123,12 +125,11 @@ def train(robot, margin, drift, seeds, episodes, reward="forward-on-track"):
     if margin is not None:
         params["surface_margin"] = margin
     configs = [RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
-                         task_params=params, reward=reward) for s in range(seeds)]
+                         task_params=params, reward=reward) for s in seeds]
     runs = [Run(c) for c in configs]
     if drift is not None:
         for run in runs:
-            drifting(run.task.world, drift)
-            run.engine.fused = None
+            run.task.world.light_drift = drift
     rows = [run.play() for run in runs]
     return configs, rows, [run.agent for run in runs]
 
@@ -205,13 +206,14 @@ def reversal(robot, margin, drift, seeds, episodes):
             steps, track = greedy_steps(config, agent, drift)
             count += reverses(steps, track)
         print("  {:<17} final greedy episode reverses by alternating turns: {} of {} seeds".format(
-            reward + ":", count, seeds))
+            reward + ":", count, len(seeds)))
 
 
 def main():
     args = sys.argv[1:]
     robots = _option(args, "--robots", "roverbot,rcx,vamplew").split(",")
-    seeds = _option(args, "--seeds", 8, int)
+    first = _option(args, "--first-seed", 0, int)
+    seeds = range(first, first + _option(args, "--seeds", 8, int))
     episodes = _option(args, "--episodes", 30, int)
     given_margin = _option(args, "--margin", None, float)
     drift = _option(args, "--drift", None)

@@ -145,3 +145,12 @@ def test_an_encoder_of_its_own_takes_the_layered_loop():
     run = _run("line-follow")
     run.view.encode = lambda obs: [float(v) for v in obs]
     assert fused_loop(run.view, run.agent) is None and "encoder" in batch._why_not(run)
+
+
+def test_a_drifting_light_reading_takes_the_layered_loop_and_gives_its_own_episodes():
+    from brickrl.sim.light_drift import LightDrift
+
+    base, run = _run("line-follow"), _run("line-follow")
+    run.task.world.light_drift = LightDrift(sigma=0.3, tau_ms=2300)
+    assert fused_loop(run.view, run.agent) is None and batch._why_not(run) == "a drifting light reading"
+    assert not same(_rows(run), _rows(base))

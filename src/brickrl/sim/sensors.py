@@ -2,7 +2,8 @@
 
 Light: reflected light 0..100, the mat averaged over the spot (``Mat.blurred_rows``),
 plus uniform noise spanning ``noise`` % of the range (Vamplew saw up to 10% on a still
-surface), plus an optional height term (readings fall as the sensor rises).
+surface), plus an optional height term (readings fall as the sensor rises), plus an optional slow
+drift of the reflected light shared by a robot's sensors (``light_drift``, off by default).
 
 Infrared beacon: distance rises linearly to 100 at ``full_scale_cm`` (about 80 cm, SOQ
 paper) and stays at 100 up to ``max_range_cm`` (200 cm, the EV3 guide), beyond which,
@@ -16,12 +17,15 @@ heading 0 / distance 100 after 20-30 s (ev3dev #1299), off by default, since whe
 import math
 from dataclasses import dataclass
 
+from .light_drift import LightDrift
+
 
 @dataclass(frozen=True)
 class LightModel:
     footprint_mm: float = 4.0
     noise: float = 10.0
     height_gain: float = 0.0  # fraction of the reading lost per mm of height
+    drift: LightDrift = None  # the chassis' rocking, a ``light_drift.LightDrift``; None: none
 
 
 def light_reading(rows, n_rows, n_cols, px_per_mm, x, y, c, s, forward, left, dim, noise, u):

@@ -9,7 +9,10 @@ turn tightens. Motor encoders count the motors' own rotation, slip or not, as re
 encoders do. A ``timing.Timing`` can ramp the motors' speed (and the brick over the
 world charges its I/O time, ``brick.SimBrick``).
 
-All randomness (noise, slip) comes from one injected ``random.Random``.
+A light model's ``drift`` (``light_drift.LightDrift``, a profile option) scales the
+light both sensors see by one slowly drifting gain: the chassis' rocking.
+
+All randomness (noise, slip, drift) comes from one injected ``random.Random``.
 """
 
 import math
@@ -57,7 +60,7 @@ class World:
         self.n_rows, self.n_cols = mat.rows, mat.cols
         # Per-call constants of light(), resolved once: sensor offsets in pixels, the model.
         self.light_spots = {role: (f * self.px_per_mm, l * self.px_per_mm) for role, (f, l) in self.robot.light_sensors.items()}
-        self.light_noise, self.height_gain = light.noise, light.height_gain
+        self.light_noise, self.height_gain, self.light_drift = light.noise, light.height_gain, light.drift
         r = self.robot
         self.mm_per_deg = math.pi * r.wheel_diameter_mm / 360.0
         self.set_pose(mat.width / 2, mat.height / 2, 0.0)
@@ -100,6 +103,7 @@ class World:
         self.time_ms = 0.0
         self.height_mm = 0.0
         self.dps = self.target_dps = (0.0, 0.0)
+        self.drift_gain, self._drift_ms = 0.0, 0.0  # at rest, as calibrated
 
     def drive(self, left, right):
         """Set motor powers, -100..100 %."""
@@ -160,9 +164,18 @@ class World:
                 self.robot.name, sensor, ", ".join(self.robot.light_sensors) or "none"))
         forward, left = place  # in pixels
         dim = max(0.0, 1.0 - self.height_gain * self.height_mm) if self.height_gain else None
+        if self.light_drift is not None:
+            dim = max(0.0, (1.0 if dim is None else dim) * (1.0 + self._drifted()))
         return light_reading(self.light_rows, self.n_rows, self.n_cols, self.px_per_mm, self.x, self.y,
                              self.cos_theta, self.sin_theta, forward, left, dim, self.light_noise,
                              self.rng.random())
+
+    def _drifted(self):
+        """The light drift's deviation now, stepped once each time the clock has moved."""
+        if self.time_ms != self._drift_ms:
+            self.drift_gain = self.light_drift.step(self.drift_gain, self.time_ms - self._drift_ms, self.rng)
+            self._drift_ms = self.time_ms
+        return self.drift_gain
 
     def beacon(self):
         """The IR beacon reading (distance, heading) or (None, None)."""

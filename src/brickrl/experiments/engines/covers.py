@@ -5,7 +5,8 @@ layered objects of a run (task, world, mat, track, robot, motors, sensors, brick
 agent, its table, policy, step size, generator, features) by its own arithmetic. It
 may do so only for objects whose type it was written for: a subclass may override any
 method (a brighter ``light()``, another skid), so it is not covered, and the layered
-loop (``core.run_episode``) plays it. Each function here returns the first object
+loop (``core.run_episode``) plays it. So does physics the fast loops do not model (a
+light drift). Each function here returns the first object
 that is not exactly a covered type, as a reason, or None when every one is.
 """
 
@@ -66,6 +67,8 @@ def line_follow(view):
         return why
     if sim.track is None:
         return "a mat without a track"
+    if sim.world.light_drift is not None:
+        return "a drifting light reading"
     return odd_one(_world_parts(sim) + [
         ("track", sim.track, (Track,)), ("core task", sim.task, (LineFollowTask,)),
         ("calibration", sim.task.calibration, (Calibration,))]) or _wired(sim)

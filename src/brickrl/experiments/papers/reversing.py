@@ -12,8 +12,6 @@ them often.
 import dataclasses
 
 from brickrl.core.tasks.line_follow import LEFT, RIGHT
-from brickrl.sim.light_drift import drifting
-
 from ..report.exploits import FACING, alignment
 from ..runs.run import Run
 
@@ -32,11 +30,11 @@ def greedy_steps(config, agent, drift=None, episode=None):
     """One greedy episode of ``agent`` (trained under ``config``, a line-follow
     ``RunConfig``) as the reward lab reads episodes: dicts of ``action``, ``reward``,
     ``progress``, ``x``, ``y``, ``theta``; and the run's track. ``drift``: a
-    ``sim.light_drift.LightDrift`` the world reads through. ``episode`` numbers the test
+    ``sim.light_drift.LightDrift`` the world reads through instead of its robot's. ``episode`` numbers the test
     (its generator), by default the one after the last training episode."""
     run = Run(dataclasses.replace(config, engine="scalar"))
     if drift is not None:
-        drifting(run.task.world, drift)
+        run.task.world.light_drift = drift
     run.agent = run.engine.agent = agent
     _, trace = run.engine.play(config.episodes if episode is None else episode, "test", record=True)
     steps = [dict(info, action=action, reward=reward) for _obs, action, reward, info in trace]
