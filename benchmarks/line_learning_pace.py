@@ -23,9 +23,10 @@ simulator:
   depend on when tests run and each test has its own generator), the first greedy lap
   (episodes from 0, as Table 1) and the on-track decisions up to it; medians
   [quartiles] over seeds, a seed without the lap counted as beyond the budget;
-- with ``--drift SIGMA,TAU_MS``, the light readings share a slowly drifting gain
-  (``sim.light_drift``: the sensors' height and tilt as the robot moves), which the
-  fused and batched engines do not model: the runs are played through the core layers;
+- with ``--drift SIGMA,TAU_MS`` (or ``none``) another light drift than the robot's
+  (``sim.light_drift``: the sensors' height and tilt as the robot moves; the fast
+  engines do not model it, so such runs are played through the core layers), with
+  ``--noise W`` another width of the light noise;
 - with ``--reversal``, the same training under ``on-track`` and ``forward-on-track``,
   and the seeds whose final greedy episode backs down the line by alternating turns
   (``experiments.reversing``).
@@ -33,7 +34,7 @@ simulator:
 Seeds are ``--first-seed`` (default 0) onwards: a fit on one set of seeds is checked on another.
 
 Usage: python benchmarks/line_learning_pace.py [--robots A,B] [--seeds N] [--first-seed S] [--episodes E]
-       [--margin MM] [--drift SIGMA,TAU_MS] [--reversal] [--no-pace]
+       [--margin MM] [--drift SIGMA,TAU_MS|none] [--noise W] [--reversal] [--no-pace]
 """
 
 import math
@@ -80,17 +81,17 @@ def motion(robot, margin):
     return task.period_ms, actions, sim.info()["progress"] * sim.track.length / n
 
 
-def _sim(robot, seed, margin, drift):
+def _sim(robot, seed, margin, light_over):
     sim = LineFollowSim(robot=robot, seed=seed, surface_margin=margin)
-    if drift is not None:
-        sim.world.light_drift = drift
+    for name, value in light_over.items():
+        setattr(sim.world, name, value)
     return sim
 
 
-def light(robot, margin, drift, reads=2000):
+def light(robot, margin, light_over, reads=2000):
     """White and black as calibrated, the noise width, lag-1 autocorrelation of readings a
     decision apart with the robot at rest, spot, height."""
-    sim = _sim(robot, 0, margin, drift)
+    sim = _sim(robot, 0, margin, light_over)
     world = sim.world
     sim.reset(random.Random(0))
     values = []
@@ -101,13 +102,14 @@ def light(robot, margin, drift, reads=2000):
     values -= values.mean()
     lag1 = float((values[1:] * values[:-1]).mean() / values.var()) if values.var() else 0.0
     return {"white": sim.calibration.light, "black": sim.calibration.dark, "noise": world.light_noise,
-            "lag1": lag1, "spot_mm": world._footprint_mm, "height_gain": world.height_gain}
+            "lag1": lag1, "spot_mm": world._footprint_mm, "height_gain": world.height_gain,
+            "drift": world.light_drift}
 
 
-def heuristic_laps(robot, margin, drift, seeds):
+def heuristic_laps(robot, margin, light_over, seeds):
     laps = []
     for seed in seeds:
-        sim = _sim(robot, seed, margin, drift)
+        sim = _sim(robot, seed, margin, light_over)
         obs = sim.reset(random.Random(seed))
         for n in range(1, LAPS_CAP + 1):
             obs, _, done = sim.step(sim.heuristic(obs))
@@ -117,19 +119,18 @@ def heuristic_laps(robot, margin, drift, seeds):
     return laps
 
 
-def train(robot, margin, drift, seeds, episodes, reward="forward-on-track"):
+def train(robot, margin, light_over, seeds, episodes, reward="forward-on-track"):
     """(configs, rows per seed, trained agents) of the paper's agent, each seed played as
-    the trainer plays it (``Run.play``: the fused scalar loop; with ``drift``, the core
-    layers, which read the light through ``light_drift``)."""
+    the trainer plays it (``Run.play``), with ``light_over``'s world attributes."""
     params = {"robot": robot}
     if margin is not None:
         params["surface_margin"] = margin
     configs = [RunConfig("line-follow", "linear-sarsa", episodes=episodes, seed=s, params=PAPER_AGENT,
                          task_params=params, reward=reward) for s in seeds]
     runs = [Run(c) for c in configs]
-    if drift is not None:
-        for run in runs:
-            run.task.world.light_drift = drift
+    for run in runs:
+        for name, value in light_over.items():
+            setattr(run.task.world, name, value)
     rows = [run.play() for run in runs]
     return configs, rows, [run.agent for run in runs]
 
@@ -164,8 +165,8 @@ def _median_iqr(values, budget):
                                  if missing else "")
 
 
-def learning(robot, margin, drift, seeds, episodes, heuristic):
-    configs, rows, _ = train(robot, margin, drift, seeds, episodes)
+def learning(robot, margin, light_over, seeds, episodes, heuristic):
+    configs, rows, _ = train(robot, margin, light_over, seeds, episodes)
     cap = task_spec("line-follow").resolve({"robot": robot})["max_steps"]
     ends = {"left the sheet": 0, "cut at max_steps": 0}
     decisions, on_track, firsts = [], [], []
@@ -198,12 +199,12 @@ def learning(robot, margin, drift, seeds, episodes, heuristic):
         _median_iqr([f["on_track_to_test_lap"] for f in firsts], 10 ** 9).replace(">1,000,000,000", "more").replace(">1000000000", "more")))
 
 
-def reversal(robot, margin, drift, seeds, episodes):
+def reversal(robot, margin, light_over, seeds, episodes):
     for reward in ("on-track", "forward-on-track"):
-        configs, _, agents = train(robot, margin, drift, seeds, episodes, reward)
+        configs, _, agents = train(robot, margin, light_over, seeds, episodes, reward)
         count = 0
         for config, agent in zip(configs, agents):
-            steps, track = greedy_steps(config, agent, drift)
+            steps, track = greedy_steps(config, agent, light_over)
             count += reverses(steps, track)
         print("  {:<17} final greedy episode reverses by alternating turns: {} of {} seeds".format(
             reward + ":", count, len(seeds)))
@@ -216,18 +217,23 @@ def main():
     seeds = range(first, first + _option(args, "--seeds", 8, int))
     episodes = _option(args, "--episodes", 30, int)
     given_margin = _option(args, "--margin", None, float)
+    light_over = {}
     drift = _option(args, "--drift", None)
-    drift = None if drift is None else LightDrift(*(float(v) for v in drift.split(",")))
+    if drift is not None:
+        light_over["light_drift"] = None if drift == "none" else LightDrift(*(float(v) for v in drift.split(",")))
+    if "--noise" in args:
+        light_over["light_noise"] = _option(args, "--noise", None, float)
     for robot in robots:
         margin = given_margin if given_margin is not None else (PAPER_SURFACE_MARGIN if robot == PAPER_ROBOT else None)
         period, actions, alternating = motion(robot, margin)
-        lights = light(robot, margin, drift)
-        laps = heuristic_laps(robot, margin, drift, seeds)
+        lights = light(robot, margin, light_over)
+        laps = heuristic_laps(robot, margin, light_over, seeds)
         done = [n for n in laps if n is not None]
         contrast = lights["white"] - lights["black"]
-        print("{} (surface margin {}{})".format(robot, "default" if margin is None else "{:g} mm".format(margin),
-                                             "" if drift is None else "; light drift sigma {:g}, tau {:g} ms".format(
-                                                 drift.sigma, drift.tau_ms)))
+        drift = lights["drift"]
+        print("{} (surface margin {}; {})".format(robot, "default" if margin is None else "{:g} mm".format(margin),
+                                                 "no light drift" if drift is None else
+                                                 "light drift sigma {:g}, tau {:g} ms".format(drift.sigma, drift.tau_ms)))
         print("  decision: {} ms wait; a reading chooses the next action at once (0 ms latency)".format(period))
         for name, (forward, turn) in zip(("forward", "left", "right"), actions):
             print("  {:<8} {:+6.2f} mm, {:+6.2f} deg per decision ({:+.0f} mm/s, {:+.0f} deg/s)".format(
@@ -241,9 +247,9 @@ def main():
             "{:,.0f}".format(sum(done) / len(done)) if done else "-", min(done, default="-"),
             max(done, default="-"), len(done), len(laps)))
         if episodes and "--no-pace" not in args:
-            learning(robot, margin, drift, seeds, episodes, sum(done) / len(done) if done else float("nan"))
+            learning(robot, margin, light_over, seeds, episodes, sum(done) / len(done) if done else float("nan"))
         if "--reversal" in args:
-            reversal(robot, margin, drift, seeds, episodes)
+            reversal(robot, margin, light_over, seeds, episodes)
 
 
 if __name__ == "__main__":

@@ -12,8 +12,8 @@ def test_every_profile_says_what_it_is_for():
 
 
 def test_a_profiles_light_model_reaches_its_world_unless_one_is_given():
-    assert LineFollowSim(robot="vamplew").world.light_noise == VAMPLEW.light.noise == 6.7
-    assert LineFollowSim(robot=VAMPLEW).world.light_noise == 6.7
+    assert LineFollowSim(robot="vamplew").world.light_noise == VAMPLEW.light.noise == 7.5
+    assert LineFollowSim(robot=VAMPLEW).world.light_drift == VAMPLEW.light.drift is not None
     assert LineFollowSim(robot="roverbot").world.light_noise == LightModel().noise
     assert LineFollowSim(robot="vamplew", light=LightModel(noise=2.0)).world.light_noise == 2.0
 

@@ -8,6 +8,7 @@ robot may bring its own light sensors' ``sensors.LightModel`` (else the world's)
 
 from dataclasses import dataclass, field
 
+from .light_drift import LightDrift
 from .motors import EV3_LINEAR, RCX_HYPOTHESIS, MotorModel
 from .sensors import LightModel
 
@@ -75,18 +76,22 @@ RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130
                     "reverse")
 
 # Vamplew's own robot as brickrl can know it (docs/papers-robots.md gives each number's
-# source): the RCX Roverbot of ``RCX`` with the RCX light sensor's noise. The RCX sensor
-# reads white paper about 50 and black about 33 (CMU Robotics Academy), a contrast of 17
-# where the EV3 mat's is 67; Vamplew saw readings at rest vary by up to 10% of the range,
-# taken here as 10% of the black-to-white range the task reads, a uniform noise 6.7 wide
-# on this mat: of the two readings (10 of the RCX's 17 points is the other), the one
-# under which the heuristic laps in about the paper's 2,300 decisions. Its reproduction
-# runs it on a 50 mm sheet (``experiments.reproduce.PAPER_SURFACE_MARGIN``).
+# source): the RCX Roverbot of ``RCX`` with the RCX light sensors as Vamplew saw them.
+# Noise: readings at rest varied by up to 10% of the sensor's range; a uniform noise 7.5
+# wide on this mat (0.11 of its black-to-white contrast, about 2 of the RCX's 100
+# points) is inside that bound and fitted to the heuristic's lap of about 2,300
+# decisions. Drift: the readings also moved with the sensors' height and tilt as the
+# robot moved (Section 5.1): one gain shared by both sensors (``light_drift``), with a
+# correlation time of one wheel turn (estimated) and a spread of 0.3 (fitted to Table
+# 1's first training lap and experience up to the first greedy lap; about 1.2 mm of
+# height at 8 mm). Its reproduction runs it on a 50 mm sheet
+# (``experiments.reproduce.PAPER_SURFACE_MARGIN``). The fast engines do not model the
+# drift: its runs take the layered loop.
 VAMPLEW = RobotSpec("vamplew", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                     light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
-                    light=LightModel(noise=6.7),
+                    light=LightModel(noise=7.5, drift=LightDrift(sigma=0.3, tau_ms=2300.0)),
                     doc="Vamplew's RCX Roverbot as well as brickrl can know it (reproduce vamplew-line): "
-                        "RCX motors and light sensor noise; docs/papers-robots.md")
+                        "RCX motors, the RCX light sensors' noise and drift; learns at Table 1's pace")
 
 ROBOTS = {"roverbot": ROVERBOT, "vamplew": VAMPLEW, "rcx": RCX, "tracked": TRACKED}
 

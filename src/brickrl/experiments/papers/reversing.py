@@ -26,15 +26,16 @@ FACING_SHARE = 0.9
 clear, the robot faces forward along it."""
 
 
-def greedy_steps(config, agent, drift=None, episode=None):
+def greedy_steps(config, agent, world=None, episode=None):
     """One greedy episode of ``agent`` (trained under ``config``, a line-follow
     ``RunConfig``) as the reward lab reads episodes: dicts of ``action``, ``reward``,
-    ``progress``, ``x``, ``y``, ``theta``; and the run's track. ``drift``: a
-    ``sim.light_drift.LightDrift`` the world reads through instead of its robot's. ``episode`` numbers the test
+    ``progress``, ``x``, ``y``, ``theta``; and the run's track. ``world``: attributes
+    of the world set before the episode, e.g. another ``light_drift`` or ``light_noise``
+    than its robot's. ``episode`` numbers the test
     (its generator), by default the one after the last training episode."""
     run = Run(dataclasses.replace(config, engine="scalar"))
-    if drift is not None:
-        run.task.world.light_drift = drift
+    for name, value in (world or {}).items():
+        setattr(run.task.world, name, value)
     run.agent = run.engine.agent = agent
     _, trace = run.engine.play(config.episodes if episode is None else episode, "test", record=True)
     steps = [dict(info, action=action, reward=reward) for _obs, action, reward, info in trace]
