@@ -31,12 +31,14 @@ simulator:
   and the seeds whose final greedy episode backs down the line by alternating turns
   (``experiments.reversing``).
 
+With ``--json PATH`` the figures are also written to PATH (``docs/figures/papers-robots-*.json``).
 Seeds are ``--first-seed`` (default 0) onwards: a fit on one set of seeds is checked on another.
 
 Usage: python benchmarks/line_learning_pace.py [--robots A,B] [--seeds N] [--first-seed S] [--episodes E]
-       [--margin MM] [--drift SIGMA,TAU_MS|none] [--noise W] [--reversal] [--no-pace]
+       [--margin MM] [--drift SIGMA,TAU_MS|none] [--noise W] [--reversal] [--no-pace] [--json PATH]
 """
 
+import json
 import math
 import random
 import sys
@@ -52,6 +54,11 @@ from brickrl.experiments.runs.config import RunConfig
 from brickrl.experiments.tasks import task_spec
 from brickrl.sim import LineFollowSim
 from brickrl.sim.light_drift import LightDrift
+
+PAPER = {"heuristic_lap": 2300, "test_lap_ratio": 0.74, "train_lap_episode": 12, "test_lap_episode": 17,
+         "on_track_before_train_lap": 3176, "train_lap_decisions": 2075, "on_track_to_test_lap": 8803,
+         "on_track_per_pre_lap_episode": [71, 514]}
+"""Table 1's figures (on-track decisions, episodes from 0) and the text's heuristic lap."""
 
 LAPS_CAP = 6000
 """Heuristic decisions before its lap attempt is cut short."""
@@ -149,65 +156,101 @@ def paper_protocol(rows):
 
 
 def _spread(values):
-    if not values:
-        return "-"
-    q = np.percentile(values, [0, 25, 50, 75, 100])
-    return "{:.0f} [{:.0f} {:.0f} {:.0f}] {:.0f}".format(*q)
+    """(min, q1, median, q3, max) of ``values``, or None."""
+    return [float(v) for v in np.percentile(values, [0, 25, 50, 75, 100])] if values else None
 
 
-def _median_iqr(values, budget):
-    """Median [quartiles] with None (no such lap) counted as beyond ``budget``."""
-    filled = [budget + 1 if v is None else v for v in values]
+def _spread_text(q):
+    return "-" if q is None else "{:.0f} [{:.0f} {:.0f} {:.0f}] {:.0f}".format(*q)
+
+
+def figure(values, beyond):
+    """Median, quartiles and a bootstrap 95% CI of the median over seeds, each seed
+    without the figure (None) counted at its ``beyond`` value (a lower bound: the budget,
+    or all the experience it had); ``n``, ``without``."""
+    filled = np.array([b if v is None else v for v, b in zip(values, beyond)], dtype=float)
+    medians = np.median(np.random.default_rng(0).choice(filled, size=(2000, filled.size)), axis=1)
     q1, med, q3 = np.percentile(filled, [25, 50, 75])
-    text = lambda v: ">{}".format(budget) if v > budget else "{:,.0f}".format(v)  # noqa: E731
-    missing = sum(v is None for v in values)
-    return "{} [{}-{}]{}".format(text(med), text(q1), text(q3), " ({} of {} without)".format(missing, len(values))
-                                 if missing else "")
+    ci_low, ci_high = np.percentile(medians, [2.5, 97.5])
+    return {"median": float(med), "q1": float(q1), "q3": float(q3), "ci_low": float(ci_low),
+            "ci_high": float(ci_high), "n": len(values), "without": sum(v is None for v in values)}
+
+
+def _figure_text(f, digits=0):
+    text = "{:,.{d}f} [{:,.{d}f}-{:,.{d}f}] (CI {:,.{d}f}-{:,.{d}f})".format(
+        f["median"], f["q1"], f["q3"], f["ci_low"], f["ci_high"], d=digits)
+    return text + (" ({} of {} without)".format(f["without"], f["n"]) if f["without"] else "")
+
+
+PACE = (
+    # (key of table1.before_first_lap, what, Table 1's figure, digits)
+    ("train_lap_episode", "first training lap, episode from 0", "12", 0),
+    ("train_lap_decisions", "its decisions (Table 1: on the track)", "2,075", 0),
+    ("on_track_before_train_lap", "on-track decisions before it", "3,176", 0),
+    ("decisions_before_train_lap", "all decisions before it", "not reported", 0),
+    ("test_lap_episode", "first greedy lap (paper protocol)", "17", 0),
+    ("test_lap_ratio", "its decisions over the heuristic's lap", "0.74", 2),
+    ("on_track_to_test_lap", "on-track decisions up to it", "8,803", 0),
+    ("decisions_to_test_lap", "all decisions up to it", "not reported", 0),
+)
 
 
 def learning(robot, margin, light_over, seeds, episodes, heuristic):
     configs, rows, _ = train(robot, margin, light_over, seeds, episodes)
     cap = task_spec("line-follow").resolve({"robot": robot})["max_steps"]
     ends = {"left the sheet": 0, "cut at max_steps": 0}
-    decisions, on_track, firsts = [], [], []
+    decisions, on_track, firsts, totals = [], [], [], []
     for run in rows:
         table = table1.rows(paper_protocol(run))
         first = table1.before_first_lap(table, heuristic)
         firsts.append(first)
+        train_rows = [r for r in table if r["mode"] == "train"]
+        totals.append({"on_track": sum(r["on_track"] for r in train_rows),
+                       "decisions": sum(r["decisions"] for r in train_rows)})
         stop = first["train_lap_episode"] if first["train_lap_episode"] is not None else episodes
-        for r in table:
-            if r["mode"] == "train" and r["episode"] < stop:
+        for r in train_rows:
+            if r["episode"] < stop:
                 ends["cut at max_steps" if r["decisions"] >= cap else "left the sheet"] += 1
                 decisions.append(r["decisions"])
                 on_track.append(r["on_track"])
-    n_before = sum(ends.values())
+    out = {"before_first_train_lap": {"episodes": sum(ends.values()), "left_the_sheet": ends["left the sheet"],
+                                      "cut_at_max_steps": ends["cut at max_steps"],
+                                      "decisions_spread": _spread(decisions), "on_track_spread": _spread(on_track)}}
     print("  training episodes before the first training lap: {} ({})".format(
-        n_before, ", ".join("{} {}".format(v, k) for k, v in ends.items())))
-    print("    decisions per episode (min [q1 median q3] max): {}".format(_spread(decisions)))
-    print("    on-track decisions per episode:                  {}  (Table 1: 71-514)".format(_spread(on_track)))
-    budget = episodes - 1
-    print("  first training lap, episode from 0:      {}  (Table 1: 12)".format(
-        _median_iqr([f["train_lap_episode"] for f in firsts], budget)))
-    print("  first greedy lap (paper protocol):       {}  (Table 1: 17)".format(
-        _median_iqr([f["test_lap_episode"] for f in firsts], budget)))
-    ratios = sorted(f["test_lap_ratio"] for f in firsts if f["test_lap_ratio"] is not None)
-    if ratios:
-        q1, med, q3 = np.percentile(ratios, [25, 50, 75])
-        print("  its decisions over the heuristic's lap:  {:.2f} [{:.2f}-{:.2f}] ({} seeds)  (Table 1: 0.74)".format(
-            med, q1, q3, len(ratios)))
-    print("  on-track decisions up to it:             {}  (Table 1: 8,803)".format(
-        _median_iqr([f["on_track_to_test_lap"] for f in firsts], 10 ** 9).replace(">1,000,000,000", "more").replace(">1000000000", "more")))
+        out["before_first_train_lap"]["episodes"], ", ".join("{} {}".format(v, k) for k, v in ends.items())))
+    print("    decisions per episode (min [q1 median q3] max): {}".format(_spread_text(_spread(decisions))))
+    print("    on-track decisions per episode:                  {}  (Table 1: 71-514)".format(
+        _spread_text(_spread(on_track))))
+    for key, what, paper, digits in PACE:
+        if key.endswith("episode"):
+            beyond = [episodes] * len(firsts)
+        elif key.startswith("on_track"):
+            beyond = [t["on_track"] for t in totals]
+        elif key.startswith("decisions"):
+            beyond = [t["decisions"] for t in totals]
+        else:
+            beyond = [None] * len(firsts)
+        values = [f[key] for f in firsts]
+        if key in ("test_lap_ratio", "train_lap_decisions"):  # of the seeds with the lap only
+            values, beyond = [v for v in values if v is not None], []
+            beyond = [None] * len(values)
+        out[key] = figure(values, beyond) if values else None
+        print("  {:<40} {}  (Table 1: {})".format(what + ":", _figure_text(out[key], digits) if values else "-", paper))
+    return out
 
 
 def reversal(robot, margin, light_over, seeds, episodes):
+    out = {}
     for reward in ("on-track", "forward-on-track"):
         configs, _, agents = train(robot, margin, light_over, seeds, episodes, reward)
         count = 0
         for config, agent in zip(configs, agents):
             steps, track = greedy_steps(config, agent, light_over)
             count += reverses(steps, track)
+        out[reward] = count
         print("  {:<17} final greedy episode reverses by alternating turns: {} of {} seeds".format(
             reward + ":", count, len(seeds)))
+    return out
 
 
 def main():
@@ -223,6 +266,8 @@ def main():
         light_over["light_drift"] = None if drift == "none" else LightDrift(*(float(v) for v in drift.split(",")))
     if "--noise" in args:
         light_over["light_noise"] = _option(args, "--noise", None, float)
+    out = {"command": "python benchmarks/line_learning_pace.py " + " ".join(args), "first_seed": first,
+           "seeds": len(seeds), "episodes": episodes, "paper": PAPER, "robots": {}}
     for robot in robots:
         margin = given_margin if given_margin is not None else (PAPER_SURFACE_MARGIN if robot == PAPER_ROBOT else None)
         period, actions, alternating = motion(robot, margin)
@@ -230,7 +275,7 @@ def main():
         laps = heuristic_laps(robot, margin, light_over, seeds)
         done = [n for n in laps if n is not None]
         contrast = lights["white"] - lights["black"]
-        drift = lights["drift"]
+        drift = lights.pop("drift")
         print("{} (surface margin {}; {})".format(robot, "default" if margin is None else "{:g} mm".format(margin),
                                                  "no light drift" if drift is None else
                                                  "light drift sigma {:g}, tau {:g} ms".format(drift.sigma, drift.tau_ms)))
@@ -243,13 +288,27 @@ def main():
               "lag-1 autocorrelation at rest {:+.3f}; spot radius {:g} mm; height term {:g}".format(
                   lights["white"], lights["black"], contrast, lights["noise"], lights["noise"] / contrast,
                   lights["lag1"], lights["spot_mm"], lights["height_gain"]))
+        heuristic = sum(done) / len(done) if done else None
         print("  heuristic lap: {} decisions (range {}-{}, {} of {} seeds lapped)  (paper: about 2,300)".format(
-            "{:,.0f}".format(sum(done) / len(done)) if done else "-", min(done, default="-"),
+            "-" if heuristic is None else "{:,.0f}".format(heuristic), min(done, default="-"),
             max(done, default="-"), len(done), len(laps)))
+        row = {"surface_margin_mm": margin, "light_drift": None if drift is None else
+               {"sigma": drift.sigma, "tau_ms": drift.tau_ms}, "period_ms": period,
+               "motion": {name: {"mm": forward, "deg": turn} for name, (forward, turn)
+                          in zip(("forward", "left", "right"), actions)},
+               "alternating_mm_per_decision": alternating, "light": lights,
+               "heuristic_lap": {"mean": heuristic, "min": min(done, default=None), "max": max(done, default=None),
+                                 "lapped": len(done), "seeds": len(laps)}}
         if episodes and "--no-pace" not in args:
-            learning(robot, margin, light_over, seeds, episodes, sum(done) / len(done) if done else float("nan"))
+            row["pace"] = learning(robot, margin, light_over, seeds, episodes,
+                                   heuristic if heuristic is not None else float("nan"))
         if "--reversal" in args:
-            reversal(robot, margin, light_over, seeds, episodes)
+            row["reversing"] = dict(reversal(robot, margin, light_over, seeds, episodes), seeds=len(seeds))
+        out["robots"][robot] = row
+    if "--json" in args:
+        with open(_option(args, "--json", None), "w") as f:
+            json.dump(out, f, indent=1, sort_keys=True)
+            f.write("\n")
 
 
 if __name__ == "__main__":
