@@ -154,3 +154,11 @@ def test_a_drifting_light_reading_takes_the_layered_loop_and_gives_its_own_episo
     run.task.world.light_drift = LightDrift(sigma=0.3, tau_ms=2300)
     assert fused_loop(run.view, run.agent) is None and batch._why_not(run) == "a drifting light reading"
     assert not same(_rows(run), _rows(base))
+
+
+def test_a_drifting_walker_light_takes_the_layered_loop():
+    from brickrl.sim.light_drift import LightDrift
+
+    run = _run("walker")
+    run.task.world.light_drift = LightDrift(sigma=0.3, tau_ms=2300)
+    assert fused_loop(run.view, run.agent) is None and batch_walker.why_not(run) == "a drifting light reading"

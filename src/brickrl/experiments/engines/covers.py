@@ -100,6 +100,8 @@ def walker_sim(sim):
     why = odd_one([("task", sim, (WalkerSim,))])
     if why:
         return why
+    if sim.world.light_drift is not None:
+        return "a drifting light reading"
     parts = _world_parts(sim, (WalkerWorld,), (WalkerBrick,))
     parts += [("legs", sim.world.legs, (WalkerSpec,)), ("core task", sim.task, (WalkerTask,))]
     return odd_one(parts) or _wired(sim)

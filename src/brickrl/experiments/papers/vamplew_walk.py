@@ -125,7 +125,7 @@ def _batched(seed_list, pauses, episodes, steps, test_steps, sim_options):
 
 def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
                            light_noise=LIGHT.noise, height_gain=LIGHT.height_gain, first_seed=0,
-                           engine="auto", **sim_options):
+                           engine="auto", light_drift=None, **sim_options):
     """Run the three measurements and return a JSON-ready dict.
 
     Args:
@@ -139,7 +139,9 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
         engine: "scalar" (each seed's episodes as the trainer plays them, bit for bit),
             "batch" (all seeds in lockstep, ``batch_walker``) or "auto" (the batch from
-            ``SPEC.batch_seeds`` seeds).
+            ``SPEC.batch_seeds`` seeds, unless there is a ``light_drift``).
+        light_drift: a ``sim.light_drift.LightDrift`` of the reading as the body moves
+            (Section 5.1), or None; the fast engines do not model it (the layered loop).
         sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
 
     Returns:
@@ -168,8 +170,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
     if engine not in CHOICES:
         raise ValueError("engine must be one of {}, got {!r}".format(", ".join(CHOICES), engine))
     if engine == "auto":
-        engine = "batch" if seeds >= SPEC.batch_seeds else "scalar"
-    sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
+        engine = "batch" if seeds >= SPEC.batch_seeds and light_drift is None else "scalar"
+    sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain, light_drift))
     seed_list = list(range(first_seed, first_seed + seeds))
     if engine == "batch":
         paper, encoders, table = _batched(seed_list, pauses, episodes, steps, test_steps, sim_options)
@@ -183,6 +185,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         "settings": {"seeds": seed_list, "engine": engine, "episodes": episodes, "steps": steps,
                      "test_steps": test_steps,
                      "light_noise": light_noise, "height_gain": height_gain, "agent": dict(PAPER),
+                     "light_drift": None if light_drift is None else
+                     {"sigma": light_drift.sigma, "tau_ms": light_drift.tau_ms},
                      "no_progress_mm": NO_PROGRESS_MM, "both_on_share": BOTH_ON_SHARE},
         "paper": _summary(paper),
         "encoders": encoders,
