@@ -10,7 +10,7 @@ from brickrl.experiments.runs.results import ResultsDB
 def test_tasks_and_agents():
     assert "line-follow" in run_cli("tasks").output and "beacon" in run_cli("tasks").output
     robots = run_cli("tasks").output.split("simulated robots")[1]
-    assert "vamplew    Vamplew's RCX Roverbot" in robots and "roverbot   the EV3 Roverbot" in robots
+    assert "vamplew    for reproducing Vamplew" in robots and "roverbot   for classes (the default)" in robots
     assert "heuristic" in run_cli("agents").output
 
 

@@ -60,20 +60,20 @@ class RobotSpec:
 # so that both fit over the 40 mm line; EV3 tyres of 56 mm.
 ROVERBOT = RobotSpec("roverbot", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                      light_sensors={"left": (100.0, 10.0), "right": (100.0, -10.0)},
-                     doc="the EV3 Roverbot a class builds (the default): regulated motors, the EV3 sensor; "
-                         "learns to lap in a few episodes")
+                     doc="for classes (the default): the EV3 Roverbot a class builds, regulated motors and the "
+                         "EV3 sensor; learns to lap in a few episodes")
 
 # The SOQ paper's tracked EV3 robot with an infrared sensor at the front.
 TRACKED = RobotSpec("tracked", wheel_diameter_mm=40.0, axle_mm=140.0, body_radius_mm=120.0,
                     ir_sensor=(90.0, 0.0), turn_efficiency=0.75, slip=0.05,
-                    doc="the SOQ paper's tracked EV3 robot with its infrared sensor: the beacon task's robot")
+                    doc="for the beacon task: the SOQ paper's tracked EV3 robot with its infrared sensor")
 
 # The same Roverbot driven as by Vamplew's RCX, under the hypothesis of
 # ``motors.RCX_HYPOTHESIS``: the one profile under which alternating turns reverse.
 RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                 light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
-                doc="the Roverbot with the RCX motor hypothesis alone (EV3 light sensor): alternating turns "
-                    "reverse")
+                doc="for comparing one change: the EV3 Roverbot with the RCX motor hypothesis alone (EV3 "
+                    "light sensor), under which alternating turns reverse")
 
 # Vamplew's own robot as brickrl can know it (docs/papers-robots.md gives each number's
 # source): the RCX Roverbot of ``RCX`` with the RCX light sensors as Vamplew saw them.
@@ -90,8 +90,9 @@ RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130
 VAMPLEW = RobotSpec("vamplew", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                     light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
                     light=LightModel(noise=7.5, drift=LightDrift(sigma=0.3, tau_ms=2300.0)),
-                    doc="Vamplew's RCX Roverbot as well as brickrl can know it (reproduce vamplew-line): "
-                        "RCX motors, the RCX light sensors' noise and drift; learns at Table 1's pace")
+                    doc="for reproducing Vamplew (reproduce vamplew-line): his RCX Roverbot as well as brickrl "
+                        "can know it, RCX motors, the RCX sensors' noise and drift; learns at Table 1's pace, "
+                        "on the layered loop (slower)")
 
 ROBOTS = {"roverbot": ROVERBOT, "vamplew": VAMPLEW, "rcx": RCX, "tracked": TRACKED}
 
