@@ -83,8 +83,8 @@ RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130
 # decisions. Drift: the readings also moved with the sensors' height and tilt as the
 # robot moved (Section 5.1): one gain shared by both sensors (``light_drift``), with a
 # correlation time of one wheel turn (estimated) and a spread of 0.3 (fitted to Table
-# 1's first training lap and experience up to the first greedy lap; about 1.2 mm of
-# height at 8 mm). Its reproduction runs it on a 50 mm sheet
+# 1's pace: the first training and greedy laps and the experience up to the greedy lap;
+# about 1.2 mm of height at 8 mm). Its reproduction runs it on a 50 mm sheet
 # (``experiments.reproduce.PAPER_SURFACE_MARGIN``). The fast engines do not model the
 # drift: its runs take the layered loop.
 VAMPLEW = RobotSpec("vamplew", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
