@@ -26,7 +26,8 @@ simulator:
 - with ``--drift SIGMA,TAU_MS`` (or ``none``) another light drift than the robot's
   (``sim.light_drift``: the sensors' height and tilt as the robot moves; the fast
   engines do not model it, so such runs are played through the core layers), with
-  ``--noise W`` another width of the light noise;
+  ``--noise W`` another width of the light noise, with ``--backward G`` another backward
+  gain of the motors;
 - with ``--reversal``, the same training under ``on-track`` and ``forward-on-track``,
   and the seeds whose final greedy episode backs down the line by alternating turns
   (``experiments.reversing``).
@@ -35,9 +36,11 @@ With ``--json PATH`` the figures are also written to PATH (``docs/figures/papers
 Seeds are ``--first-seed`` (default 0) onwards: a fit on one set of seeds is checked on another.
 
 Usage: python benchmarks/line_learning_pace.py [--robots A,B] [--seeds N] [--first-seed S] [--episodes E]
-       [--margin MM] [--drift SIGMA,TAU_MS|none] [--noise W] [--reversal] [--no-pace] [--json PATH]
+       [--margin MM] [--drift SIGMA,TAU_MS|none] [--noise W] [--backward G]
+       [--reversal] [--no-pace] [--json PATH]
 """
 
+import dataclasses
 import json
 import math
 import random
@@ -54,6 +57,7 @@ from brickrl.experiments.runs.config import RunConfig
 from brickrl.experiments.tasks import task_spec
 from brickrl.sim import LineFollowSim
 from brickrl.sim.light_drift import LightDrift
+from brickrl.sim.robots import robot_spec
 
 PAPER = {"heuristic_lap": 2300, "test_lap_ratio": 0.74, "train_lap_episode": 12, "test_lap_episode": 17,
          "on_track_before_train_lap": 3176, "train_lap_decisions": 2075, "on_track_to_test_lap": 8803,
@@ -68,10 +72,10 @@ def _option(args, name, default, kind=str):
     return kind(args[args.index(name) + 1]) if name in args else default
 
 
-def motion(robot, margin):
+def motion(robot, margin, light_over):
     """Per action: (mm forward, degrees turned) in one decision; and mm along the line per
     decision over 400 decisions of alternating turns from the start."""
-    sim = LineFollowSim(robot=robot, seed=0, surface_margin=margin)
+    sim = _sim(robot, 0, margin, light_over)
     world, task = sim.world, sim.task
     seconds = task.period_ms / 1000.0
     actions = []
@@ -88,10 +92,26 @@ def motion(robot, margin):
     return task.period_ms, actions, sim.info()["progress"] * sim.track.length / n
 
 
+def _override(world, light_over):
+    """Set the world's attributes in ``light_over`` (``_attributes``)."""
+    for name, value in _attributes(world.robot, light_over).items():
+        setattr(world, name, value)
+
+
+def _attributes(robot, light_over):
+    """``light_over`` as world attributes: ``backward_gain`` becomes a ``robot`` whose
+    motors have that backward gain."""
+    out = dict(light_over)
+    if "backward_gain" in out:
+        gain, motors = out.pop("backward_gain"), robot.motors
+        gains = tuple((forward, gain) for forward, _ in motors.gains)
+        out["robot"] = dataclasses.replace(robot, motors=dataclasses.replace(motors, gains=gains))
+    return out
+
+
 def _sim(robot, seed, margin, light_over):
     sim = LineFollowSim(robot=robot, seed=seed, surface_margin=margin)
-    for name, value in light_over.items():
-        setattr(sim.world, name, value)
+    _override(sim.world, light_over)
     return sim
 
 
@@ -136,8 +156,7 @@ def train(robot, margin, light_over, seeds, episodes, reward="forward-on-track")
                          task_params=params, reward=reward) for s in seeds]
     runs = [Run(c) for c in configs]
     for run in runs:
-        for name, value in light_over.items():
-            setattr(run.task.world, name, value)
+        _override(run.task.world, light_over)
     rows = [run.play() for run in runs]
     return configs, rows, [run.agent for run in runs]
 
@@ -245,7 +264,7 @@ def reversal(robot, margin, light_over, seeds, episodes):
         configs, _, agents = train(robot, margin, light_over, seeds, episodes, reward)
         count = 0
         for config, agent in zip(configs, agents):
-            steps, track = greedy_steps(config, agent, light_over)
+            steps, track = greedy_steps(config, agent, _attributes(robot_spec(robot), light_over))
             count += reverses(steps, track)
         out[reward] = count
         print("  {:<17} final greedy episode reverses by alternating turns: {} of {} seeds".format(
@@ -266,11 +285,13 @@ def main():
         light_over["light_drift"] = None if drift == "none" else LightDrift(*(float(v) for v in drift.split(",")))
     if "--noise" in args:
         light_over["light_noise"] = _option(args, "--noise", None, float)
+    if "--backward" in args:
+        light_over["backward_gain"] = _option(args, "--backward", None, float)
     out = {"command": "python benchmarks/line_learning_pace.py " + " ".join(args), "first_seed": first,
            "seeds": len(seeds), "episodes": episodes, "paper": PAPER, "robots": {}}
     for robot in robots:
         margin = given_margin if given_margin is not None else (PAPER_SURFACE_MARGIN if robot == PAPER_ROBOT else None)
-        period, actions, alternating = motion(robot, margin)
+        period, actions, alternating = motion(robot, margin, light_over)
         lights = light(robot, margin, light_over)
         laps = heuristic_laps(robot, margin, light_over, seeds)
         done = [n for n in laps if n is not None]
