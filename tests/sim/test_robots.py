@@ -3,7 +3,7 @@
 import pytest
 
 from brickrl.sim import LightModel, LineFollowSim
-from brickrl.sim.robots import RCX, ROBOTS, VAMPLEW, robot_spec
+from brickrl.sim.robots import ROBOTS, VAMPLEW, robot_spec
 
 
 def test_every_profile_says_what_it_is_for():
@@ -21,7 +21,6 @@ def test_a_profiles_light_model_reaches_its_world_unless_one_is_given():
 def test_the_paper_profile_backs_away_when_its_turns_alternate():
     left, right = VAMPLEW.motors.speeds(-6, 15)
     assert abs(left) > abs(right)  # the slow wheel backward is effectively the faster one
-    assert abs(left) > abs(RCX.motors.speeds(-6, 15)[0])  # faster than the rcx profile's
 
 
 def test_unknown_robot_names_are_refused():

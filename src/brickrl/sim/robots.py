@@ -86,12 +86,9 @@ RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130
 # 1's pace: the first training and greedy laps and the experience up to the greedy lap;
 # about 1.2 mm of height at 8 mm). Its reproduction runs it on a 50 mm sheet
 # (``experiments.reproduce.PAPER_SURFACE_MARGIN``). The fast engines do not model the
-# drift: its runs take the layered loop. Motors: the RCX hypothesis with the motors 20%
-# faster backward than forward (fitted to the paper's reversing under the on-track reward,
-# which the drift makes harder to hold; no measured direction asymmetry was found).
-VAMPLEW_MOTORS = MotorModel(curve=RCX_HYPOTHESIS.curve, gains=((1.0, 1.2), (1.0, 1.2)))
+# drift: its runs take the layered loop.
 VAMPLEW = RobotSpec("vamplew", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
-                    light_sensors=dict(ROVERBOT.light_sensors), motors=VAMPLEW_MOTORS,
+                    light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
                     light=LightModel(noise=7.5, drift=LightDrift(sigma=0.3, tau_ms=2300.0)),
                     doc="for reproducing Vamplew (reproduce vamplew-line): his RCX Roverbot as well as brickrl "
                         "can know it, RCX motors, the RCX sensors' noise and drift; learns at Table 1's pace, "
