@@ -8,6 +8,7 @@ robot may bring its own light sensors' ``sensors.LightModel`` (else the world's)
 
 from dataclasses import dataclass, field
 
+from .light_drift import LightDrift
 from .motors import EV3_LINEAR, RCX_HYPOTHESIS, MotorModel
 from .sensors import LightModel
 
@@ -59,34 +60,39 @@ class RobotSpec:
 # so that both fit over the 40 mm line; EV3 tyres of 56 mm.
 ROVERBOT = RobotSpec("roverbot", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                      light_sensors={"left": (100.0, 10.0), "right": (100.0, -10.0)},
-                     doc="the EV3 Roverbot a class builds (the default): regulated motors, the EV3 sensor; "
-                         "learns to lap in a few episodes")
+                     doc="for classes (the default): the EV3 Roverbot a class builds, regulated motors and the "
+                         "EV3 sensor; learns to lap in a few episodes")
 
 # The SOQ paper's tracked EV3 robot with an infrared sensor at the front.
 TRACKED = RobotSpec("tracked", wheel_diameter_mm=40.0, axle_mm=140.0, body_radius_mm=120.0,
                     ir_sensor=(90.0, 0.0), turn_efficiency=0.75, slip=0.05,
-                    doc="the SOQ paper's tracked EV3 robot with its infrared sensor: the beacon task's robot")
+                    doc="for the beacon task: the SOQ paper's tracked EV3 robot with its infrared sensor")
 
 # The same Roverbot driven as by Vamplew's RCX, under the hypothesis of
 # ``motors.RCX_HYPOTHESIS``: the one profile under which alternating turns reverse.
 RCX = RobotSpec("rcx", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                 light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
-                doc="the Roverbot with the RCX motor hypothesis alone (EV3 light sensor): alternating turns "
-                    "reverse")
+                doc="for comparing one change: the EV3 Roverbot with the RCX motor hypothesis alone (EV3 "
+                    "light sensor), under which alternating turns reverse")
 
 # Vamplew's own robot as brickrl can know it (docs/papers-robots.md gives each number's
-# source): the RCX Roverbot of ``RCX`` with the RCX light sensor's noise. The RCX sensor
-# reads white paper about 50 and black about 33 (CMU Robotics Academy), a contrast of 17
-# where the EV3 mat's is 67; Vamplew saw readings at rest vary by up to 10% of the range,
-# taken here as 10% of the black-to-white range the task reads, a uniform noise 6.7 wide
-# on this mat: of the two readings (10 of the RCX's 17 points is the other), the one
-# under which the heuristic laps in about the paper's 2,300 decisions. Its reproduction
-# runs it on a 50 mm sheet (``experiments.reproduce.PAPER_SURFACE_MARGIN``).
+# source): the RCX Roverbot of ``RCX`` with the RCX light sensors as Vamplew saw them.
+# Noise: readings at rest varied by up to 10% of the sensor's range; a uniform noise 7.5
+# wide on this mat (0.11 of its black-to-white contrast, about 2 of the RCX's 100
+# points) is inside that bound and fitted to the heuristic's lap of about 2,300
+# decisions. Drift: the readings also moved with the sensors' height and tilt as the
+# robot moved (Section 5.1): one gain shared by both sensors (``light_drift``), with a
+# correlation time of one wheel turn (estimated) and a spread of 0.3 (fitted to Table
+# 1's pace: the first training and greedy laps and the experience up to the greedy lap;
+# about 1.2 mm of height at 8 mm). Its reproduction runs it on a 50 mm sheet
+# (``experiments.reproduce.PAPER_SURFACE_MARGIN``). The fast engines do not model the
+# drift: its runs take the layered loop.
 VAMPLEW = RobotSpec("vamplew", wheel_diameter_mm=56.0, axle_mm=120.0, body_radius_mm=130.0,
                     light_sensors=dict(ROVERBOT.light_sensors), motors=RCX_HYPOTHESIS,
-                    light=LightModel(noise=6.7),
-                    doc="Vamplew's RCX Roverbot as well as brickrl can know it (reproduce vamplew-line): "
-                        "RCX motors and light sensor noise; docs/papers-robots.md")
+                    light=LightModel(noise=7.5, drift=LightDrift(sigma=0.3, tau_ms=2300.0)),
+                    doc="for reproducing Vamplew (reproduce vamplew-line): his RCX Roverbot as well as brickrl "
+                        "can know it, RCX motors, the RCX sensors' noise and drift; learns at Table 1's pace, "
+                        "on the layered loop (slower)")
 
 ROBOTS = {"roverbot": ROVERBOT, "vamplew": VAMPLEW, "rcx": RCX, "tracked": TRACKED}
 

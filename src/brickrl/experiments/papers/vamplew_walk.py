@@ -123,8 +123,9 @@ def _batched(seed_list, pauses, episodes, steps, test_steps, sim_options):
     return runs[:len(seed_list)], runs[len(seed_list):], table
 
 
-def _checked(seeds, pauses, engine):
-    """The reproduction's seeds, pauses and engine ("auto" resolved), refused before any work."""
+def _checked(seeds, pauses, engine, light_drift):
+    """The reproduction's seeds, pauses and engine ("auto" resolved: the batch models no light
+    drift), refused before any work."""
     seeds = int(seeds)
     if seeds < 1:
         raise ValueError("seeds must be >= 1, got {!r}".format(seeds))
@@ -136,13 +137,13 @@ def _checked(seeds, pauses, engine):
     if engine not in CHOICES:
         raise ValueError("engine must be one of {}, got {!r}".format(", ".join(CHOICES), engine))
     if engine == "auto":
-        engine = "batch" if seeds >= SPEC.batch_seeds else "scalar"
+        engine = "batch" if seeds >= SPEC.batch_seeds and light_drift is None else "scalar"
     return seeds, pauses, engine
 
 
 def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pauses=tuple(range(13)),
                            light_noise=LIGHT.noise, height_gain=LIGHT.height_gain, first_seed=0,
-                           engine="auto", **sim_options):
+                           engine="auto", light_drift=None, **sim_options):
     """Run the three measurements and return a JSON-ready dict.
 
     Args:
@@ -156,7 +157,9 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         first_seed: seeds are ``first_seed .. first_seed + seeds - 1``.
         engine: "scalar" (each seed's episodes as the trainer plays them, bit for bit),
             "batch" (all seeds in lockstep, ``batch_walker``) or "auto" (the batch from
-            ``SPEC.batch_seeds`` seeds).
+            ``SPEC.batch_seeds`` seeds, unless there is a ``light_drift``).
+        light_drift: a ``sim.light_drift.LightDrift`` of the reading as the body moves
+            (Section 5.1), or None; the fast engines do not model it (the layered loop).
         sim_options: passed to ``WalkerSim`` (legs, stop_action, dead_band, period_ms).
 
     Returns:
@@ -174,8 +177,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         the encoder learner's mean test speed exceeds it. Speeds are true distance
         over simulated time, in mm/s.
     """
-    seeds, pauses, engine = _checked(seeds, pauses, engine)
-    sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain))
+    seeds, pauses, engine = _checked(seeds, pauses, engine, light_drift)
+    sim_options = dict(sim_options, light=LightModel(LIGHT.footprint_mm, light_noise, height_gain, light_drift))
     seed_list = list(range(first_seed, first_seed + seeds))
     if engine == "batch":
         paper, encoders, table = _batched(seed_list, pauses, episodes, steps, test_steps, sim_options)
@@ -189,6 +192,8 @@ def reproduce_vamplew_walk(seeds=20, episodes=100, steps=200, test_steps=200, pa
         "settings": {"seeds": seed_list, "engine": engine, "episodes": episodes, "steps": steps,
                      "test_steps": test_steps,
                      "light_noise": light_noise, "height_gain": height_gain, "agent": dict(PAPER),
+                     "light_drift": None if light_drift is None else
+                     {"sigma": light_drift.sigma, "tau_ms": light_drift.tau_ms},
                      "no_progress_mm": NO_PROGRESS_MM, "both_on_share": BOTH_ON_SHARE},
         "paper": _summary(paper),
         "encoders": encoders,
