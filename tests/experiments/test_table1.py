@@ -10,7 +10,7 @@ from brickrl.experiments.papers.reproduce import _decision, format_line, vamplew
 from brickrl.experiments.runs.rows import EpisodeRow
 from brickrl.experiments.runs.config import RunConfig
 from brickrl.experiments.runs.rundir import read_rows
-from brickrl.experiments.runs.schedule import TestSchedule
+from brickrl.experiments.runs import schedule as test_schedule
 from brickrl.experiments.runs.trainer import train
 
 
@@ -27,7 +27,7 @@ def test_table1_as_transcribed_gives_the_papers_figures():
 
 def _signs(train_rows):
     """The training episodes the line follower's sign of improvement picks."""
-    schedule = TestSchedule(_config("improvement"))
+    schedule = test_schedule.TestSchedule(_config("improvement"))
     return [r.episode for r in train_rows if schedule.feed(r).due()]
 
 
