@@ -85,6 +85,11 @@ def _wrap(deg):
     return (deg + 180.0) % 360.0 - 180.0
 
 
+def pressed(crank_deg, contact_deg):
+    """Whether a side's contact sensor is pressed: its crank within ``contact_deg`` of rest."""
+    return abs(_wrap(crank_deg)) <= contact_deg
+
+
 _RAD = math.pi / 180.0
 
 
@@ -204,7 +209,7 @@ class WalkerWorld(World):
         """Whether the contact sensor above the "left" or "right" motor is pressed."""
         if sensor not in SIDES:
             raise ValueError("the walker's touch sensors are 'left' and 'right', got {!r}".format(sensor))
-        return abs(_wrap(self.cranks[SIDES.index(sensor)])) <= self.legs.contact_deg
+        return pressed(self.cranks[SIDES.index(sensor)], self.legs.contact_deg)
 
     def advance(self, ms):
         """Let ``ms`` milliseconds pass: cranks, slippage, phase lock, traction."""

@@ -64,6 +64,26 @@ def action_of(left_on, right_on):
     raise ValueError("the walker has no action with both motors off")
 
 
+
+def crank_angle(encoder_deg, zero_deg, gear_ratio):
+    """A crank's angle from rest in radians, from its motor's encoder reading (degrees)."""
+    return (encoder_deg - zero_deg) * (math.pi / 180.0 / gear_ratio)
+
+
+def observation(counts, max_count, angles=None):
+    """The walker's observation: each side's step count, capped at ``max_count``, into
+    -0.5..0.5, and their difference; with ``angles`` (the cranks' from rest, radians) the
+    sines and cosines of each and of their difference."""
+    m = float(max_count)
+    left, right = [min(c, m) / m - 0.5 for c in counts]
+    obs = [left, right, (left - right) / 2.0]
+    if angles is not None:
+        a, b = angles
+        for angle in (a, b, a - b):
+            obs.append(0.5 * math.sin(angle))
+            obs.append(0.5 * math.cos(angle))
+    return obs
+
 class BrightnessChange:
     """Reward from the change of the light reading between steps (Section 3.1).
 
@@ -130,20 +150,12 @@ class WalkerTask:
 
     def crank_angles(self):
         """Each crank's angle from rest in radians, from the motor encoders."""
-        k = math.pi / 180.0 / self.gear_ratio
-        return [(self.brick.angle(side) - self.zero[i]) * k for i, side in enumerate(("left", "right"))]
+        return [crank_angle(self.brick.angle(side), self.zero[i], self.gear_ratio)
+                for i, side in enumerate(("left", "right"))]
 
     def observe(self):
         """The observation of the current counts (and encoder angles)."""
-        m = float(self.max_count)
-        left, right = [min(c, m) / m - 0.5 for c in self.counts]
-        obs = [left, right, (left - right) / 2.0]
-        if self.encoders:
-            a, b = self.crank_angles()
-            for angle in (a, b, a - b):
-                obs.append(0.5 * math.sin(angle))
-                obs.append(0.5 * math.cos(angle))
-        return obs
+        return observation(self.counts, self.max_count, self.crank_angles() if self.encoders else None)
 
     def step(self, action):
         checks.index("action", action, 3)

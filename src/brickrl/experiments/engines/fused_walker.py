@@ -15,8 +15,9 @@ Anything else (I/O time, the heuristic, recorded episodes) is played by
 import math
 
 from brickrl.core import checks
+from brickrl.core.tasks.walker import crank_angle, observation
 from brickrl.sim.sensors import light_reader
-from brickrl.sim.walker_world import mechanics, rise, walk
+from brickrl.sim.walker_world import mechanics, pressed, rise, walk
 
 from . import fused_agents
 
@@ -68,7 +69,7 @@ def _walker_course(view):
     c, s = world.heading()
     pf, pl = world.robot.light_sensors["front"]
     cpf, spl, spf, cpl, contains = c * pf, s * pl, s * pf, c * pl, mat.contains  # World.point's terms
-    m, reward_fn = float(task.max_count), task.reward
+    reward_fn = task.reward
     dead_band = reward_fn.dead_band if type(reward_fn) is BrightnessChange else None
     x, y, (k0, k1), (a0, a1) = world.x, world.y, world.cranks, world.angles
     distance, time_ms, height = world.distance_mm, world.time_ms, world.height_mm
@@ -88,7 +89,7 @@ def _walker_course(view):
             reward = checks.number("reward", reward_fn(bright, value)) if dead_band is None \
                 else (1.0 if value - bright > dead_band else (-1.0 if value - bright < -dead_band else 0.0))
             bright = value
-            feats = _features(task, c0, c1, a0, a1, m)
+            feats = _features(task, c0, c1, a0, a1)
             steps += 1
             action = yield feats, reward, not contains(x, y) or not contains(x + cpf - spl, y + spf + cpl)
     finally:
@@ -105,23 +106,13 @@ def _walker_course(view):
 def _counted(count, on, crank, contact):
     """A side's step count after a decision (``WalkerTask.step``): one more when its motor
     ran, 0 when its contact sensor is pressed (``WalkerWorld.touch``)."""
-    if on:
-        count += 1
-    return 0 if -contact <= (crank + 180.0) % 360.0 - 180.0 <= contact else count
+    return 0 if pressed(crank, contact) else count + 1 if on else count
 
 
-def _features(task, c0, c1, a0, a1, m):
-    """``WalkerTask.observe``: the step counts and their difference, and with
-    ``encoders`` the encoder angles' sines and cosines."""
-    left = (m if m < c0 else c0) / m - 0.5
-    right = (m if m < c1 else c1) / m - 0.5
-    feats = [left, right, (left - right) / 2.0]
+def _features(task, c0, c1, a0, a1):
+    """``WalkerTask.observe`` of the counts and the encoders' readings (whole degrees)."""
+    angles = None
     if task.encoders:
-        z0, z1 = task.zero
-        k_angle = math.pi / 180.0 / task.gear_ratio
-        ea = (int(round(a0)) - z0) * k_angle
-        eb = (int(round(a1)) - z1) * k_angle
-        for angle in (ea, eb, ea - eb):
-            feats.append(0.5 * math.sin(angle))
-            feats.append(0.5 * math.cos(angle))
-    return feats
+        (z0, z1), gear = task.zero, task.gear_ratio
+        angles = crank_angle(int(round(a0)), z0, gear), crank_angle(int(round(a1)), z1, gear)
+    return observation((c0, c1), task.max_count, angles)
