@@ -74,8 +74,8 @@ def observation(counts, max_count, angles=None):
     """The walker's observation: each side's step count, capped at ``max_count``, into
     -0.5..0.5, and their difference; with ``angles`` (the cranks' from rest, radians) the
     sines and cosines of each and of their difference."""
-    m = float(max_count)
-    left, right = [min(c, m) / m - 0.5 for c in counts]
+    m, (c0, c1) = float(max_count), counts
+    left, right = (m if m < c0 else c0) / m - 0.5, (m if m < c1 else c1) / m - 0.5
     obs = [left, right, (left - right) / 2.0]
     if angles is not None:
         a, b = angles
