@@ -399,23 +399,7 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
             stack.enter_context(lock_dir(out_dir, "sweep output {}".format(out_dir)))
         db = ResultsDB(db_path)
         stack.callback(db.close)
-        known = db.by_hash()
-        results, todo = {}, []
-        for job in jobs:
-            status, run_dir = known.get(job.hash, (None, None))
-            if status == "complete":
-                results[job.hash] = {"hash": job.hash, "config": job.config.to_dict(), "skipped": True}
-                continue
-            files = None
-            if (status is not None and out_dir and job.config.engine != "batch"
-                    and os.path.isfile(os.path.join(out_dir, job.name(), "config.json"))):
-                try:
-                    check_files(os.path.join(out_dir, job.name()))
-                    files = _pack(os.path.join(out_dir, job.name()))
-                except ValueError as e:
-                    say("not resumed, run again from the start: {}".format(e))
-            todo.append((job, {"config": job.config.to_dict(), "hash": job.hash, "keep": bool(out_dir),
-                               "reward": job.reward_code.to_job() if job.reward_code else None, "files": files}))
+        results, todo = _plan(jobs, db.by_hash(), out_dir, say)
         skipped = len(results)
         if skipped:
             say("{} of {} runs are already complete in {}: skipped".format(skipped, len(jobs), db_path))
@@ -449,6 +433,28 @@ def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None
             if result.get("skipped"):
                 result["summary"] = summaries[result["hash"]]
     return [results[job.hash] for job in jobs]
+
+
+def _plan(jobs, known, out_dir, say):
+    """The jobs' results so far (those ``known`` complete, marked skipped) and the
+    (job, its worker's data) to run, an incomplete run's directory packed to resume from."""
+    results, todo = {}, []
+    for job in jobs:
+        status, _ = known.get(job.hash, (None, None))
+        if status == "complete":
+            results[job.hash] = {"hash": job.hash, "config": job.config.to_dict(), "skipped": True}
+            continue
+        files = None
+        if (status is not None and out_dir and job.config.engine != "batch"
+                and os.path.isfile(os.path.join(out_dir, job.name(), "config.json"))):
+            try:
+                check_files(os.path.join(out_dir, job.name()))
+                files = _pack(os.path.join(out_dir, job.name()))
+            except ValueError as e:
+                say("not resumed, run again from the start: {}".format(e))
+        todo.append((job, {"config": job.config.to_dict(), "hash": job.hash, "keep": bool(out_dir),
+                           "reward": job.reward_code.to_job() if job.reward_code else None, "files": files}))
+    return results, todo
 
 
 def _record(db, result, out_dir, job):
