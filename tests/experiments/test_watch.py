@@ -100,6 +100,25 @@ def test_a_watched_run_traces_each_test_as_it_ends_and_its_files_end_the_same(tm
         assert (tmp_path / "watched" / name).read_bytes() == (tmp_path / "alone" / name).read_bytes()
 
 
+def test_a_watched_run_shows_its_tests_on_the_mat_before_its_first_save(tmp_path):
+    """Before the store's first save the page shows each test as it ends, without a policy
+    and without an error; the policy appears once the agent is saved."""
+    run = tmp_path / "run"
+    follower = RunFollower(str(run))
+    seen = []
+    config = RunConfig("line-follow", "linear-sarsa", episodes=4, test_every=2, seed=2, task_params=SMALL)
+
+    def look(rows):
+        state = follower.state({})
+        seen.append((state["error"], state.get("trace", {}).get("episode"),
+                     bool(state.get("trace", {}).get("data", {}).get("policy"))))
+
+    train(config, str(run), show_progress=False, watched=True, on_rows=look)
+    assert seen == [(None, None, False), (None, 1, False), (None, 1, False), (None, 3, False)]
+    final = follower.state({})
+    assert final["status"]["state"] == "finished" and final["trace"]["data"]["policy"]["cells"]
+
+
 def test_the_reward_labs_flags_appear_for_a_hack(tmp_path, monkeypatch):
     """Vamplew's on-track reward, linear Sarsa as in the paper: the lab's detectors flag it."""
     from brickrl.experiments.papers.reproduce import PAPER_AGENT

@@ -252,15 +252,24 @@ class RunFollower:
             self.status = {"state": "interrupted", "text": "stopped without finishing (its process is gone; "
                            "resume with {})".format(resume_command(self.run_dir, self.config))}
 
+    def _store_saved(self):
+        """When the run's store was last written (None: not yet)."""
+        store = [os.path.join(self.run_dir, "agent.store" + ext) for ext in ("", ".1", ".log")]
+        return max((os.path.getmtime(p) for p in store if os.path.exists(p)), default=None)
+
+    def _store_moved(self, mtime):
+        """Whether the agent should be reloaded: its store changed, at most every POLICY_EVERY_S."""
+        return mtime != self._store_mtime and time.time() - self._policy_at >= POLICY_EVERY_S
+
     def _loaded_run(self):
         """The run with its agent as last saved (reloaded when the store changed)."""
         from ..runs.trainer import load_trained
 
-        store = [os.path.join(self.run_dir, "agent.store" + ext) for ext in ("", ".1", ".log")]
-        mtime = max((os.path.getmtime(p) for p in store if os.path.exists(p)), default=None)
-        due = time.time() - self._policy_at >= POLICY_EVERY_S
-        if self._run is None or (mtime != self._store_mtime and due):
-            run = load_trained(self.run_dir, accept_loss=True, simulated=True)
+        mtime = self._store_saved()
+        if self._run is None or self._store_moved(mtime):
+            # Before the first save (a simulated run saves every 100,000 steps) the episode
+            # is shown without a policy: the agent's values are not on disk yet.
+            run = load_trained(self.run_dir, accept_loss=True, simulated=True, stored=mtime is not None)
             if self._run is not None:
                 self._run.close()
             self._run, self._store_mtime, self._policy_at = run, mtime, time.time()
@@ -272,7 +281,8 @@ class RunFollower:
             return
         newest = max(traces, key=_recency)
         key = "{}-{}".format(*newest)
-        stale = self.trace is None or self.trace["key"] != key or self.trace["policy_at"] != self._policy_at
+        stale = self.trace is None or self.trace["key"] != key or self.trace["policy_at"] != self._policy_at \
+            or self._store_moved(self._store_saved())
         if stale and time.time() - self._shown_at >= TRACE_EVERY_S:
             self._shown_at = time.time()
             self._show(self._loaded_run(), newest, key)
@@ -291,7 +301,7 @@ class RunFollower:
         except ValueError:
             return  # replaced while it was read (record "last"): the next poll shows the new one
         data, grid = episode_data(run, steps)
-        data["policy"] = grid
+        data["policy"] = grid if self._store_mtime is not None else None
         self.trace = {"key": key, "episode": episode, "mode": mode, "outcome": self.spec.outcome(steps[-1]),
                       "data": data, "policy_at": self._policy_at}
 

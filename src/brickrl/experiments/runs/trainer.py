@@ -628,11 +628,12 @@ def _train(run, run_dir, db, resume, show_progress, store, meta, say, plan=None,
     return summary
 
 
-def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet, simulated=False):
+def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet, simulated=False, stored=True):
     """The run (``Run``) of a run directory, its agent loaded from the run's store and
     checked (``check_store``: ``run.store_check``); its reward the pinned copy, or
     ``reward_code`` (a user's ``--reward``). ``simulated``: a run trained on a robot is
-    rebuilt over the simulator (to look at what it learned without driving the robot)."""
+    rebuilt over the simulator (to look at what it learned without driving the robot).
+    ``stored=False``: the agent as it starts, for a run that has saved no store yet."""
     config, meta = read_config(run_dir)
     load_run(run_dir, accept_loss, say)
     code = run_reward(run_dir, config, meta, reward_code, say)
@@ -643,7 +644,8 @@ def load_trained(run_dir, reward_code=None, accept_loss=False, say=_quiet, simul
         config = dataclasses.replace(config, robot=None, task_params={
             k: v for k, v in config.task_params.items() if k not in robot_only})
     run = Run(config, code)
-    _, run.store_check = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
+    if stored:
+        _, run.store_check = check_store(run, run_dir, meta.get("identity"), accept_loss, say)
     return run
 
 
