@@ -378,12 +378,16 @@ def test_train_watch_prints_the_address_and_stops_its_server(tmp_path):
     """``train --watch`` as a process: the page's server is a child, gone when the command ends."""
     run = tmp_path / "run"
     started = time.time()
-    out = subprocess.run([sys.executable, "-m", "brickrl", "train", "beacon", "--agent", "q-learning", "--episodes",
-                          "2", "--out", str(run), "--watch"], capture_output=True, text=True, timeout=120,
-                         stdin=subprocess.DEVNULL)
-    assert out.returncode == 0, out.stderr
-    url = next(line.split(" at ", 1)[1] for line in out.stderr.splitlines() if line.startswith("Watch the learning"))
-    assert url.startswith("http://127.0.0.1:") and time.time() - started >= 5  # it lingered for open pages
+    proc = subprocess.Popen([sys.executable, "-m", "brickrl", "train", "beacon", "--agent", "q-learning",
+                             "--episodes", "2", "--out", str(run), "--watch"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+    said = next(line for line in proc.stdout if line.startswith("Run: "))  # the result, before the page lingers
+    said_at = time.time()
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert said == "Run: {}\n".format(run) and time.time() - said_at >= 3  # then it lingered for open pages
+    url = next(line.split(" at ", 1)[1] for line in stderr.splitlines() if line.startswith("Watch the learning"))
+    assert url.startswith("http://127.0.0.1:") and time.time() - started >= 5
     with pytest.raises(OSError):
         urllib.request.urlopen(url, timeout=2)
 

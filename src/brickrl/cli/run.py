@@ -225,18 +225,19 @@ def train(task, params, out, resume, restart, db, accept_loss, watch_page, watch
         code = reward_code(config.reward)
     out = out or os.path.join(OUT, "runs", "{}-{}-s{}".format(task, config.agent, config.seed))
     results = ResultsDB(db) if db else None
-    try:
-        with live_page(out, "run", watch_page, watch_host), tensorboard_run(tensorboard_dir, config, out) as on_rows:
+    # What the run gives is said inside the block: a live page stays up after it.
+    with live_page(out, "run", watch_page, watch_host), tensorboard_run(tensorboard_dir, config, out) as on_rows:
+        try:
             summary = train_run(config, out, results, resume=resume, reward_code=code, accept_loss=accept_loss,
                                 say=say, restart=restart, on_rows=on_rows, watched=watch_page)
-    except KeyboardInterrupt as e:
-        click.echo(_interrupted(e, task, config, out, db), err=True)
-        raise SystemExit(130) from None
-    echo_json(summary)
-    click.echo("Run: {}".format(os.path.abspath(out)))
-    if is_file_spec(config.reward) and not resume:
-        click.echo("Reward {} pinned as {} (its sha256 in config.json)".format(
-            config.reward, os.path.abspath(os.path.join(out, "reward.py"))))
+        except KeyboardInterrupt as e:
+            click.echo(_interrupted(e, task, config, out, db), err=True)
+            raise SystemExit(130) from None
+        echo_json(summary)
+        click.echo("Run: {}".format(os.path.abspath(out)))
+        if is_file_spec(config.reward) and not resume:
+            click.echo("Reward {} pinned as {} (its sha256 in config.json)".format(
+                config.reward, os.path.abspath(os.path.join(out, "reward.py"))))
 
 
 def _interrupted(e, task, config, out, db):
@@ -287,16 +288,16 @@ def sweep(spec, db, workers, scheduler, out, watch_page, watch_host, tensorboard
 
     with live_page(db, "sweep", watch_page, watch_host), tensorboard_sweep(tensorboard_dir) as on_run:
         results = run_sweep(spec, db, workers, scheduler, out, say, on_run)
-    failed = [r for r in results if "error" in r]
-    skipped = sum(1 for r in results if r.get("skipped"))
-    click.echo("{}: {} complete, {} failed{}; results in {}".format(
-        plural(len(results), "run"), len(results) - len(failed), len(failed),
-        " ({} already complete in the database, skipped)".format(skipped) if skipped else "", db))
-    for r in failed:
-        click.echo("  failed: {} {} seed {}: {}".format(r["config"]["task"], r["config"]["agent"],
-                                                        r["config"]["seed"], r["error"]))
-    if failed:
-        raise SystemExit(1)
+        failed = [r for r in results if "error" in r]
+        skipped = sum(1 for r in results if r.get("skipped"))
+        click.echo("{}: {} complete, {} failed{}; results in {}".format(
+            plural(len(results), "run"), len(results) - len(failed), len(failed),
+            " ({} already complete in the database, skipped)".format(skipped) if skipped else "", db))
+        for r in failed:
+            click.echo("  failed: {} {} seed {}: {}".format(r["config"]["task"], r["config"]["agent"],
+                                                            r["config"]["seed"], r["error"]))
+        if failed:
+            raise SystemExit(1)
 
 
 @click.command()
