@@ -57,6 +57,39 @@ def test_a_killed_local_sweep_leaves_no_process_behind(tmp_path, sig):
             os.kill(pid, signal.SIGKILL)
 
 
+def test_a_terminals_ctrl_c_stops_a_sweep_in_one_line_and_keeps_its_database(tmp_path):
+    """A terminal's Ctrl-C reaches the sweep and its workers (one process group): the workers
+    ignore it, the client stops the sweep, fails the runs it was playing as interrupted and
+    says in one line that the same command runs the rest (exit 130)."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text(LONG)
+    db = tmp_path / "r.db"
+    mark = uuid.uuid4().hex
+    sweep = subprocess.Popen([BRICKRL, "sweep", str(spec), "--db", str(db), "--workers", "2"],
+                             env=dict(os.environ, BRICKRL_TEST_MARK=mark), stdin=subprocess.DEVNULL,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while len(_marked(mark)) < 4 and time.time() < deadline:
+            time.sleep(0.2)
+        time.sleep(1.0)  # the workers are inside their runs
+        os.killpg(sweep.pid, signal.SIGINT)
+        _, stderr = sweep.communicate(timeout=60)
+    finally:
+        for pid in _marked(mark):
+            os.kill(pid, signal.SIGKILL)
+    assert sweep.returncode == 130, stderr
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert lines == ["Interrupted (Ctrl-C): the runs that finished are kept in {}; the same command runs the "
+                     "rest".format(db)], stderr
+    db_rows = ResultsDB(str(db))
+    try:
+        assert [r["status"] for r in db_rows.runs()] == ["failed", "failed"]
+        assert all(r["error"].startswith("interrupted") for r in db_rows.runs())
+    finally:
+        db_rows.close()
+
+
 KILLER = "import os\ndef reward(obs, action, next_obs):\n    os._exit(1)\n"
 
 

@@ -287,7 +287,12 @@ def sweep(spec, db, workers, scheduler, out, watch_page, watch_host, tensorboard
     from brickrl.experiments.runs.sweep import run_sweep
 
     with live_page(db, "sweep", watch_page, watch_host), tensorboard_sweep(tensorboard_dir) as on_run:
-        results = run_sweep(spec, db, workers, scheduler, out, say, on_run)
+        try:
+            results = run_sweep(spec, db, workers, scheduler, out, say, on_run)
+        except KeyboardInterrupt:
+            click.echo("Interrupted (Ctrl-C): the runs that finished are kept in {}; the same command runs "
+                       "the rest".format(db), err=True)
+            raise SystemExit(130) from None
         failed = [r for r in results if "error" in r]
         skipped = sum(1 for r in results if r.get("skipped"))
         click.echo("{}: {} complete, {} failed{}; results in {}".format(

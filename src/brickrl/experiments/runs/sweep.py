@@ -49,6 +49,7 @@ import itertools
 import json
 import os
 import shutil
+import signal
 import sqlite3
 import threading
 import time
@@ -486,9 +487,11 @@ class WorkerLost(RuntimeError):
 def _start_worker(parent, reports):
     """A local worker's start: its runs report to the client on ``reports`` (a queue), and
     a thread ends the worker once ``parent`` (the sweep's process) is gone, however it went
-    (a SIGKILL runs no clean-up of its own)."""
+    (a SIGKILL runs no clean-up of its own). A terminal's Ctrl-C reaches the whole process
+    group: the worker ignores it, and the client, which holds the database, stops the sweep."""
     global _live
     _live = reports
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     def watch():
         while os.getppid() == parent:

@@ -293,7 +293,10 @@ class _Deferred:
     is interrupted at once (its motors must stop): the episode it cut is played again."""
 
     def __init__(self, active):
-        self.active = active and threading.current_thread() is threading.main_thread()
+        # A process that ignores Ctrl-C (a sweep's worker, whose client decides; a job started
+        # in the background) goes on ignoring it.
+        self.active = active and threading.current_thread() is threading.main_thread() \
+            and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN
         self.asked = False
         self._old = None
 
