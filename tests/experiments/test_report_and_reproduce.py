@@ -123,3 +123,13 @@ def test_a_beacon_report_counts_only_seeds_whose_final_test_arrived_and_keeps_ea
     test_axis = [ax for ax in curves.axes if ax.get_title().endswith("greedy test")][0]
     assert test_axis.get_xlabel() == "training episode the test followed"
     assert list(test_axis.lines[0].get_xdata()) == [3, 6, 9, 12, 15, 18, 21, 24, 27, 30]
+
+
+def test_a_greedy_test_that_went_backwards_is_plotted_below_zero():
+    """The curves show the turned-round hack (lesson 4's backwards tests), capped only above."""
+    from brickrl.experiments.tasks import task_spec
+
+    for task in ("line-follow", "edge-follow"):
+        figure = task_spec(task).test_figure
+        assert figure({"progress": -1.1}) == -1.1 and figure({"progress": 2.5}) == 1.0
+    assert task_spec("wall-follow").test_figure({"rounds": -0.25}) == -0.25

@@ -2,7 +2,7 @@
 
 ``learning_curves.png``: per group of runs (same task, agent, parameters and reward,
 any seed), the training return per training episode and the task's test figure
-(line-follow: progress of the greedy lap, capped at one lap; beacon: greedy steps to
+(line-follow: progress of the greedy lap, capped at one lap, below 0 backwards; beacon: greedy steps to
 the beacon) at the training episode each greedy test followed, as the mean over
 seeds with a 95% band; episodes are numbered from 1, as everywhere brickrl shows
 them. ``lap_steps.png`` (line-follow): the steps of each group's final greedy test,

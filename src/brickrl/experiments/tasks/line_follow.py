@@ -105,8 +105,9 @@ def evaluate(rows):
 
 
 def test_figure(row):
-    """Progress of the greedy episode, capped at one lap."""
-    return float("nan") if row["progress"] is None else min(1.0, max(0.0, row["progress"]))
+    """Progress of the greedy episode in laps, capped at one lap; below 0 when it went
+    backwards (a hack the curves must show, not hide at 0)."""
+    return float("nan") if row["progress"] is None else min(1.0, row["progress"])
 
 
 def outcome(last):

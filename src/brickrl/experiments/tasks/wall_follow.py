@@ -87,8 +87,8 @@ def evaluate(rows):
 
 
 def test_figure(row):
-    """Rounds of the greedy episode, capped at one."""
-    return min(1.0, max(0.0, row["rounds"]))
+    """Rounds of the greedy episode, capped at one; below 0 when it went the wrong way round."""
+    return min(1.0, row["rounds"])
 
 
 def outcome(last):
