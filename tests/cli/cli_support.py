@@ -1,5 +1,8 @@
 """What the CLI tests share: run a command, and check a user mistake's one-line error."""
 
+import subprocess
+import sys
+
 from click.testing import CliRunner
 
 from brickrl.cli import main
@@ -7,6 +10,20 @@ from brickrl.cli import main
 
 def run_cli(*args):
     return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def run_process(*args, cwd=None):
+    """``python -m brickrl ARGS`` as a process of its own: (exit code, stdout + stderr)."""
+    done = subprocess.run([sys.executable, "-m", "brickrl"] + [str(a) for a in args], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+    return done.returncode, done.stdout + done.stderr
+
+
+def one_line_process_error(done, text):
+    """``run_process``'s (exit code, output) is a user mistake's one line naming ``text``."""
+    code, output = done
+    lines = output.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("Error: ") and text in lines[0], output
 
 
 def one_line_error(result, text):

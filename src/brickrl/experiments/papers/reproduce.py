@@ -1,8 +1,10 @@
 """One command per paper result: ``brickrl reproduce NAME``.
 
 Each reproduction runs its configurations over seeds (in parallel local processes),
-records every run in ``OUT/results.db``, draws the report plots in ``OUT``, and
-returns a JSON-ready dict whose fields the README documents.
+records every run in ``OUT/results.db``, draws the report plots of its own runs in
+``OUT``, and returns a JSON-ready dict whose fields the README documents. Run again
+into the same ``OUT``, it runs only what the database does not hold complete
+(``groups.run_all``).
 """
 
 import json
@@ -10,9 +12,9 @@ import os
 
 from .. import registry
 from . import vamplew_table1 as table1
-from ..runs.groups import run_all
+from ..runs.groups import own_runs, run_all
 from ..names import unknown_name
-from ..report.plots import report
+from ..report.plots import report_runs
 from ..runs.rows import split
 from ..runs.config import RunConfig
 from ..report.stats import describe, quartiles_text
@@ -100,6 +102,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
                                   task_params=dict(task_params, **given), reward=reward, test_after=test_after))
                  for s in range(seeds)]
     grouped = run_all(jobs, out_dir, workers, engine=engine)
+    own = own_runs(grouped)
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
     paper_table = table1.paper_rows()
@@ -124,7 +127,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
             "before_first_lap": before,
             "before_first_lap_stats": {k: describe([b[k] for b in before]) for k in table1.FIGURES},
         }
-    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    out["report"] = report_runs(own, out_dir)
     return out
 
 

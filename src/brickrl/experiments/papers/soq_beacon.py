@@ -21,7 +21,7 @@ import os
 import numpy as np
 
 from .. import registry
-from ..runs.groups import run_all
+from ..runs.groups import own_runs, run_all
 from ..runs.rows import split
 from ..runs.config import RunConfig
 from ..report.stats import describe, quartiles_text
@@ -98,9 +98,9 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
                                     "robot_minutes_per_episode": clock["robot_minutes_per_episode"]}
         out["agents"][name] = entry
     _at_equal_time(out, seeds_clock, paper_clock)
-    from ..report.plots import report
+    from ..report.plots import report_runs
 
-    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    out["report"] = report_runs(own_runs(grouped), out_dir)
     out["plot"] = plot_curves(out, os.path.join(out_dir, PLOT))
     return out
 

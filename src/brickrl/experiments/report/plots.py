@@ -185,6 +185,12 @@ def report(source, out_dir, accept_loss=False, say=None):
     runs = load_source(source, accept_loss, say)
     if not runs:
         raise ValueError("{} holds no complete runs to report".format(source))
+    return report_runs(runs, out_dir)
+
+
+def report_runs(runs, out_dir):
+    """Write the plots and ``report.json`` for (config dict, episode dicts) runs (a
+    reproduction's own, of a database that may hold others); returns the report dict."""
     plt = pyplot()
     os.makedirs(out_dir, exist_ok=True)
     by_task = _groups(runs)

@@ -3,7 +3,10 @@
 ``run_all`` plays (name, RunConfig) jobs as a sweep does (``sweep.run_local``: local
 worker processes, a group of seeds on the batched engine where ``engine_choice``
 picks it), records them in one results database, and returns each name's runs with
-their episode rows.
+their episode rows. Run again into the same folder, it skips the runs already complete
+in its database (a repeat finishes at once, a cut-short one runs the rest, other
+options add their runs beside the ones there): a run's result depends only on its
+configuration.
 """
 
 import json
@@ -22,8 +25,6 @@ def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
     (every group the batched engine supports) or "auto" (``engine_choice.choose``)."""
     os.makedirs(out_dir, exist_ok=True)
     db_path = os.path.join(out_dir, "results.db")
-    if os.path.exists(db_path):
-        raise ValueError("{} already holds results; choose another --out".format(db_path))
     names = [name for name, _ in jobs]
     configs = choose([config for _, config in jobs], engine)
     results = run_local([c.to_dict() for c in configs], db_path, workers, runs_dir)
@@ -39,3 +40,9 @@ def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
     for name, config in zip(names, configs):
         grouped.setdefault(name, []).append((config, by_config[json.dumps(config.to_dict(), sort_keys=True)]))
     return grouped
+
+
+def own_runs(grouped):
+    """``run_all``'s runs as (config dict, episode dicts), for ``report.plots.report_runs``:
+    the report of these jobs alone, whatever else their database holds."""
+    return [(config.to_dict(), [row.flat() for row in rows]) for runs in grouped.values() for config, rows in runs]
