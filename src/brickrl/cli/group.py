@@ -6,6 +6,7 @@ exits with code 2; nothing that looks like a complete result is left behind.
 
 import functools
 import json
+import os
 import sqlite3
 import sys
 
@@ -43,10 +44,21 @@ def friendly(fn):
     def wrapper(*args, **kwargs):
         try:
             return fn(*args, **kwargs)
+        except FileExistsError as e:  # a folder made (exist_ok) where a file is
+            raise BadInput("{} is a file, not a folder".format(e.filename)) from None
+        except NotADirectoryError as e:
+            raise BadInput("{}: a folder on that path is a file".format(e.filename)) from None
         except (ValueError, OSError, sqlite3.Error, RuntimeError) as e:
             raise BadInput(str(e) or type(e).__name__) from None
 
     return wrapper
+
+
+def folder(ctx, param, value):
+    """A click callback for an option naming a folder to write: refuse an existing file there."""
+    if value is not None and os.path.exists(value) and not os.path.isdir(value):
+        raise BadInput("{} {} is a file, not a folder: give a folder's path".format(param.opts[0], value))
+    return value
 
 
 def echo_json(data):
@@ -59,3 +71,11 @@ def main():
     """Reinforcement learning on LEGO Mindstorms robots: simulator, PC and EV3 brick."""
 
 
+
+
+def run_directory(ctx, param, value):
+    """A click callback for a RUN_DIR argument: refuse a file (a results database, say) there."""
+    if value is not None and os.path.isfile(value):
+        raise BadInput("{} is a file; {} takes a run directory (the folder brickrl train writes)".format(
+            value, ctx.info_name))
+    return value

@@ -10,7 +10,7 @@ import click
 
 from brickrl.core.tasks import records
 
-from .group import BadInput, friendly
+from .group import BadInput, folder, friendly, run_directory
 
 LOW_CONTRAST = 20  # two noise ranges: Vamplew saw noise up to 10% of range on a still surface
 ROBOT_TASKS = sorted(name for name, r in records().items() if r.get("ports"))
@@ -19,10 +19,10 @@ CALIBRATED_TASKS = sorted(name for name, r in records().items() if r.get("ports"
 
 
 @click.command()
-@click.argument("run_dir")
+@click.argument("run_dir", callback=run_directory)
 @click.option("--target", required=True, type=click.Choice(["ev3dev", "pybricks"]),
               help="ev3dev (python3 and python-ev3dev2) or pybricks (LEGO's EV3 MicroPython).")
-@click.option("--out", required=True, help="The folder to write, then copy onto the brick.")
+@click.option("--out", callback=folder, required=True, help="The folder to write, then copy onto the brick.")
 @click.option("--calibration", default=None, help="A calibration.json to take along (else the brick asks).")
 @click.option("--accept-loss", is_flag=True, help="Export the run's store even if it lost part of the run.")
 @friendly

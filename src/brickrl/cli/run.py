@@ -9,7 +9,7 @@ import click
 
 from brickrl.experiments.runs.config import RunConfig
 
-from .group import echo_json, friendly
+from .group import echo_json, folder, friendly, run_directory
 from .watch import live_page, tensorboard_option, tensorboard_run, tensorboard_sweep, watch_options
 
 OUT = "out"
@@ -94,7 +94,7 @@ def tasks():
 
 
 @click.command()
-@click.option("--out", default=os.path.join(OUT, "demo"), show_default=True, help="Report folder.")
+@click.option("--out", callback=folder, default=os.path.join(OUT, "demo"), show_default=True, help="Report folder.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1))
 @click.option("--episodes", default=15, show_default=True, type=click.IntRange(min=1))
 @friendly
@@ -180,7 +180,7 @@ def config_options(command):
 @click.argument("task")
 @config_options
 @click.option("--param", "params", multiple=True, help="key=value for the agent, task.key=value for the task.")
-@click.option("--out", default=None, help="Run directory (default out/runs/TASK-AGENT-sSEED).")
+@click.option("--out", callback=folder, default=None, help="Run directory (default out/runs/TASK-AGENT-sSEED).")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from wherever it stopped (a complete "
               "run is left as it is).")
 @click.option("--restart", is_flag=True, help="Delete the run in --out and train it afresh.")
@@ -204,8 +204,13 @@ def train(task, params, out, resume, restart, db, accept_loss, watch_page, watch
     from brickrl.experiments.runs.results import ResultsDB
     from brickrl.experiments.rewards import is_file_spec
     from brickrl.experiments.runs.rundir import holds_no_run, load_run
+    from brickrl.experiments.registry import agent_names
     from brickrl.experiments.runs.trainer import train as train_run
+    from brickrl.experiments.tasks import task_spec
 
+    task_spec(task)  # an unknown task (with the closest name) before a missing agent
+    if settings["agent"] is None:
+        raise ValueError("train needs --agent: one of {}".format(", ".join(agent_names())))
     agent_params, task_params = parse_params(params)
     config = RunConfig(task=task, params=agent_params, task_params=task_params, **settings)
     started = out is not None and os.path.isdir(out) and not holds_no_run(out)
@@ -258,7 +263,7 @@ def _interrupted(e, task, config, out, db):
 
 
 @click.command()
-@click.argument("run_dir")
+@click.argument("run_dir", callback=run_directory)
 @click.option("--episodes", default=10, show_default=True, type=click.IntRange(min=1))
 @click.option("--reward", default=None, help="Score with this reward instead of the run's pinned one.")
 @accept_loss_option
@@ -301,7 +306,7 @@ def sweep(spec, db, workers, scheduler, out, watch_page, watch_host, tensorboard
 
 @click.command()
 @click.argument("source")
-@click.option("--out", required=True, help="Report folder.")
+@click.option("--out", callback=folder, required=True, help="Report folder.")
 @accept_loss_option
 @friendly
 def report(source, out, accept_loss):
@@ -315,7 +320,7 @@ def report(source, out, accept_loss):
 @click.command()
 @click.argument("name")
 @click.option("--seeds", default=None, type=click.IntRange(min=1), help="Seeds (default per reproduction).")
-@click.option("--out", default=None, help="Output folder (default out/reproduce-NAME).")
+@click.option("--out", callback=folder, default=None, help="Output folder (default out/reproduce-NAME).")
 @click.option("--episodes", default=None, type=click.IntRange(min=1), help="Training episodes per run (soq-beacon: at least 20, a full window of greedy tests).")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
 @click.option("--protocol", default=None, help="vamplew-line: every (a greedy test after every training episode, "
@@ -392,7 +397,7 @@ def bench(as_json, steps):
 
 
 @click.command()
-@click.argument("run_dir")
+@click.argument("run_dir", callback=run_directory)
 @click.option("--episode", default=None, type=click.IntRange(min=1),
               help="Episode, numbered from 1 (default: the last recorded).")
 @click.option("--mode", default="test", show_default=True, type=click.Choice(["test", "train"]))
@@ -460,12 +465,12 @@ def _moves(kinds):
 
 
 @click.command("reward-lab")
-@click.argument("run_dir", required=False)
+@click.argument("run_dir", callback=run_directory, required=False)
 @click.option("--reward", default=None, help="A reward name or file.py:function (default: the run's own).")
 @click.option("--example", is_flag=True, help="Reproduce Vamplew's hack: on-track runs, then the fix.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1), help="With --example.")
 @click.option("--episodes", default=8, show_default=True, type=click.IntRange(min=1), help="With --example.")
-@click.option("--out", default=os.path.join(OUT, "reward-lab-example"), show_default=True,
+@click.option("--out", callback=folder, default=os.path.join(OUT, "reward-lab-example"), show_default=True,
               help="With --example: where runs go.")
 @click.option("--json", "as_json", is_flag=True, help="Print the full result as JSON.")
 @accept_loss_option

@@ -15,6 +15,7 @@ every step (and so teaches nothing) can be said.
 
 import hashlib
 import math
+import numbers
 import os
 import types
 
@@ -74,8 +75,10 @@ class CheckedReward:
             value = self.function(obs, action, next_obs)
         except (Exception, SystemExit) as e:  # a reward's sys.exit() is its failure, not the run's end
             raise RewardError("reward {} raised {}: {}".format(self.spec, type(e).__name__, e)) from None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
             raise RewardError("reward {} returned {!r}, not a finite number".format(self.spec, value))
+        if not isinstance(value, (int, float)):  # a NumPy scalar (numpy.float32, ...) as the float it is
+            value = float(value)
         self.calls += 1
         for name in ("_range", "_episode"):
             low_high = getattr(self, name)
