@@ -13,17 +13,17 @@ def run_cli(*args):
 
 
 def run_process(*args, cwd=None):
-    """``python -m brickrl ARGS`` as a process of its own: (exit code, stdout + stderr)."""
-    done = subprocess.run([sys.executable, "-m", "brickrl"] + [str(a) for a in args], cwd=cwd,
+    """``python -m brickrl ARGS`` as a process of its own: its ``subprocess.CompletedProcess``."""
+    return subprocess.run([sys.executable, "-m", "brickrl"] + [str(a) for a in args], cwd=cwd,
                           capture_output=True, text=True, timeout=600)
-    return done.returncode, done.stdout + done.stderr
 
 
 def one_line_process_error(done, text):
-    """``run_process``'s (exit code, output) is a user mistake's one line naming ``text``."""
-    code, output = done
+    """``run_process``'s process ended on a user mistake's one line naming ``text``."""
+    output = done.stdout + done.stderr
     lines = output.strip().splitlines()
-    assert code == 2 and len(lines) == 1 and lines[0].startswith("Error: ") and text in lines[0], output
+    assert done.returncode == 2, output
+    assert len(lines) == 1 and lines[0].startswith("Error: ") and text in lines[0], output
 
 
 def one_line_error(result, text):

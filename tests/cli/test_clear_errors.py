@@ -30,11 +30,12 @@ def test_an_out_folder_that_is_a_file(tmp_path):
 
 
 def test_a_file_where_a_run_directory_goes(tmp_path):
-    code, output = run_process("train", "beacon", "--agent", "soq", "--episodes", 1, "--out", "run",
-                               "--db", "results.db", cwd=tmp_path)
-    assert code == 0, output
-    for command in (("replay", "results.db", "--out", "r.html"), ("evaluate", "results.db"),
-                    ("reward-lab", "results.db"), ("export", "results.db", "--target", "pybricks", "--out", "e")):
+    done = run_process("train", "beacon", "--agent", "soq", "--episodes", 1, "--out", "run",
+                       "--db", "results.db", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    commands = (("replay", "results.db", "--out", "r.html"), ("evaluate", "results.db"),
+                ("reward-lab", "results.db"), ("export", "results.db", "--target", "pybricks", "--out", "e"))
+    for command in commands:
         one_line_process_error(run_process(*command, cwd=tmp_path),
                                "results.db is a file; {} takes a run directory".format(command[0]))
     assert not (tmp_path / "r.html").exists() and not (tmp_path / "e").exists()
@@ -48,8 +49,8 @@ def test_a_reward_returning_numpy_numbers_trains(tmp_path):
         "def bad(obs, action, nxt):\n"
         "    return numpy.float32('nan')\n")
     train = ("train", "line-follow", "--agent", "linear-sarsa", "--episodes", 2, "--out")
-    code, output = run_process(*train, "run", "--reward", "np_reward.py:reward", cwd=tmp_path)
-    assert code == 0, output
+    done = run_process(*train, "run", "--reward", "np_reward.py:reward", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["train_episodes"] == 2
     one_line_process_error(run_process(*train, "bad", "--reward", "np_reward.py:bad", cwd=tmp_path),
                            "not a finite number")

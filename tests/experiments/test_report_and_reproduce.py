@@ -42,7 +42,8 @@ def test_vamplew_line_reproduction_on_a_small_budget(tmp_path):
     text = format_line(result)
     assert "paper-on-track" in text and "x heuristic" in text
     assert (tmp_path / "line" / "lap_steps.png").read_bytes()[:8] == PNG
-    fewer = vamplew_line(seeds=1, episodes=4, out_dir=str(tmp_path / "line"), workers=2)  # all complete: skipped
+    # Again into the same folder, with fewer seeds: every run is complete there, skipped.
+    fewer = vamplew_line(seeds=1, episodes=4, out_dir=str(tmp_path / "line"), workers=2)
     assert fewer["variants"]["paper"]["per_seed"] == paper["per_seed"][:1]
     assert sum(g["runs"] for g in fewer["report"]["groups"]) == 5
 

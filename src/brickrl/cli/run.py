@@ -94,7 +94,8 @@ def tasks():
 
 
 @click.command()
-@click.option("--out", callback=folder, default=os.path.join(OUT, "demo"), show_default=True, help="Report folder.")
+@click.option("--out", callback=folder, default=os.path.join(OUT, "demo"), show_default=True,
+              help="Report folder.")
 @click.option("--seeds", default=3, show_default=True, type=click.IntRange(min=1))
 @click.option("--episodes", default=15, show_default=True, type=click.IntRange(min=1))
 @friendly
@@ -180,7 +181,8 @@ def config_options(command):
 @click.argument("task")
 @config_options
 @click.option("--param", "params", multiple=True, help="key=value for the agent, task.key=value for the task.")
-@click.option("--out", callback=folder, default=None, help="Run directory (default out/runs/TASK-AGENT-sSEED).")
+@click.option("--out", callback=folder, default=None,
+              help="Run directory (default out/runs/TASK-AGENT-sSEED).")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from wherever it stopped (a complete "
               "run is left as it is).")
 @click.option("--restart", is_flag=True, help="Delete the run in --out and train it afresh.")
@@ -359,6 +361,8 @@ def reproduce(name, seeds, out, episodes, as_json, protocol, timing, surface_mar
     if episodes is not None:
         kwargs["episodes"] = episodes
     kwargs["out_dir"] = out or os.path.join(OUT, "reproduce-" + name)
+    if "say" in inspect.signature(reproduction).parameters:  # those with a results database
+        kwargs["say"] = say
     result = reproduction(**kwargs)
     if as_json:
         echo_json(result)

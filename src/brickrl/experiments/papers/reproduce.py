@@ -72,7 +72,7 @@ def _line_options(robot, timing, surface_margin):
 
 
 def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None, engine="auto",
-                 protocol="every", timing=None, surface_margin=None, robot=None):
+                 protocol="every", timing=None, surface_margin=None, robot=None, say=None):
     """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
 
     Fields: ``heuristic_lap_steps`` (mean over seeds), ``decision_ms`` (a decision's
@@ -89,7 +89,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     ``before_first_lap`` (per seed, ``table1.before_first_lap``) and its
     ``before_first_lap_stats``; and ``paper`` (Table 1's figures and rows for
     comparison). ``engine``: see ``run_all``; batched variants say so in their
-    ``config``. ``protocol``: a key of ``PROTOCOLS``.
+    ``config``. ``protocol``: a key of ``PROTOCOLS``. ``say``: see ``run_all``.
     """
     if protocol not in PROTOCOLS:
         raise unknown_name("protocol", protocol, PROTOCOLS)
@@ -101,7 +101,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
         jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
                                   task_params=dict(task_params, **given), reward=reward, test_after=test_after))
                  for s in range(seeds)]
-    grouped = run_all(jobs, out_dir, workers, engine=engine)
+    grouped = run_all(jobs, out_dir, workers, engine=engine, say=say)
     own = own_runs(grouped)
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
@@ -145,13 +145,13 @@ def _decision(options):
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
-               window=10):
+               window=10, say=None):
     """Q-learning (uniform and untried-first exploration) against SOQ and the heuristic
     on the beacon task, per episode and on the robot's clock: see ``soq_beacon``."""
     from .soq_beacon import soq_beacon as run
 
     return run(seeds=seeds, episodes=episodes, out_dir=out_dir, workers=workers, test_every=test_every,
-               window=window)
+               window=window, say=say)
 
 
 def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):

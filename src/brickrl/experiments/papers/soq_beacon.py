@@ -50,7 +50,7 @@ value, i.e. text): the same runs are also timed with these, under ``paper_saves`
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
-               window=10):
+               window=10, say=None):
     """Every agent of ``AGENTS`` and the heuristic over ``seeds``; fields are the README's.
 
     Per agent: ``greedy_arrival_rate`` and ``greedy_steps_to_beacon`` over each seed's
@@ -68,14 +68,14 @@ def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=
     level), the robot time at which the shortest training of any seed and agent ends;
     ``paper_saves``: ``reach``, ``robot_minutes_per_episode`` and ``arrival_at_equal_time``
     (at ``paper_saves_equal_time_minutes``) with the paper's own save times instead
-    (``PAPER_SAVE_MINUTES``).
+    (``PAPER_SAVE_MINUTES``). ``say``: see ``groups.run_all``.
     """
     from brickrl.core.cost import preset
 
     if episodes < test_every * window:
         raise ValueError("episodes must be at least {} (a window of {} greedy tests, one every {}), "
                          "got {}".format(test_every * window, window, test_every, episodes))
-    grouped = run_all(_jobs(seeds, episodes, test_every), out_dir, workers)
+    grouped = run_all(_jobs(seeds, episodes, test_every), out_dir, workers, say=say)
     period_s = task_spec("beacon").defaults()["period_ms"] / 1000.0
     cost = preset(COST)
     out = {"seeds": seeds, "episodes": episodes, "test_every": test_every, "window": window,

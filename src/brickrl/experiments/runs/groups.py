@@ -18,16 +18,17 @@ from .rows import EpisodeRow
 from .sweep import run_local
 
 
-def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
+def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto", say=None):
     """Run (name, RunConfig) jobs; returns {name: [(config, EpisodeRows), ...]} in seed
     order, each config as it ran (``engine="batch"`` for a batched group). With
     ``runs_dir``, each run's directory is kept there. ``engine``: "scalar", "batch"
-    (every group the batched engine supports) or "auto" (``engine_choice.choose``)."""
+    (every group the batched engine supports) or "auto" (``engine_choice.choose``).
+    ``say`` prints one line (the runs skipped as complete)."""
     os.makedirs(out_dir, exist_ok=True)
     db_path = os.path.join(out_dir, "results.db")
     names = [name for name, _ in jobs]
     configs = choose([config for _, config in jobs], engine)
-    results = run_local([c.to_dict() for c in configs], db_path, workers, runs_dir)
+    results = run_local([c.to_dict() for c in configs], db_path, workers, runs_dir, say)
     failed = [r["error"] for r in results if "error" in r]
     if failed:
         raise RuntimeError("{} of {} runs failed; first: {}".format(len(failed), len(results), failed[0]))
@@ -45,4 +46,5 @@ def run_all(jobs, out_dir, workers, runs_dir=None, engine="auto"):
 def own_runs(grouped):
     """``run_all``'s runs as (config dict, episode dicts), for ``report.plots.report_runs``:
     the report of these jobs alone, whatever else their database holds."""
-    return [(config.to_dict(), [row.flat() for row in rows]) for runs in grouped.values() for config, rows in runs]
+    return [(config.to_dict(), [row.flat() for row in rows])
+            for runs in grouped.values() for config, rows in runs]

@@ -381,10 +381,10 @@ def run_sweep(spec_path, db_path, workers=None, scheduler=None, out_dir=None, sa
     return run_jobs(jobs, db_path, workers, out_dir, scheduler, say, on_run=on_run)
 
 
-def run_local(configs, db_path, workers, out_dir):
+def run_local(configs, db_path, workers, out_dir, say=None):
     """Run ``RunConfig`` dicts on local processes into ``db_path`` (see ``run_jobs``)."""
     return run_jobs(check_jobs([Job(RunConfig.from_dict(c)) for c in configs]), db_path, workers, out_dir,
-                    label="training")
+                    label="training", say=say)
 
 
 def run_jobs(jobs, db_path, workers=None, out_dir=None, scheduler=None, say=None, label="sweep", on_run=None):
