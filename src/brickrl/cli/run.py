@@ -337,7 +337,10 @@ def report(source, out, accept_loss):
               help="vamplew-line: the seed whose episodes are printed beside Table 1.")
 @friendly
 def reproduce(name, seeds, out, episodes, as_json, protocol, timing, surface_margin, robot, table1_seed):
-    """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage."""
+    """Reproduce a paper result: vamplew-line, vamplew-walk, soq-beacon, soq-storage.
+
+    vamplew-line and soq-beacon run again into the same --out run only what its results.db
+    does not hold complete (see docs/reproductions.md)."""
     from brickrl.experiments.names import unknown_name
     from brickrl.experiments.papers.reproduce import REPRODUCTIONS
 
