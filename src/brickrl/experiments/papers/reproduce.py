@@ -1,8 +1,10 @@
 """One command per paper result: ``brickrl reproduce NAME``.
 
 Each reproduction runs its configurations over seeds (in parallel local processes),
-records every run in ``OUT/results.db``, draws the report plots in ``OUT``, and
-returns a JSON-ready dict whose fields the README documents.
+records every run in ``OUT/results.db``, draws the report plots of its own runs in
+``OUT``, and returns a JSON-ready dict whose fields the README documents. Run again
+into the same ``OUT``, it runs only what the database does not hold complete
+(``groups.run_all``).
 """
 
 import json
@@ -10,9 +12,9 @@ import os
 
 from .. import registry
 from . import vamplew_table1 as table1
-from ..runs.groups import run_all
+from ..runs.groups import own_runs, run_all
 from ..names import unknown_name
-from ..report.plots import report
+from ..report.plots import report_runs
 from ..runs.rows import split
 from ..runs.config import RunConfig
 from ..report.stats import describe, quartiles_text
@@ -70,7 +72,7 @@ def _line_options(robot, timing, surface_margin):
 
 
 def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", workers=None, engine="auto",
-                 protocol="every", timing=None, surface_margin=None, robot=None):
+                 protocol="every", timing=None, surface_margin=None, robot=None, say=None):
     """Vamplew's line follower (Section 5.2, Table 1): every variant over ``seeds``.
 
     Fields: ``heuristic_lap_steps`` (mean over seeds), ``decision_ms`` (a decision's
@@ -87,7 +89,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
     ``before_first_lap`` (per seed, ``table1.before_first_lap``) and its
     ``before_first_lap_stats``; and ``paper`` (Table 1's figures and rows for
     comparison). ``engine``: see ``run_all``; batched variants say so in their
-    ``config``. ``protocol``: a key of ``PROTOCOLS``.
+    ``config``. ``protocol``: a key of ``PROTOCOLS``. ``say``: see ``run_all``.
     """
     if protocol not in PROTOCOLS:
         raise unknown_name("protocol", protocol, PROTOCOLS)
@@ -99,7 +101,8 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
         jobs += [(name, RunConfig("line-follow", agent, episodes=episodes, seed=s, params=params,
                                   task_params=dict(task_params, **given), reward=reward, test_after=test_after))
                  for s in range(seeds)]
-    grouped = run_all(jobs, out_dir, workers, engine=engine)
+    grouped = run_all(jobs, out_dir, workers, engine=engine, say=say)
+    own = own_runs(grouped)
     heuristic = [rows[-1].steps for _, rows in grouped.pop("heuristic")]
     heuristic_steps = sum(heuristic) / len(heuristic)
     paper_table = table1.paper_rows()
@@ -124,7 +127,7 @@ def vamplew_line(seeds=20, episodes=30, out_dir="reproduce-vamplew-line", worker
             "before_first_lap": before,
             "before_first_lap_stats": {k: describe([b[k] for b in before]) for k in table1.FIGURES},
         }
-    out["report"] = report(os.path.join(out_dir, "results.db"), out_dir)
+    out["report"] = report_runs(own, out_dir)
     return out
 
 
@@ -142,13 +145,13 @@ def _decision(options):
 
 
 def soq_beacon(seeds=10, episodes=1000, out_dir="reproduce-soq-beacon", workers=None, test_every=2,
-               window=10):
+               window=10, say=None):
     """Q-learning (uniform and untried-first exploration) against SOQ and the heuristic
     on the beacon task, per episode and on the robot's clock: see ``soq_beacon``."""
     from .soq_beacon import soq_beacon as run
 
     return run(seeds=seeds, episodes=episodes, out_dir=out_dir, workers=workers, test_every=test_every,
-               window=window)
+               window=window, say=say)
 
 
 def soq_storage(seeds=1, episodes=50, out_dir="reproduce-soq-storage"):
