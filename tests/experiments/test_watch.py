@@ -372,6 +372,11 @@ def test_user_mistakes_are_one_line(tmp_path):
     one_line_error(run_cli("train", "beacon", "--agent", "q-learning", "--out", tmp_path / "r", "--watch-host",
                            "0.0.0.0"), "--watch-host is for --watch")
     assert not (tmp_path / "r").exists()
+    parent = tmp_path / "lesson5"
+    for name in ("q", "sarsa"):
+        (parent / name).mkdir(parents=True)
+        (parent / name / "config.json").write_text("{}")
+    one_line_error(run_cli("watch", parent), "holds no run of its own, but run directories inside it (q, sarsa)")
 
 
 def test_train_watch_prints_the_address_and_stops_its_server(tmp_path):

@@ -34,6 +34,11 @@ def watch(source, host, port):
 
     if not os.path.exists(source):
         raise ValueError("nothing to watch at {}: give a run directory or a results database".format(source))
+    runs = _runs_inside(source)
+    if runs:
+        inside = ", ".join(runs[:4]) + (", ..." if len(runs) > 4 else "")
+        raise ValueError("{} holds no run of its own, but run directories inside it ({}): watch one of "
+                         "them".format(source, inside))
     watched = follower(source)
     sock = bind(host, port)
     token = new_token(host)
@@ -43,6 +48,15 @@ def watch(source, host, port):
         serve(sock, watched, token)
     except KeyboardInterrupt:
         pass
+
+
+def _runs_inside(folder):
+    """The run directories just inside ``folder`` when it holds no run itself (a parent given
+    by mistake, which the page would wait on for ever); [] otherwise."""
+    if not os.path.isdir(folder) or os.path.exists(os.path.join(folder, "config.json")):
+        return []
+    return sorted(name for name in os.listdir(folder)
+                  if os.path.isfile(os.path.join(folder, name, "config.json")))
 
 
 def watch_options(command):
