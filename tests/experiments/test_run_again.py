@@ -58,3 +58,12 @@ def test_a_folder_left_with_part_of_a_run_but_no_settings_is_not_trained_into_bl
     (run / "config.json").unlink()  # as a restart cut short between its deletions leaves it
     one_line_error(run_cli(*TRAIN, "--episodes", 2, "--out", run), "holds part of a run but no config.json")
     assert run_cli(*TRAIN, "--episodes", 2, "--out", run, "--restart").exit_code == 0
+
+
+def test_a_folder_of_someone_elses_files_is_named_as_not_a_run(tmp_path):
+    folder = tmp_path / "foreign"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("mine")
+    one_line_error(run_cli(*TRAIN, "--episodes", 1, "--out", folder),
+                   "is not a run directory: it holds other files (notes.txt); give another --out")
+    assert sorted(p.name for p in folder.iterdir()) == ["notes.txt"]

@@ -467,12 +467,17 @@ def holds_no_run(run_dir):
     return all(n == "status.json" or n.endswith(".tmp") or n.startswith(LOCK) for n in os.listdir(run_dir))
 
 
+def foreign_files(run_dir):
+    """The names in ``run_dir`` that brickrl does not write, a few of them as one string ("" if none)."""
+    foreign = sorted(n for n in os.listdir(run_dir) if not _ours(n))
+    return ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")
+
+
 def check_clearable(run_dir):
     """Refuse to clear a directory holding files brickrl does not write; changes nothing."""
-    foreign = sorted(n for n in os.listdir(run_dir) if not _ours(n))
+    foreign = foreign_files(run_dir)
     if foreign:
-        raise ValueError("{} holds files a run does not ({}); it was left as it is".format(
-            run_dir, ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")))
+        raise ValueError("{} holds files a run does not ({}); it was left as it is".format(run_dir, foreign))
 
 
 def clear_run(run_dir):

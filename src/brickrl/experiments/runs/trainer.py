@@ -37,6 +37,7 @@ from .rundir import (
     check_clearable,
     check_dir,
     clear_run,
+    foreign_files,
     holds_no_run,
     load_run,
     new_identity,
@@ -403,6 +404,10 @@ def _refuse_taken(run_dir):
                          "afresh with --restart (deletes it), or give another --out".format(
                              run_dir, status.get("status"), episodes))
     if not holds_no_run(run_dir):
+        foreign = foreign_files(run_dir)
+        if foreign:
+            raise ValueError("{} is not a run directory: it holds other files ({}); give another --out (a new "
+                             "or empty folder)".format(run_dir, foreign))
         raise ValueError("{} holds part of a run but no config.json (a --restart cut short?); clear it with "
                          "--restart, or give another --out".format(run_dir))
 
