@@ -67,3 +67,11 @@ def test_a_folder_of_someone_elses_files_is_named_as_not_a_run(tmp_path):
     one_line_error(run_cli(*TRAIN, "--episodes", 1, "--out", folder),
                    "is not a run directory: it holds other files (notes.txt); give another --out")
     assert sorted(p.name for p in folder.iterdir()) == ["notes.txt"]
+
+
+def test_a_run_of_another_task_is_named_not_offered_a_resume(tmp_path):
+    run = tmp_path / "run"
+    assert run_cli("train", "wall-follow", "--agent", "q-learning", "--episodes", 1, "--out", run).exit_code == 0
+    one_line_error(run_cli("train", "edge-follow", "--agent", "q-learning", "--episodes", 1, "--out", run),
+                   "holds a run of wall-follow with q-learning (complete, 1 training episode), not of edge-follow "
+                   "with q-learning: give another --out, or --restart to delete it")

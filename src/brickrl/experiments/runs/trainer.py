@@ -395,14 +395,19 @@ def _has_store(run_dir):
     return any(os.path.exists(path + ext) for ext in ("", ".1", ".log"))
 
 
-def _refuse_taken(run_dir):
-    """Refuse a fresh run into a directory that holds one, saying how to go on."""
+def _refuse_taken(run_dir, config):
+    """Refuse a fresh run of ``config`` into a directory that holds one, saying how to go on."""
     if os.path.isfile(os.path.join(run_dir, "config.json")):
-        _, status, summary = load_run(run_dir)
+        held, status, summary = load_run(run_dir)
         episodes = summary["train_episodes"] if summary else sum(1 for r in read_rows(run_dir) if r.mode == "train")
-        raise ValueError("{} already holds a run ({}, {} training episodes); continue it with --resume, or start it "
-                         "afresh with --restart (deletes it), or give another --out".format(
-                             run_dir, status.get("status"), episodes))
+        if (held.task, held.agent) != (config.task, config.agent):
+            raise ValueError("{} holds a run of {} with {} ({}, {}), not of {} with {}: give another --out, or "
+                             "--restart to delete it".format(run_dir, held.task, held.agent, status.get("status"),
+                                                             plural(episodes, "training episode"), config.task,
+                                                             config.agent))
+        raise ValueError("{} already holds a run ({}, {}); continue it with --resume, or start it afresh with "
+                         "--restart (deletes it), or give another --out".format(
+                             run_dir, status.get("status"), plural(episodes, "training episode")))
     if not holds_no_run(run_dir):
         foreign = foreign_files(run_dir)
         if foreign:
@@ -540,7 +545,7 @@ def train(config, run_dir=None, db=None, resume=False, show_progress=True, rewar
         elif resume:
             check_dir(run_dir, config, resume)
         else:
-            _refuse_taken(run_dir)
+            _refuse_taken(run_dir, config)
         store = None
         plan = _Resume()
         if resume:
