@@ -54,3 +54,12 @@ def test_a_reward_returning_numpy_numbers_trains(tmp_path):
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["train_episodes"] == 2
     one_line_process_error(run_process(*train, "bad", "--reward", "np_reward.py:bad", cwd=tmp_path),
                            "not a finite number")
+
+
+def test_the_reward_lab_on_a_truth_rewarded_run_names_a_reward_to_give(tmp_path):
+    done = run_process("train", "edge-follow", "--agent", "linear-sarsa", "--episodes", 1, "--reward", "progress",
+                       "--record", "all", "--out", "run", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    one_line_process_error(run_process("reward-lab", "run", cwd=tmp_path),
+                           "the lab re-scores the readings' rewards (forward-on-edge, on-edge): give one, e.g. "
+                           "--reward forward-on-edge")

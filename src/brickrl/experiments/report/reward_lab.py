@@ -99,9 +99,10 @@ def lab(run_dir, reward=None, say=None, accept_loss=False):
     function = code.load(names) if code else spec
     task, _ = make_task(config.task, config.seed, config.task_params, function)
     if getattr(task, "pays_progress", False):
+        others = [r for r in task_spec(config.task).rewards if r != spec]
         raise ValueError("reward {!r} is the simulator's truth, not a function of the readings: the lab re-scores "
-                         "the readings' rewards ({})".format(spec, ", ".join(
-                             r for r in task_spec(config.task).rewards if r != spec)))
+                         "the readings' rewards ({}): give one, e.g. --reward {}".format(
+                             spec, ", ".join(others), others[0]))
     function = task.task.reward
     pace = forward_pace(config)
     episodes = []
