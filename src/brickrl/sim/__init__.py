@@ -41,8 +41,9 @@ def __getattr__(name):
     entry = _task_entry_points().get(name)
     if entry is None:
         raise AttributeError("module {!r} has no attribute {!r}".format(__name__, name))
-    module, _, attr = entry.partition(":")
-    return getattr(importlib.import_module(module), attr)
+    from brickrl.core.tasks import load
+
+    return load(entry)
 
 
 def __dir__():

@@ -9,8 +9,6 @@ own trainer drives the simulators directly, without Gymnasium, for speed. Each
 environment class is imported from its module on first use.
 """
 
-import importlib
-
 from .base import SimEnv
 
 
@@ -27,8 +25,9 @@ def __getattr__(name):
     entry = _entry_points().get(name)
     if entry is None:
         raise AttributeError("module {!r} has no attribute {!r}".format(__name__, name))
-    module, _, attr = entry.partition(":")
-    return getattr(importlib.import_module(module), attr)
+    from brickrl.core.tasks import load
+
+    return load(entry)
 
 
 def __dir__():
