@@ -39,11 +39,11 @@ def update_best(table, state, action, target, alpha, one_step):
     best, values = table.actions[state], table.values
     if action == best:
         values[state] = moved(values[state], alpha, target)
-        return
-    estimate = moved(table.initial, alpha, target) if one_step else target
-    if best == NO_ACTION or estimate > values[state]:
-        table.actions[state] = action
-        values[state] = estimate
+    else:
+        estimate = moved(table.initial, alpha, target) if one_step else target
+        if best == NO_ACTION or estimate > values[state]:
+            table.actions[state] = action
+            values[state] = estimate
 
 
 class SOQ(TabularAgent):

@@ -15,6 +15,7 @@ from math import cos, sin
 STRAIGHT = 1e-9
 """Below this turn (radians) a sub-step is taken as straight (the chord's formula
 divides by the turn)."""
+_PI, _TWO_PI = math.pi, 2 * math.pi
 
 
 def drive(x, y, th, sl, sr, n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid):
@@ -29,7 +30,7 @@ def drive(x, y, th, sl, sr, n_sub, slip, rand, axle_mm, turn_efficiency, radius_
 def mover(n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid):
     """``drive`` for one robot, with its constants bound once: a function (x, y, th, sl,
     sr), for loops that move every step."""
-    subs, straight = range(n_sub), STRAIGHT
+    subs = range(n_sub)
 
     def move(x, y, th, sl, sr):
         for _ in subs:
@@ -38,29 +39,44 @@ def mover(n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid):
                 b = sr * (1.0 - slip * rand())
             else:
                 a, b = sl, sr
-            if radius_skid and b != a:
-                loss = (1.0 - turn_efficiency) * abs(b - a) / (abs(b - a) + abs(a + b))
-                dth = (b - a) / axle_mm * (1.0 - loss)
-            else:
-                dth = (b - a) / axle_mm * turn_efficiency
-            if -straight < dth < straight:  # abs(dth) < STRAIGHT, without the call
-                ds = (a + b) / 2.0
-                x += ds * cos(th)
-                y += ds * sin(th)
-            else:
-                # The chord 2 ds / dth sin(dth / 2), with 2 ds as a + b: halving and
-                # doubling are exact for any travel above 2**-1021 mm, so the same float.
-                half = dth / 2.0
-                chord = (a + b) / dth * sin(half)
-                half += th  # the mean heading
-                x += chord * cos(half)
-                y += chord * sin(half)
-            th += dth
+            dth, chord, half = turn(a, b, axle_mm, turn_efficiency, radius_skid)
+            x, y, th = along(x, y, th, dth, chord, half)
         return x, y, th
 
     return move
 
 
+def turn(a, b, axle_mm, turn_efficiency, radius_skid):
+    """A sub-step's turn of sides travelling ``a`` and ``b`` mm: (dth, chord, half), the
+    heading's change, the centre's travel (the chord) and half the turn (None for a
+    straight move, whose chord is the mean travel)."""
+    if radius_skid and b != a:
+        loss = (1.0 - turn_efficiency) * abs(b - a) / (abs(b - a) + abs(a + b))
+        dth = (b - a) / axle_mm * (1.0 - loss)
+    else:
+        dth = (b - a) / axle_mm * turn_efficiency
+    if -STRAIGHT < dth < STRAIGHT:  # abs(dth) < STRAIGHT, without the call
+        chord, half = (a + b) / 2.0, None
+    else:
+        # The chord 2 ds / dth sin(dth / 2), with 2 ds as a + b: halving and doubling are
+        # exact for any travel above 2**-1021 mm, so the same float.
+        half = dth / 2.0
+        chord = (a + b) / dth * sin(half)
+    return dth, chord, half
+
+
+def along(x, y, th, dth, chord, half):
+    """The pose (x, y, th) after a ``turn``: the chord at the mean heading."""
+    if half is None:
+        x += chord * cos(th)
+        y += chord * sin(th)
+    else:
+        mean = half + th
+        x += chord * cos(mean)
+        y += chord * sin(mean)
+    return x, y, th + dth
+
+
 def wrapped(th):
     """A heading in radians, into -pi..pi."""
-    return (th + math.pi) % (2 * math.pi) - math.pi
+    return (th + _PI) % _TWO_PI - _PI

@@ -53,14 +53,16 @@ def looker(track):
     def look_(x, y, at_s, at_x, at_y, progress):
         s, d = locate(x, y)
         on_line = d <= half_width
-        if not d <= width:
-            return on_line, False, s, progress, None
-        delta = (s - at_s + half_L) % L - half_L
-        # delta <= width implies the shortcut test (a sum with a distance's share is no
-        # less than width), so the distance is measured only for longer moves.
-        if delta <= width or delta <= half_pi * hypot(x - at_x, y - at_y) + width:
-            progress += delta
-        return on_line, True, s, progress, progress >= L
+        located = d <= width
+        lap = None
+        if located:
+            delta = (s - at_s + half_L) % L - half_L
+            # delta <= width implies the shortcut test (a sum with a distance's share is
+            # no less than width), so the distance is measured only for longer moves.
+            if delta <= width or delta <= half_pi * hypot(x - at_x, y - at_y) + width:
+                progress += delta
+            lap = progress >= L
+        return on_line, located, s, progress, lap
 
     return look_
 

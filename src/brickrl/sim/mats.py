@@ -39,6 +39,12 @@ SURFACE_MARGIN_MM = 220.0
 MAT_NAMES = ("vamplew", "gradient", "arena")
 
 
+
+def inside(x, y, low_x, high_x, low_y, high_y):
+    """Whether (x, y) lies in the box from (``low_x``, ``low_y``) to (``high_x``, ``high_y``),
+    edges included: ``Mat.contains`` of a margin."""
+    return low_x <= x <= high_x and low_y <= y <= high_y
+
 class Mat:
     """A reflectance image and its size.
 
@@ -108,7 +114,7 @@ class Mat:
 
     def contains(self, x, y, margin=0.0):
         """Whether (x, y) in mm lies on the mat, at least ``margin`` mm inside its edges."""
-        return margin <= x <= self.width - margin and margin <= y <= self.height - margin
+        return inside(x, y, margin, self.width - margin, margin, self.height - margin)
 
     @functools.lru_cache(maxsize=8)
     def blurred_rows(self, footprint_mm):

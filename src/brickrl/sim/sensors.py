@@ -86,16 +86,19 @@ class InfraredModel:
 
         def read(dx_mm, dy_mm, theta, time_ms):
             if stick and time_ms >= stick:
-                return 100, 0
-            d_cm = hypot(dx_mm, dy_mm) / 10.0
-            # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
-            bearing = ((atan2(dy_mm, dx_mm) - theta) * to_deg + 180.0) % 360.0 - 180.0
-            if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
-                return None, None
-            dn, hn = near_noise if near and d_cm < near else far_noise
-            distance = round(d_cm * 100.0 / full_scale + (rand() - 0.5) * dn)
-            heading = round(-bearing / per_unit + (rand() - 0.5) * hn)
-            return (0 if distance < 0 else (100 if distance > 100 else distance),
-                    -25 if heading < -25 else (25 if heading > 25 else heading))
+                distance, heading = 100, 0
+            else:
+                d_cm = hypot(dx_mm, dy_mm) / 10.0
+                # math.degrees(v) is v * (180 / pi) in C (mathmodule.c), the same float.
+                bearing = ((atan2(dy_mm, dx_mm) - theta) * to_deg + 180.0) % 360.0 - 180.0
+                if d_cm > max_range or bearing > fov or bearing < -fov:  # abs(bearing) > fov
+                    distance = heading = None
+                else:
+                    dn, hn = near_noise if near and d_cm < near else far_noise
+                    distance = round(d_cm * 100.0 / full_scale + (rand() - 0.5) * dn)
+                    heading = round(-bearing / per_unit + (rand() - 0.5) * hn)
+                    distance = 0 if distance < 0 else (100 if distance > 100 else distance)
+                    heading = -25 if heading < -25 else (25 if heading > 25 else heading)
+            return distance, heading
 
         return read

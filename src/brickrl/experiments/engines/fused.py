@@ -38,11 +38,12 @@ from brickrl.core.features import TileCoder
 from brickrl.core.soq import SOQ
 from brickrl.core.tasks.beacon import COMMANDS, arrived_by_reading
 from brickrl.core.tasks.line_follow import ON_TRACK_THRESHOLD, forward_on_track, on_track
-from brickrl.sim.kinematics import mover, wrapped
+from brickrl.sim.kinematics import along, mover, turn, wrapped
 from brickrl.sim.line_follow import looker
-from brickrl.sim.sensors import light_reader
+from brickrl.sim.mats import inside
+from brickrl.sim.sensors import InfraredModel, light_reader
 
-from . import covers, fused_agents
+from . import covers, fused_agents, inline
 from .fused_walker import walker_loop
 
 _BEACON_POWERS = tuple((float(left), float(right)) for left, right in COMMANDS)
@@ -129,13 +130,16 @@ def _line_follow_course(view):
     task, world, look = sim.task, sim.world, looker(sim.track)
     r, period = world.robot, task.period_ms
     targets, sub = _moves(r.motors, tuple(task.commands), period, 1, world.mm_per_deg)
-    move = mover(1, 0.0, None, r.axle_mm, r.turn_efficiency, world.radius_skid)
-    left, right = (light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm,
-                                *world.light_spots[role], world.light_noise) for role in ("left", "right"))
+    # No slip: each command's turn is the same every step.
+    turns = [turn(sl, sr, r.axle_mm, r.turn_efficiency, world.radius_skid) for _, _, sl, sr in sub]
+    left = light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm, *world.light_spots["left"],
+                        world.light_noise)
+    right = light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm, *world.light_spots["right"],
+                         world.light_noise)
     scaled = [task.calibration.scale(v) for v in range(101)]  # a reading is a whole 0..100
     (f1, l1), (f2, l2) = r.light_sensors["left"], r.light_sensors["right"]
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0  # the truth point between the sensors
-    cos, sin, wrand, contains = math.cos, math.sin, world.rng.random, world.mat.contains
+    cos, sin, wrand, width, height = math.cos, math.sin, world.rng.random, world.mat.width, world.mat.height
     reward_fn = task.reward
     builtin = reward_fn is on_track or reward_fn is forward_on_track
     x, y, th, c, s, time_ms = world.x, world.y, world.theta, world.cos_theta, world.sin_theta, world.time_ms
@@ -147,14 +151,17 @@ def _line_follow_course(view):
     try:
         while True:
             last = action
-            dl, dr, sl, sr = sub[action]
+            dl, dr, _, _ = sub[action]
             a0 += dl
             a1 += dr
-            x, y, th = move(x, y, th, sl, sr)
+            dth, chord, half = turns[action]
+            x, y, th = along(x, y, th, dth, chord, half)
             th = wrapped(th)
             c, s = cos(th), sin(th)
             time_ms += period
-            readings = [scaled[left(x, y, c, s, None, wrand())], scaled[right(x, y, c, s, None, wrand())]]
+            seen_left = left(x, y, c, s, None, wrand())
+            seen_right = right(x, y, c, s, None, wrand())
+            readings = [scaled[seen_left], scaled[seen_right]]
             sensed = readings[0] + readings[1] < ON_TRACK_THRESHOLD
             on_count += sensed  # LineFollowSim.step's count
             reward = reward_fn(prev, action, readings)
@@ -167,7 +174,8 @@ def _line_follow_course(view):
                 at_s, at_x, at_y, lap = arc_s, tx, ty, now_lap
                 best = progress if progress > best else best
             steps += 1
-            action = yield readings, reward, not contains(x, y) or lap
+            on_mat = inside(x, y, 0.0, width, 0.0, height)
+            action = yield readings, reward, not on_mat or lap
     finally:
         if steps:  # leave the world, task and truth as the layered loop would
             world.x, world.y, world.theta, world.cos_theta, world.sin_theta = x, y, th, c, s
@@ -179,6 +187,9 @@ def _line_follow_course(view):
             sim.on_track_decisions, sim.looked_ms = on_count, time_ms
             sim.truth_s, sim.truth_at = at_s, (at_x, at_y)
 
+
+_line_follow_course = inline.inlined(_line_follow_course, along=along, wrapped=wrapped, left=light_reader,
+                                     right=light_reader, look=looker, inside=inside)
 
 _CELLS = {}
 
@@ -231,11 +242,12 @@ def _beacon_course(view):
     took = taken.append
     travels, wrand = [(dl_mm, dr_mm) for _, _, dl_mm, dr_mm in sub], world.rng.random
     move = mover(n_sub, r.slip, wrand, r.axle_mm, r.turn_efficiency, world.radius_skid)
-    cos, sin, contains = math.cos, math.sin, world.mat.contains
+    cos, sin = math.cos, math.sin
     (ir_f, ir_l), (bx, by) = r.ir_sensor, world.beacon_at
     read = world.infrared.reader(wrand)
     cells = reading_cells(task.index, sim.arrive_distance, sim.arrive_heading)
     n_seen, walls, body = task.index.n_states, world.mat.walls, r.body_radius_mm
+    high_x, high_y = world.mat.width - body, world.mat.height - body  # Mat.contains's bounds
     arrival, step_reward, crash_reward = task.arrival_reward, -task.step_cost, -task.crash_cost
     x, y, th, c, s, time_ms = world.x, world.y, world.theta, world.cos_theta, world.sin_theta, world.time_ms
     last_side, (distance, heading) = task.last_side, task.reading
@@ -250,7 +262,8 @@ def _beacon_course(view):
             c, s = cos(th), sin(th)
             time_ms += period
             # BeaconTask.observe: one IR reading, into a state.
-            distance, heading = read(bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l), th, time_ms)
+            dx, dy = bx - (x + c * ir_f - s * ir_l), by - (y + s * ir_f + c * ir_l)
+            distance, heading = read(dx, dy, th, time_ms)
             if distance is None:
                 state, arrived = n_seen + last_side, False
             else:
@@ -258,10 +271,13 @@ def _beacon_course(view):
             steps += 1
             if arrived:
                 action = yield state, arrival, True
-            elif walls and not contains(x, y, body):
-                action = yield state, crash_reward, True
-            else:
-                action = yield state, step_reward, False
+                continue
+            if walls:
+                on_mat = inside(x, y, body, high_x, body, high_y)
+                if not on_mat:
+                    action = yield state, crash_reward, True
+                    continue
+            action = yield state, step_reward, False
     finally:
         world.angles[0] = _turned(world.angles[0], [(dl,) * n_sub for dl, _, _, _ in sub], taken)
         world.angles[1] = _turned(world.angles[1], [(dr,) * n_sub for _, dr, _, _ in sub], taken)
@@ -271,3 +287,7 @@ def _beacon_course(view):
             world.target_dps = world.dps = targets[last]
             task.reading, task.last_side = (distance, heading), last_side
             view.raw_obs = state
+
+
+_beacon_course = inline.inlined(_beacon_course, move=mover, turn=turn, along=along, wrapped=wrapped,
+                                read=InfraredModel.reader, inside=inside)

@@ -10,17 +10,32 @@ own rules (``core.agent.td_target``, ``moved``, ``core.soq.update_best``,
 (``words.epsilon_greedy``). It returns (return, steps, terminated).
 """
 
+import functools
+
 from brickrl.core.agent import moved, td_target
 from brickrl.core.linear_sarsa import traced_step
 from brickrl.core.soq import update_best
 from brickrl.core.tables import NO_ACTION
 
+from . import inline
 from .linear_kernels import kernels
 from .words import below, draws, epsilon_greedy, state_of
 
 
 def linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
     """``LinearSarsa`` of three actions over ``course``, from features ``feats``."""
+    return _linear_sarsa3_for(agent.n_features)(course, agent, feats, max_steps, greedy_mode)
+
+
+@functools.lru_cache(maxsize=None)
+def _linear_sarsa3_for(n):
+    """``_linear_sarsa3`` compiled with ``n`` features' kernels inlined."""
+    values_of, value, step_along = kernels(n)
+    return inline.inlined(_linear_sarsa3, values_of=values_of, value=value, step_along=step_along,
+                          epsilon_greedy=epsilon_greedy, td_target=td_target)
+
+
+def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
     values_of, value, step_along = kernels(agent.n_features)
     weights = agent.table.weights
     w_a, w_b, w_c = weights  # the agent's own rows, updated in place
@@ -31,7 +46,8 @@ def linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
     learn, send = not greedy_mode, course.send
     words = draws(agent.rng.getstate())
     draw = words.__next__
-    action = epsilon_greedy(values_of(w_a, w_b, w_c, feats), eps_words, draw)
+    values = values_of(w_a, w_b, w_c, feats)
+    action = epsilon_greedy(values, eps_words, draw)
     total, steps, terminated, q_next, updates = 0.0, 0, False, 0.0, agent.updates
     try:
         while steps < max_steps:
@@ -46,8 +62,9 @@ def linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
                 next_action = epsilon_greedy(values, eps_words, draw)
                 q_next = values[next_action]
             if learn:
-                step = (agent.alpha_for(0) if alpha is None else alpha) * (
-                    td_target(reward, gamma, q_next, terminated) - value(weights[action], feats))
+                target = td_target(reward, gamma, q_next, terminated)
+                now = value(weights[action], feats)
+                step = (agent.alpha_for(0) if alpha is None else alpha) * (target - now)
                 if not lam:
                     step_along(weights[action], feats, step)
                 else:
@@ -105,7 +122,8 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
     start = state * n_actions
     words = draws(agent.rng.getstate())
     draw = words.__next__
-    action = epsilon_greedy(values[start:start + n_actions], eps_words, draw)
+    row = values[start:start + n_actions]
+    action = epsilon_greedy(row, eps_words, draw)
     total, steps, terminated = 0.0, 0, False
     try:
         while steps < max_steps:
@@ -123,7 +141,8 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
                     agent.update(state, action, reward, next_state, next_action, terminated)
                 else:
                     k = state * n_actions + action
-                    values[k] = moved(values[k], alpha, td_target(reward, gamma, max(row), terminated))
+                    target = td_target(reward, gamma, max(row), terminated)
+                    values[k] = moved(values[k], alpha, target)
                 agent.updates += 1
             if terminated:
                 break
@@ -160,8 +179,8 @@ def soq(course, agent, state, max_steps, greedy_mode):
                 if alpha is None:
                     agent.update(state, action, reward, next_state, next_action, terminated)
                 else:
-                    update_best(table, state, action, td_target(reward, gamma, values[next_state], terminated),
-                                alpha, one_step)
+                    target = td_target(reward, gamma, values[next_state], terminated)
+                    update_best(table, state, action, target, alpha, one_step)
                 agent.updates += 1
             if terminated:
                 break
@@ -273,3 +292,7 @@ class Learner:
             row[:] = values
         if self.Z is not None:
             self.agent.traces = self.Z.tolist()
+
+
+q_learning = inline.inlined(q_learning, epsilon_greedy=epsilon_greedy, td_target=td_target, moved=moved)
+soq = inline.inlined(soq, td_target=td_target, update_best=update_best, moved=moved)

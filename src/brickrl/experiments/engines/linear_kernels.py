@@ -10,6 +10,7 @@ feature to its weight, then the amount to the bias (``step``). So the same float
 """
 
 import functools
+import linecache
 
 
 @functools.lru_cache(maxsize=None)
@@ -30,6 +31,7 @@ def kernels(n):
          "def value(w, f):", "    {} = f".format(names), "    return " + total("w"),
          "def step(w, f, amount):", "    {} = f".format(names)]
         + ["    w[{0}] += amount * f{0}".format(i) for i in range(n)] + ["    w[{}] += amount".format(n)])
-    space = {}
-    exec(compile(source, "<linear kernels for {} features>".format(n), "exec"), space)
+    space, name = {}, "<linear kernels for {} features>".format(n)
+    linecache.cache[name] = (len(source), None, source.splitlines(True), name)  # for ``inspect``: ``inline``
+    exec(compile(source, name, "exec"), space)
     return space["values"], space["value"], space["step"]

@@ -66,15 +66,18 @@ def epsilon_greedy(values, eps_words, draw):
     ``eps_words`` eps * 2**32 (random() < eps is word / 2**32 < eps, which is word < eps
     * 2**32: both scalings are exact). No draw when eps is 0, nor for one best value."""
     if eps_words and draw() < eps_words:
-        return below(len(values), draw)
-    top = max(values)
-    if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
-        return values.index(top)
-    best, ties = values[0], [0]
-    for a in range(1, len(values)):
-        v = values[a]
-        if v > best:
-            best, ties = v, [a]
-        elif v == best:
-            ties.append(a)
-    return ties[0] if len(ties) == 1 else ties[below(len(ties), draw)]
+        choice = below(len(values), draw)
+    else:
+        top = max(values)
+        if top == top and values.count(top) == 1:  # one best, no NaN: greedy draws nothing
+            choice = values.index(top)
+        else:
+            best, ties = values[0], [0]
+            for a in range(1, len(values)):
+                v = values[a]
+                if v > best:
+                    best, ties = v, [a]
+                elif v == best:
+                    ties.append(a)
+            choice = ties[0] if len(ties) == 1 else ties[below(len(ties), draw)]
+    return choice

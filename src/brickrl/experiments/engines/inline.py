@@ -1,0 +1,270 @@
+"""Kernel calls written into a fused loop's source: the layers' one copy of the arithmetic,
+at the speed of the formulas written out.
+
+A fused loop is written as a plain Python function calling the layers' kernels
+(``kinematics.mover``'s ``move``, ``sensors.light_reader``'s ``read``, ``core.agent.td_target``,
+...). Each Python call costs a loop of a dozen calls per step one to two percent of its
+time. ``inlined(loop, kernels)`` compiles the same loop once with every call that is a
+whole statement (``targets = kernel(args)`` or ``kernel(args)``) replaced by the kernel's
+own body, read from its source: the arguments assigned to its parameters, its names
+renamed apart (``_in_<kernel>_<name>``), its final ``return`` assigned to the targets.
+
+A kernel is a function, or a factory whose last statement returns the function it
+defines (then the loop binds the instance, say ``move = mover(...)``, and right after
+that statement the generated code takes the instance's closure constants, checking that
+it is the kernel's code). A kernel's globals are read when the loop is compiled; a
+kernel called by a kernel, both named, is inlined too. A kernel may not ``return``
+before its last statement, take defaults or ``*args``, nor define functions.
+
+So the layered code and the fused loops run the same source: a change (or a planted
+mutant) in a kernel reaches both. Where no source can be read, the loop runs as written,
+calling its kernels: the same floats, slower.
+"""
+
+import ast
+import builtins
+import inspect
+import itertools
+import textwrap
+
+PREFIX = "_in_"
+_SERIAL = itertools.count()  # each compilation's names apart in the loop's module
+
+
+class KernelError(ValueError):
+    """A kernel or a loop the inliner cannot compile as the same code."""
+
+
+def inlined(loop, **kernels):
+    """``loop`` compiled with its whole-statement calls of ``kernels`` (name in the loop:
+    function or factory) replaced by their bodies; ``loop`` itself without source."""
+    try:
+        tree = _function_def(loop)
+        parsed = {name: _Kernel(name, fn) for name, fn in kernels.items()}
+    except OSError:
+        return loop
+    names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+    clash = sorted(n for n in names if n.startswith(PREFIX))
+    if clash:
+        raise KernelError("{} uses the inliner's prefix: {}".format(loop.__name__, ", ".join(clash)))
+    space, prefix = loop.__globals__, "{}{}_".format(PREFIX, next(_SERIAL))
+    for name, kernel in parsed.items():
+        if kernel.factory is None and space.get(name) is not kernel.fn and name not in _bound(tree):
+            raise KernelError("{} calls {} as another function".format(loop.__name__, name))
+    hoisted = {}
+    body = _expand(tree.body, parsed, hoisted, prefix, depth=0)
+    # The kernels' globals and codes as the loop's locals, bound once per call: a local
+    # is the cheapest name to read.
+    prologue = ["{} = {}g{}".format(name, PREFIX, name) for name in sorted(hoisted)]
+    space.update(("{}g{}".format(PREFIX, name), value) for name, value in hoisted.items())
+    docstring = tree.body[:1] if tree.body and _is_docstring(tree.body[0]) else []
+    tree.body = docstring + [_located(ast.parse(line).body[0], tree.body[0]) for line in prologue] \
+        + body[len(docstring):]
+    tree.name = prefix + loop.__name__
+    tree.decorator_list = []
+    module = ast.Module(body=[tree], type_ignores=[])
+    ast.increment_lineno(module, loop.__code__.co_firstlineno - 1)
+    ast.fix_missing_locations(module)
+    space[PREFIX + "cells"] = _cells
+    exec(compile(module, loop.__code__.co_filename, "exec"), space)
+    made = space.pop(tree.name)
+    made.__name__, made.__qualname__, made.__doc__ = loop.__name__, loop.__qualname__, loop.__doc__
+    made.__wrapped__ = loop
+    return made
+
+
+def _cells(instance, code):
+    """The closure constants of ``instance``, checked to be the kernel compiled in."""
+    if getattr(instance, "__code__", None) is not code:
+        raise KernelError("{!r} is not the kernel the loop was compiled with".format(instance))
+    return [cell.cell_contents for cell in instance.__closure__ or ()]
+
+
+def _function_def(fn):
+    """``fn``'s ``def`` as parsed from its source, its first line at 1."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    node = tree.body[0]
+    if not isinstance(node, ast.FunctionDef):
+        raise KernelError("{} is not a plain def".format(fn.__qualname__))
+    return node
+
+
+def _bound(tree):
+    """Names the function assigns (its locals)."""
+    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store)}
+
+
+class _Kernel:
+    """One kernel's parameters, body and final return value, from its source."""
+
+    def __init__(self, name, fn):
+        self.name, self.fn = name, fn
+        outer = _function_def(fn)
+        last = outer.body[-1]
+        inner = {node.name: node for node in outer.body if isinstance(node, ast.FunctionDef)}
+        if isinstance(last, ast.Return) and isinstance(last.value, ast.Name) and last.value.id in inner:
+            self.factory, node = fn, inner[last.value.id]
+            self.code = next(c for c in fn.__code__.co_consts
+                             if inspect.iscode(c) and c.co_name == node.name)
+            self.free = self.code.co_freevars
+        else:
+            self.factory, node, self.code, self.free = None, outer, fn.__code__, ()
+        self._check(node)
+        body = node.body[1:] if _is_docstring(node.body[0]) else node.body
+        self.params = [a.arg for a in node.args.args]
+        self.body, self.result = (body[:-1], body[-1].value) if isinstance(body[-1], ast.Return) else (body, None)
+        local = set(self.params) | _bound(node)
+        self.globals = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name)} - local - set(self.free))
+
+    def _check(self, node):
+        a = node.args
+        if a.vararg or a.kwarg or a.kwonlyargs or a.defaults or a.posonlyargs:
+            raise KernelError("kernel {} takes only plain parameters".format(self.name))
+        body = node.body
+        for inner in ast.walk(node):
+            if inner is not node and isinstance(inner, (ast.FunctionDef, ast.Lambda, ast.ClassDef)):
+                raise KernelError("kernel {} defines a function".format(self.name))
+            if isinstance(inner, (ast.Global, ast.Nonlocal, ast.Yield, ast.YieldFrom)):
+                raise KernelError("kernel {} uses {}".format(self.name, type(inner).__name__.lower()))
+            if isinstance(inner, ast.Return) and inner is not body[-1]:
+                raise KernelError("kernel {} returns before its last statement (line {})".format(
+                    self.name, inner.lineno))
+
+    def rename(self, prefix, args):
+        """(assignments of ``args`` to the parameters, body, result), every name of the
+        kernel renamed under ``prefix``; a parameter the body never assigns, given a name
+        or a constant, is read as that argument."""
+        assigned = _bound_in(self.body)
+        names = {n: ast.Name(prefix + n) for n in set(self.params) | assigned | set(self.free) | set(self.globals)}
+        assigns = []
+        for param, arg in zip(self.params, args):
+            if param not in assigned and isinstance(arg, (ast.Name, ast.Constant)):
+                names[param] = arg
+            else:
+                assigns.append(ast.Assign(targets=[ast.Name(prefix + param, ast.Store())], value=arg))
+        renamer = _Renamer(names)
+        body = [renamer.visit(_copy(s)) for s in self.body]
+        result = renamer.visit(_copy(self.result)) if self.result is not None else None
+        return assigns, body, result
+
+
+def _bound_in(statements):
+    return {n.id for s in statements for n in ast.walk(s) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+
+
+def _is_docstring(statement):
+    return isinstance(statement, ast.Expr) and isinstance(statement.value, ast.Constant) \
+        and isinstance(statement.value.value, str)
+
+
+def _copy(node):
+    return ast.parse(ast.unparse(node)).body[0] if isinstance(node, ast.stmt) else ast.parse(
+        ast.unparse(node), mode="eval").body
+
+
+class _Renamer(ast.NodeTransformer):
+    def __init__(self, names):
+        self.names = names
+
+    def visit_Name(self, node):
+        given = self.names.get(node.id)
+        if given is None:
+            return node
+        if isinstance(given, ast.Constant):
+            return ast.Constant(given.value)
+        return ast.Name(given.id, node.ctx)
+
+
+def _call_of(statement, kernels):
+    """(targets or None, call) when ``statement`` is a whole-statement call of a kernel."""
+    if isinstance(statement, ast.Assign) and len(statement.targets) == 1:
+        targets, value = statement.targets[0], statement.value
+    elif isinstance(statement, ast.Expr):
+        targets, value = None, statement.value
+    else:
+        return None
+    if isinstance(value, ast.Call) and isinstance(value.func, ast.Name) and value.func.id in kernels \
+            and not value.keywords and not any(isinstance(a, ast.Starred) for a in value.args):
+        return targets, value
+    return None
+
+
+def _expand(statements, kernels, space, prefix, depth):
+    """``statements`` with every whole-statement kernel call replaced by the kernel's body,
+    and each factory's closure taken after the statement that binds its instance."""
+    out = []
+    for statement in statements:
+        for field in ("body", "orelse", "finalbody"):
+            if isinstance(getattr(statement, field, None), list) and not isinstance(statement, ast.FunctionDef):
+                setattr(statement, field, _expand(getattr(statement, field), kernels, space, prefix, depth))
+        for handler in getattr(statement, "handlers", ()):
+            handler.body = _expand(handler.body, kernels, space, prefix, depth)
+        found = _call_of(statement, kernels)
+        if found is None:
+            out.append(statement)
+            out.extend(_unpacks(statement, kernels, space, prefix))
+        else:
+            out.extend(_inline(statement, found, kernels, space, prefix, depth))
+    return out
+
+
+def _unpacks(statement, kernels, space, prefix):
+    """After a statement that binds a kernel's instance: its closure's constants."""
+    if not isinstance(statement, ast.Assign):
+        return []
+    bound = {n.id for t in statement.targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+    out = []
+    for name in sorted(bound & set(kernels)):
+        kernel = kernels[name]
+        named = "{}{}_".format(prefix, name)
+        space[named + "code"] = kernel.code
+        targets = ", ".join(named + f for f in kernel.free) + ("," if len(kernel.free) == 1 else "")
+        text = "{}{}cells({}, {}code)".format(targets + " = " if kernel.free else "", PREFIX, name, named)
+        out.append(_located(ast.parse(text).body[0], statement))
+    return out
+
+
+def _inline(statement, found, kernels, space, prefix, depth):
+    """The kernel's body in place of ``statement``, a whole-statement call."""
+    targets, call = found
+    kernel = kernels[call.func.id]
+    if len(call.args) != len(kernel.params):
+        raise KernelError("{} takes {} arguments, called with {} (line {})".format(
+            kernel.name, len(kernel.params), len(call.args), statement.lineno))
+    named = "{}{}_".format(prefix, kernel.name)
+    out, body, result = kernel.rename(named, call.args)
+    for name in kernel.globals:
+        value = kernel.fn.__globals__.get(name, getattr(builtins, name, None))
+        if value is None and name not in kernel.fn.__globals__:
+            raise KernelError("kernel {} uses {}, which is not defined".format(kernel.name, name))
+        space[named + name] = value
+    nested = {named + n: kernels[n] for n in kernel.globals
+              if n in kernels and kernels[n].factory is None and kernel.fn.__globals__.get(n) is kernels[n].fn}
+    out.extend(_expand(body, nested, space, prefix, depth + 1) if nested and depth < 4 else body)
+    if targets is None:
+        if result is not None:
+            out.append(ast.Expr(result))
+    elif _one_by_one(targets, result):
+        out.extend(ast.Assign(targets=[t], value=v) for t, v in zip(targets.elts, result.elts))
+    else:
+        out.append(ast.Assign(targets=[targets], value=result if result is not None else ast.Constant(None)))
+    return [_located(s, statement) for s in out]
+
+
+def _one_by_one(targets, result):
+    """Whether a tuple result may be assigned to its names one by one: no element reads a
+    name assigned before it."""
+    if not (isinstance(targets, ast.Tuple) and isinstance(result, ast.Tuple) and len(targets.elts) == len(result.elts)
+            and all(isinstance(t, ast.Name) for t in targets.elts)):
+        return False
+    read = {n.id for n in ast.walk(result) if isinstance(n, ast.Name)}
+    return not read & {t.id for t in targets.elts}
+
+
+def _located(node, at):
+    """``node`` and everything in it at ``at``'s line, for tracebacks into the loop."""
+    for inner in ast.walk(node):
+        if isinstance(inner, (ast.stmt, ast.expr, ast.excepthandler, ast.arg, ast.keyword)):
+            inner.lineno, inner.end_lineno = at.lineno, at.end_lineno
+            inner.col_offset, inner.end_col_offset = at.col_offset, at.end_col_offset
+    return node
