@@ -22,7 +22,7 @@ from . import checks
 from .agent import TabularAgent, moved, td_target
 from .policies import UntriedFirst
 from .serialize import register
-from .tables import NO_ACTION, BestActionTable
+from .tables import NO_ACTION, BestActionTable, mark_tried
 
 __all__ = ["SOQ"]
 
@@ -35,7 +35,7 @@ def update_best(table, state, action, target, alpha, one_step):
     ``state`` toward ``target``: the action is marked tried; the stored best takes a
     step ``alpha``; another action's estimate (one step from ``initial``, or with
     ``one_step`` False the target) becomes the best if the state has none or it is larger."""
-    table.mark_tried(state, action)
+    mark_tried(table, state, action)
     best, values = table.actions[state], table.values
     if action == best:
         values[state] = moved(values[state], alpha, target)

@@ -15,6 +15,12 @@ NO_ACTION = 255
 """Stored in place of an action index before a state's first update."""
 
 
+def mark_tried(table, state, action):
+    """``TriedMask.mark_tried`` of ``table``, a function for the update rules to call."""
+    if table.track_tried:
+        table.tried[state * table.mask_bytes + (action >> 3)] |= 1 << (action & 7)
+
+
 class TriedMask:
     """The tried-actions bitmask of a table (one bit per action, ``mask_bytes`` per state),
     for SOQ's "explore an action not yet tried" (Section II.B); a table sets
@@ -22,8 +28,7 @@ class TriedMask:
 
     def mark_tried(self, state, action):
         """Record that ``action`` was taken in ``state`` (nothing without the mask)."""
-        if self.track_tried:
-            self.tried[state * self.mask_bytes + (action >> 3)] |= 1 << (action & 7)
+        mark_tried(self, state, action)
 
     def is_tried(self, state, action):
         """Whether ``action`` was taken in ``state`` (always False without the mask)."""

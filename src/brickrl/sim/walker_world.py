@@ -80,14 +80,15 @@ blurred mat as one ``bytes`` row per pixel row, pixels per mm, the sensor's offs
 pixels, the noise span (% of range) and the height gain (fraction lost per mm)."""
 
 
-def _wrap(deg):
+def wrapped_degrees(deg):
     """An angle in degrees into -180..180."""
     return (deg + 180.0) % 360.0 - 180.0
 
 
 def pressed(crank_deg, contact_deg):
     """Whether a side's contact sensor is pressed: its crank within ``contact_deg`` of rest."""
-    return abs(_wrap(crank_deg)) <= contact_deg
+    off = wrapped_degrees(crank_deg)
+    return abs(off) <= contact_deg
 
 
 _RAD = math.pi / 180.0
@@ -110,18 +111,17 @@ def walk(k0, k1, a0, a1, x, y, distance, m0, m1, on0, on1, c, s, n_sub, mech):
     gear, slip, lock, lock_step, crank_mm, full_traction = mech
     cos, sin, rad = math.cos, math.sin, _RAD
     for _ in range(n_sub):
-        # Angles into -180..180 as _wrap, written out: this runs every sub-step.
         if not on0:  # back toward rest (a multiple of 360), never past it
-            back = -((k0 + 180.0) % 360.0 - 180.0)
-            back = back if back < slip else slip
+            off = wrapped_degrees(k0)
+            back = -off if -off < slip else slip
             m0 = back if back > -slip else -slip
         if not on1:
-            back = -((k1 + 180.0) % 360.0 - 180.0)
-            back = back if back < slip else slip
+            off = wrapped_degrees(k1)
+            back = -off if -off < slip else slip
             m1 = back if back > -slip else -slip
         d0, d1 = m0, m1
         if on0 and on1:
-            gap = (k0 - k1 + 180.0) % 360.0 - 180.0
+            gap = wrapped_degrees(k0 - k1)
             if -lock < gap < lock:  # abs(gap) < lock, without the call
                 mean = (m0 + m1) / 2.0
                 close = gap if gap < lock_step else lock_step
@@ -157,7 +157,9 @@ def extension_at(k):
 def rise(k0, k1, crank_mm):
     """How far the front sensor rises above its resting height with the cranks at
     ``k0``, ``k1`` (degrees): 2 crank times the greater extension."""
-    return 2.0 * crank_mm * max(extension_at(k0), extension_at(k1))
+    e0 = extension_at(k0)
+    e1 = extension_at(k1)
+    return 2.0 * crank_mm * max(e0, e1)
 
 
 class WalkerWorld(World):
@@ -203,7 +205,7 @@ class WalkerWorld(World):
 
     def phase_difference(self):
         """Left crank minus right crank, degrees in -180..180."""
-        return _wrap(self.cranks[0] - self.cranks[1])
+        return wrapped_degrees(self.cranks[0] - self.cranks[1])
 
     def touch(self, sensor):
         """Whether the contact sensor above the "left" or "right" motor is pressed."""

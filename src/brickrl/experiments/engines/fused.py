@@ -141,7 +141,7 @@ def _line_follow_course(view):
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0  # the truth point between the sensors
     cos, sin, wrand, width, height = math.cos, math.sin, world.rng.random, world.mat.width, world.mat.height
     reward_fn = task.reward
-    builtin = reward_fn is on_track or reward_fn is forward_on_track
+    paid = 1 if reward_fn is forward_on_track else (2 if reward_fn is on_track else 0)  # 0: a user's
     x, y, th, c, s, time_ms = world.x, world.y, world.theta, world.cos_theta, world.sin_theta, world.time_ms
     a0, a1 = world.angles
     progress, best, lap, on_count = sim.progress, sim.best_progress, sim.lap, sim.on_track_decisions
@@ -164,8 +164,12 @@ def _line_follow_course(view):
             readings = [scaled[seen_left], scaled[seen_right]]
             sensed = readings[0] + readings[1] < ON_TRACK_THRESHOLD
             on_count += sensed  # LineFollowSim.step's count
-            reward = reward_fn(prev, action, readings)
-            if not builtin:  # a built-in reward is a number
+            if paid == 1:
+                reward = forward_on_track(prev, action, readings)
+            elif paid == 2:
+                reward = on_track(prev, action, readings)
+            else:
+                reward = reward_fn(prev, action, readings)
                 checks.number("reward", reward)
             prev = readings
             tx, ty = x + c * tf - s * tl, y + s * tf + c * tl
@@ -189,7 +193,8 @@ def _line_follow_course(view):
 
 
 _line_follow_course = inline.inlined(_line_follow_course, along=along, wrapped=wrapped, left=light_reader,
-                                     right=light_reader, look=looker, inside=inside)
+                                     right=light_reader, look=looker, inside=inside,
+                                     forward_on_track=forward_on_track, on_track=on_track)
 
 _CELLS = {}
 

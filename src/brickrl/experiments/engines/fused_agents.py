@@ -15,7 +15,7 @@ import functools
 from brickrl.core.agent import moved, td_target
 from brickrl.core.linear_sarsa import traced_step
 from brickrl.core.soq import update_best
-from brickrl.core.tables import NO_ACTION
+from brickrl.core.tables import NO_ACTION, mark_tried
 
 from . import inline
 from .linear_kernels import kernels
@@ -124,7 +124,7 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
     draw = words.__next__
     row = values[start:start + n_actions]
     action = epsilon_greedy(row, eps_words, draw)
-    total, steps, terminated = 0.0, 0, False
+    total, steps, terminated, updates = 0.0, 0, False, agent.updates
     try:
         while steps < max_steps:
             next_state, reward, terminated = send(action)
@@ -143,12 +143,13 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
                     k = state * n_actions + action
                     target = td_target(reward, gamma, max(row), terminated)
                     values[k] = moved(values[k], alpha, target)
-                agent.updates += 1
+                updates += 1
             if terminated:
                 break
             state, action = next_state, next_action
     finally:
         agent.rng.setstate(state_of(words))
+        agent.updates = updates
     return total, steps, terminated
 
 
@@ -163,7 +164,7 @@ def soq(course, agent, state, max_steps, greedy_mode):
     action = agent.policy.select_best(table, state, eps, agent.rng)
     words = draws(agent.rng.getstate())
     draw = words.__next__
-    total, steps, terminated = 0.0, 0, False
+    total, steps, terminated, updates = 0.0, 0, False, agent.updates
     try:
         while steps < max_steps:
             next_state, reward, terminated = send(action)
@@ -181,12 +182,13 @@ def soq(course, agent, state, max_steps, greedy_mode):
                 else:
                     target = td_target(reward, gamma, values[next_state], terminated)
                     update_best(table, state, action, target, alpha, one_step)
-                agent.updates += 1
+                updates += 1
             if terminated:
                 break
             state, action = next_state, next_action
     finally:
         agent.rng.setstate(state_of(words))
+        agent.updates = updates
     return total, steps, terminated
 
 
@@ -295,4 +297,4 @@ class Learner:
 
 
 q_learning = inline.inlined(q_learning, epsilon_greedy=epsilon_greedy, td_target=td_target, moved=moved)
-soq = inline.inlined(soq, td_target=td_target, update_best=update_best, moved=moved)
+soq = inline.inlined(soq, td_target=td_target, update_best=update_best, moved=moved, mark_tried=mark_tried)

@@ -17,9 +17,10 @@ import math
 from brickrl.core import checks
 from brickrl.core.tasks.walker import crank_angle, observation
 from brickrl.sim.sensors import light_reader
-from brickrl.sim.walker_world import mechanics, pressed, rise, walk
+from brickrl.sim.mats import inside
+from brickrl.sim.walker_world import extension_at, mechanics, pressed, rise, walk, wrapped_degrees
 
-from . import fused_agents
+from . import fused_agents, inline
 
 
 def walker_loop(view, agent):
@@ -68,7 +69,10 @@ def _walker_course(view):
                         light.noise)
     c, s = world.heading()
     pf, pl = world.robot.light_sensors["front"]
-    cpf, spl, spf, cpl, contains = c * pf, s * pl, s * pf, c * pl, mat.contains  # World.point's terms
+    cpf, spl, spf, cpl = c * pf, s * pl, s * pf, c * pl  # World.point's terms
+    width, height_mm = mat.width, mat.height  # Mat.contains's bounds
+    crank_mm, contact, height_gain = legs.crank_mm, legs.contact_deg, light.height_gain
+    encoders, max_count, (zero0, zero1), gear = task.encoders, task.max_count, task.zero, task.gear_ratio
     reward_fn = task.reward
     dead_band = reward_fn.dead_band if type(reward_fn) is BrightnessChange else None
     x, y, (k0, k1), (a0, a1) = world.x, world.y, world.cranks, world.angles
@@ -82,16 +86,27 @@ def _walker_course(view):
             m0 = (full if on0 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
             m1 = (full if on1 else 0.0) * (1.0 + jitter * (2.0 * wrand() - 1.0) if jitter else 1.0) * dt
             k0, k1, a0, a1, x, y, distance = walk(k0, k1, a0, a1, x, y, distance, m0, m1, on0, on1, c, s, n_sub, mech)
-            height, time_ms = rise(k0, k1, legs.crank_mm), time_ms + period
-            c0, c1 = _counted(c0, on0, k0, legs.contact_deg), _counted(c1, on1, k1, legs.contact_deg)
-            value = read(x, y, c, s, max(0.0, 1.0 - light.height_gain * height) if light.height_gain else None,
-                         wrand())
+            height = rise(k0, k1, crank_mm)
+            time_ms += period
+            c0 = _counted(c0, on0, k0, contact)
+            c1 = _counted(c1, on1, k1, contact)
+            dim = max(0.0, 1.0 - height_gain * height) if height_gain else None
+            u = wrand()
+            value = read(x, y, c, s, dim, u)
             reward = checks.number("reward", reward_fn(bright, value)) if dead_band is None \
                 else (1.0 if value - bright > dead_band else (-1.0 if value - bright < -dead_band else 0.0))
             bright = value
-            feats = _features(task, c0, c1, a0, a1)
+            if encoders:
+                z0 = crank_angle(int(round(a0)), zero0, gear)
+                z1 = crank_angle(int(round(a1)), zero1, gear)
+                feats = observation((c0, c1), max_count, (z0, z1))
+            else:
+                feats = observation((c0, c1), max_count, None)
             steps += 1
-            action = yield feats, reward, not contains(x, y) or not contains(x + cpf - spl, y + spf + cpl)
+            on_mat = inside(x, y, 0.0, width, 0.0, height_mm)
+            if on_mat:
+                on_mat = inside(x + cpf - spl, y + spf + cpl, 0.0, width, 0.0, height_mm)
+            action = yield feats, reward, not on_mat
     finally:
         if steps:  # leave the world, task and simulator as the layered loop would
             world.drive(*[FULL if on else 0 for on in MOTORS_ON[last]])
@@ -109,10 +124,6 @@ def _counted(count, on, crank, contact):
     return 0 if pressed(crank, contact) else count + 1 if on else count
 
 
-def _features(task, c0, c1, a0, a1):
-    """``WalkerTask.observe`` of the counts and the encoders' readings (whole degrees)."""
-    angles = None
-    if task.encoders:
-        (z0, z1), gear = task.zero, task.gear_ratio
-        angles = crank_angle(int(round(a0)), z0, gear), crank_angle(int(round(a1)), z1, gear)
-    return observation((c0, c1), task.max_count, angles)
+_walker_course = inline.inlined(_walker_course, walk=walk, rise=rise, extension_at=extension_at, _counted=_counted,
+                                pressed=pressed, wrapped_degrees=wrapped_degrees, read=light_reader, crank_angle=crank_angle,
+                                observation=observation, inside=inside)

@@ -14,7 +14,8 @@ defines (then the loop binds the instance, say ``move = mover(...)``, and right 
 that statement the generated code takes the instance's closure constants, checking that
 it is the kernel's code). A kernel's globals are read when the loop is compiled; a
 kernel called by a kernel, both named, is inlined too. A kernel may not ``return``
-before its last statement, take defaults or ``*args``, nor define functions.
+before its last statement, take ``*args`` or defaults other than constants, nor define
+functions.
 
 So the layered code and the fused loops run the same source: a change (or a planted
 mutant) in a kernel reaches both. Where no source can be read, the loop runs as written,
@@ -38,6 +39,9 @@ class KernelError(ValueError):
 def inlined(loop, **kernels):
     """``loop`` compiled with its whole-statement calls of ``kernels`` (name in the loop:
     function or factory) replaced by their bodies; ``loop`` itself without source."""
+    if loop.__code__.co_freevars:
+        raise KernelError("{} is not a module-level function (it reads {})".format(
+            loop.__qualname__, ", ".join(loop.__code__.co_freevars)))
     try:
         tree = _function_def(loop)
         parsed = {name: _Kernel(name, fn) for name, fn in kernels.items()}
@@ -112,14 +116,16 @@ class _Kernel:
         self._check(node)
         body = node.body[1:] if _is_docstring(node.body[0]) else node.body
         self.params = [a.arg for a in node.args.args]
+        self.defaults = node.args.defaults
         self.body, self.result = (body[:-1], body[-1].value) if isinstance(body[-1], ast.Return) else (body, None)
         local = set(self.params) | _bound(node)
         self.globals = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name)} - local - set(self.free))
 
     def _check(self, node):
         a = node.args
-        if a.vararg or a.kwarg or a.kwonlyargs or a.defaults or a.posonlyargs:
-            raise KernelError("kernel {} takes only plain parameters".format(self.name))
+        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs \
+                or not all(isinstance(d, ast.Constant) for d in a.defaults):
+            raise KernelError("kernel {} takes only plain parameters (defaults constants)".format(self.name))
         body = node.body
         for inner in ast.walk(node):
             if inner is not node and isinstance(inner, (ast.FunctionDef, ast.Lambda, ast.ClassDef)):
@@ -132,13 +138,13 @@ class _Kernel:
 
     def rename(self, prefix, args):
         """(assignments of ``args`` to the parameters, body, result), every name of the
-        kernel renamed under ``prefix``; a parameter the body never assigns, given a name
-        or a constant, is read as that argument."""
+        kernel renamed under ``prefix``; a parameter the body never assigns, given a name,
+        is read as that name."""
         assigned = _bound_in(self.body)
         names = {n: ast.Name(prefix + n) for n in set(self.params) | assigned | set(self.free) | set(self.globals)}
         assigns = []
         for param, arg in zip(self.params, args):
-            if param not in assigned and isinstance(arg, (ast.Name, ast.Constant)):
+            if param not in assigned and isinstance(arg, ast.Name):
                 names[param] = arg
             else:
                 assigns.append(ast.Assign(targets=[ast.Name(prefix + param, ast.Store())], value=arg))
@@ -170,8 +176,6 @@ class _Renamer(ast.NodeTransformer):
         given = self.names.get(node.id)
         if given is None:
             return node
-        if isinstance(given, ast.Constant):
-            return ast.Constant(given.value)
         return ast.Name(given.id, node.ctx)
 
 
@@ -228,11 +232,14 @@ def _inline(statement, found, kernels, space, prefix, depth):
     """The kernel's body in place of ``statement``, a whole-statement call."""
     targets, call = found
     kernel = kernels[call.func.id]
-    if len(call.args) != len(kernel.params):
+    args = list(call.args)
+    missing = len(kernel.params) - len(args)
+    if not 0 <= missing <= len(kernel.defaults):
         raise KernelError("{} takes {} arguments, called with {} (line {})".format(
-            kernel.name, len(kernel.params), len(call.args), statement.lineno))
+            kernel.name, len(kernel.params), len(args), statement.lineno))
+    args += kernel.defaults[len(kernel.defaults) - missing:]
     named = "{}{}_".format(prefix, kernel.name)
-    out, body, result = kernel.rename(named, call.args)
+    out, body, result = kernel.rename(named, args)
     for name in kernel.globals:
         value = kernel.fn.__globals__.get(name, getattr(builtins, name, None))
         if value is None and name not in kernel.fn.__globals__:
@@ -241,6 +248,8 @@ def _inline(statement, found, kernels, space, prefix, depth):
     nested = {named + n: kernels[n] for n in kernel.globals
               if n in kernels and kernels[n].factory is None and kernel.fn.__globals__.get(n) is kernels[n].fn}
     out.extend(_expand(body, nested, space, prefix, depth + 1) if nested and depth < 4 else body)
+    if targets is not None and result is not None:
+        out, targets, result = _into_targets(out, targets, result, named)
     if targets is None:
         if result is not None:
             out.append(ast.Expr(result))
@@ -249,6 +258,39 @@ def _inline(statement, found, kernels, space, prefix, depth):
     else:
         out.append(ast.Assign(targets=[targets], value=result if result is not None else ast.Constant(None)))
     return [_located(s, statement) for s in out]
+
+
+def _into_targets(out, targets, result, named):
+    """The kernel's statements ``out`` computing straight into the call's target names
+    where the result is the kernel's own local, which no other statement reads (its
+    argument's copy in is dropped): (statements, targets left, result left)."""
+    pairs = list(zip(targets.elts, result.elts)) if isinstance(targets, ast.Tuple) and isinstance(result, ast.Tuple) \
+        and len(targets.elts) == len(result.elts) else [(targets, result)]
+    if not all(isinstance(t, ast.Name) for t, _ in pairs):
+        return out, targets, result
+    locals_ = [v.id for _, v in pairs if isinstance(v, ast.Name) and v.id.startswith(named)]
+    kept = []
+    for t, v in pairs:
+        r = v.id if isinstance(v, ast.Name) else None
+        if r is None or not r.startswith(named) or locals_.count(r) > 1 or [x.id for x, _ in pairs].count(t.id) > 1:
+            kept.append((t, v))
+            continue
+        copy_in = [s for s in out if isinstance(s, ast.Assign) and isinstance(s.targets[0], ast.Name)
+                   and s.targets[0].id == r and isinstance(s.value, ast.Name) and s.value.id == t.id]
+        rest = [s for s in out if s not in copy_in[:1]]
+        others = [w for w, _ in kept] + [v for _, v in kept] + [v2 for t2, v2 in pairs if t2 is not t]
+        if any(n.id == t.id for node in rest + others for n in ast.walk(node) if isinstance(n, ast.Name)):
+            kept.append((t, v))
+            continue
+        renamer = _Renamer({r: ast.Name(t.id)})
+        out = [renamer.visit(node) for node in rest]
+        pairs = [(t2, renamer.visit(v2)) for t2, v2 in pairs]
+        kept = [(t2, renamer.visit(v2)) for t2, v2 in kept]
+    if not kept:
+        return out, None, None
+    if len(kept) == 1:
+        return out, kept[0][0], kept[0][1]
+    return out, ast.Tuple([t for t, _ in kept], ast.Store()), ast.Tuple([v for _, v in kept], ast.Load())
 
 
 def _one_by_one(targets, result):
