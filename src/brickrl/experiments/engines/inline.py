@@ -24,6 +24,7 @@ calling its kernels: the same floats, slower.
 
 import ast
 import builtins
+import copy
 import inspect
 import itertools
 import textwrap
@@ -149,8 +150,8 @@ class _Kernel:
             else:
                 assigns.append(ast.Assign(targets=[ast.Name(prefix + param, ast.Store())], value=arg))
         renamer = _Renamer(names)
-        body = [renamer.visit(_copy(s)) for s in self.body]
-        result = renamer.visit(_copy(self.result)) if self.result is not None else None
+        body = [renamer.visit(copy.deepcopy(s)) for s in self.body]
+        result = renamer.visit(copy.deepcopy(self.result)) if self.result is not None else None
         return assigns, body, result
 
 
@@ -161,11 +162,6 @@ def _bound_in(statements):
 def _is_docstring(statement):
     return isinstance(statement, ast.Expr) and isinstance(statement.value, ast.Constant) \
         and isinstance(statement.value.value, str)
-
-
-def _copy(node):
-    return ast.parse(ast.unparse(node)).body[0] if isinstance(node, ast.stmt) else ast.parse(
-        ast.unparse(node), mode="eval").body
 
 
 class _Renamer(ast.NodeTransformer):
@@ -237,7 +233,7 @@ def _inline(statement, found, kernels, space, prefix, depth):
     if not 0 <= missing <= len(kernel.defaults):
         raise KernelError("{} takes {} arguments, called with {} (line {})".format(
             kernel.name, len(kernel.params), len(args), statement.lineno))
-    args += kernel.defaults[len(kernel.defaults) - missing:]
+    args += [copy.deepcopy(d) for d in kernel.defaults[len(kernel.defaults) - missing:]]
     named = "{}{}_".format(prefix, kernel.name)
     out, body, result = kernel.rename(named, args)
     for name in kernel.globals:
@@ -264,8 +260,8 @@ def _into_targets(out, targets, result, named):
     """The kernel's statements ``out`` computing straight into the call's target names
     where the result is the kernel's own local, which no other statement reads (its
     argument's copy in is dropped): (statements, targets left, result left)."""
-    pairs = list(zip(targets.elts, result.elts)) if isinstance(targets, ast.Tuple) and isinstance(result, ast.Tuple) \
-        and len(targets.elts) == len(result.elts) else [(targets, result)]
+    tuples = isinstance(targets, ast.Tuple) and isinstance(result, ast.Tuple) and len(targets.elts) == len(result.elts)
+    pairs = list(zip(targets.elts, result.elts)) if tuples else [(targets, result)]
     if not all(isinstance(t, ast.Name) for t, _ in pairs):
         return out, targets, result
     locals_ = [v.id for _, v in pairs if isinstance(v, ast.Name) and v.id.startswith(named)]
