@@ -291,7 +291,7 @@ MUTANTS = [
            "z[n] = 1.0",
            _t("experiments/test_fused_linear_kernels.py", "test_traced_step_decays_then_marks_the_taken_action"),
            "linear Sarsa's accumulating traces replace the bias trace instead of adding to it"),
-    Mutant("epsilon-words", "words", "if eps_words and draw() < eps_words:", "if eps_words and draw() > eps_words:",
+    Mutant("epsilon-words", "words", "        if r < eps_words:", "        if r > eps_words:",
            _t("experiments/test_fused.py", "test_the_generator_on_whole_words_is_random_s_stream"),
            "the fused loops explore when the policy would not"),
     Mutant("phase-lock", "walker_world", "if -lock < gap < lock:", "if -lock < gap < 0.0:",

@@ -131,29 +131,30 @@ def test_the_loop_is_chosen_again_each_episode():
 
 
 def test_the_generator_on_whole_words_is_random_s_stream():
-    """``words.stream``, ``below``, ``greedy_pick`` and ``epsilon_greedy`` step
-    ``core.rng.Random``'s state exactly as ``random``, ``randrange``, ``policies.greedy``
-    and ``EpsilonGreedy.select`` do, rejections included (ranges above 2**31 reject about
-    half their draws)."""
+    """``words.word``, ``below`` and ``epsilon_greedy`` step ``core.rng.Random``'s state
+    exactly as ``random``, ``randrange``, ``policies.greedy`` and ``EpsilonGreedy.select``
+    do, rejections included (ranges above 2**31 reject about half their draws)."""
     from brickrl.core import Random
     from brickrl.core.policies import EpsilonGreedy, greedy
-    from brickrl.experiments.engines.words import below, epsilon_greedy, greedy_pick, draws, state_of
+    from brickrl.experiments.engines.words import below, epsilon_greedy, word
 
     values_cases = ([1.0, 1.0, 0.5], [0.0] * 8, [2.0, 3.0, 3.0, 1.0, 3.0], [float("nan"), 1.0], [0.5],
                     [1.0, float("nan"), 2.0], [3.0, 1.0, 2.0])
     for seed in range(60):
         rng = Random(seed)
-        words = draws(rng.getstate())
-        draw = words.__next__
+        g = rng.getstate()
         for n in (1, 2, 3, 7, 8, 100, 2 ** 14, 2 ** 14 + 1, 2 ** 31 + 1, 2 ** 32 - 1):
-            assert draw() / 4294967296.0 == rng.random() and state_of(words) == rng.getstate()
-            assert below(n, draw) == rng.randrange(n) and state_of(words) == rng.getstate()
+            r, *g = word(*g)
+            assert r / 4294967296.0 == rng.random() and g == rng.getstate()
+            pick, *g = below(n, *g)
+            assert pick == rng.randrange(n) and g == rng.getstate()
         for values in values_cases:
-            assert greedy_pick(values, draw) == greedy(values, rng) and state_of(words) == rng.getstate()
+            pick, *g = epsilon_greedy(values, 0, *g)
+            assert pick == greedy(values, rng) and g == rng.getstate()
         for eps in (0.0, 0.3, 1.0):
             for values in values_cases:
-                got = epsilon_greedy(values, eps * 4294967296.0, draw)
-                assert got == EpsilonGreedy(eps).select(values, eps, rng) and state_of(words) == rng.getstate()
+                pick, *g = epsilon_greedy(values, eps * 4294967296.0, *g)
+                assert pick == EpsilonGreedy(eps).select(values, eps, rng) and g == rng.getstate()
 
 
 BEACON_WORLDS = [

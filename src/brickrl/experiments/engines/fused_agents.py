@@ -4,10 +4,11 @@ a fused course (``fused.py``, ``fused_walker.py``), in ``core.run_episode``'s or
 A course is a generator: sent an action, it yields (observation, reward, terminated),
 the task's step. Each loop here is the agent's ``act`` and ``learn`` with the checks
 left out (``fused_loop`` checked the agent once) and its generator (``core.rng.Random``)
-stepped on whole words (``words``): the same draws, the same updates, by the agents'
-own rules (``core.agent.td_target``, ``moved``, ``core.soq.update_best``,
-``core.linear_sarsa.traced_step``, ``LinearApproximator``'s sums unrolled: ``linear_kernels``) and the policy's
-(``words.epsilon_greedy``). It returns (return, steps, terminated).
+stepped on whole words (``words``, its state in four locals): the same draws, the same
+updates, by the agents' own rules (``core.agent.td_target``, ``moved``,
+``core.soq.update_best``, ``core.linear_sarsa.traced_step``, ``LinearApproximator``'s sums
+unrolled: ``linear_kernels``) and the policy's (``words.epsilon_greedy``), each inlined
+(``inline``). It returns (return, steps, terminated).
 """
 
 import functools
@@ -19,7 +20,7 @@ from brickrl.core.tables import NO_ACTION, mark_tried
 
 from . import inline
 from .linear_kernels import kernels
-from .words import below, draws, epsilon_greedy, state_of
+from .words import below, epsilon_greedy, word
 
 
 def linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
@@ -32,7 +33,7 @@ def _linear_sarsa3_for(n):
     """``_linear_sarsa3`` compiled with ``n`` features' kernels inlined."""
     values_of, value, step_along = kernels(n)
     return inline.inlined(_linear_sarsa3, values_of=values_of, value=value, step_along=step_along,
-                          epsilon_greedy=epsilon_greedy, td_target=td_target)
+                          epsilon_greedy=epsilon_greedy, below=below, word=word, td_target=td_target)
 
 
 def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
@@ -44,10 +45,9 @@ def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
     alpha = None if agent.step_size.counts else agent.step_size(1)
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
-    words = draws(agent.rng.getstate())
-    draw = words.__next__
+    g0, g1, g2, g3 = agent.rng.getstate()
     values = values_of(w_a, w_b, w_c, feats)
-    action = epsilon_greedy(values, eps_words, draw)
+    action, g0, g1, g2, g3 = epsilon_greedy(values, eps_words, g0, g1, g2, g3)
     total, steps, terminated, q_next, updates = 0.0, 0, False, 0.0, agent.updates
     try:
         while steps < max_steps:
@@ -59,7 +59,7 @@ def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
                 next_action = None
             else:
                 values = values_of(w_a, w_b, w_c, next_feats)
-                next_action = epsilon_greedy(values, eps_words, draw)
+                next_action, g0, g1, g2, g3 = epsilon_greedy(values, eps_words, g0, g1, g2, g3)
                 q_next = values[next_action]
             if learn:
                 target = td_target(reward, gamma, q_next, terminated)
@@ -76,7 +76,7 @@ def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
                 break
             action, feats = next_action, next_feats
     finally:
-        agent.rng.setstate(state_of(words))
+        agent.rng.setstate([g0, g1, g2, g3])
         agent.updates = updates
     return total, steps, terminated
 
@@ -87,9 +87,8 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
     feats = learner.features(readings[0], readings[1])
-    words = draws(agent.rng.getstate())
-    draw = words.__next__
-    action = epsilon_greedy(learner.values(feats), eps_words, draw)
+    g0, g1, g2, g3 = agent.rng.getstate()
+    action, g0, g1, g2, g3 = epsilon_greedy(learner.values(feats), eps_words, g0, g1, g2, g3)
     total, steps, terminated = 0.0, 0, False
     try:
         while steps < max_steps:
@@ -100,7 +99,7 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                next_action = epsilon_greedy(learner.values(next_feats), eps_words, draw)
+                next_action, g0, g1, g2, g3 = epsilon_greedy(learner.values(next_feats), eps_words, g0, g1, g2, g3)
             if learn:
                 learner.update(feats, action, reward, next_feats, next_action, terminated)
                 agent.updates += 1
@@ -108,7 +107,7 @@ def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
                 break
             action, feats = next_action, next_feats
     finally:
-        agent.rng.setstate(state_of(words))
+        agent.rng.setstate([g0, g1, g2, g3])
         learner.sync()
     return total, steps, terminated
 
@@ -120,10 +119,9 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
     start = state * n_actions
-    words = draws(agent.rng.getstate())
-    draw = words.__next__
+    g0, g1, g2, g3 = agent.rng.getstate()
     row = values[start:start + n_actions]
-    action = epsilon_greedy(row, eps_words, draw)
+    action, g0, g1, g2, g3 = epsilon_greedy(row, eps_words, g0, g1, g2, g3)
     total, steps, terminated, updates = 0.0, 0, False, agent.updates
     try:
         while steps < max_steps:
@@ -135,7 +133,7 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
             if terminated:
                 next_action = None
             else:
-                next_action = epsilon_greedy(row, eps_words, draw)
+                next_action, g0, g1, g2, g3 = epsilon_greedy(row, eps_words, g0, g1, g2, g3)
             if learn:
                 if alpha is None:
                     agent.update(state, action, reward, next_state, next_action, terminated)
@@ -148,7 +146,7 @@ def q_learning(course, agent, state, max_steps, greedy_mode):
                 break
             state, action = next_state, next_action
     finally:
-        agent.rng.setstate(state_of(words))
+        agent.rng.setstate([g0, g1, g2, g3])
         agent.updates = updates
     return total, steps, terminated
 
@@ -162,8 +160,7 @@ def soq(course, agent, state, max_steps, greedy_mode):
     eps_words = eps * 4294967296.0
     learn, send = not greedy_mode, course.send
     action = agent.policy.select_best(table, state, eps, agent.rng)
-    words = draws(agent.rng.getstate())
-    draw = words.__next__
+    g0, g1, g2, g3 = agent.rng.getstate()
     total, steps, terminated, updates = 0.0, 0, False, agent.updates
     try:
         while steps < max_steps:
@@ -174,8 +171,12 @@ def soq(course, agent, state, max_steps, greedy_mode):
                 next_action = None
             else:
                 next_action = actions[next_state]
-                if next_action == NO_ACTION or eps_words and draw() < eps_words:
-                    next_action = _untried(table, next_state, draw)
+                explore = next_action == NO_ACTION
+                if not explore and eps_words:
+                    r, g0, g1, g2, g3 = word(g0, g1, g2, g3)
+                    explore = r < eps_words
+                if explore:
+                    next_action, g0, g1, g2, g3 = _untried(table, next_state, g0, g1, g2, g3)
             if learn:
                 if alpha is None:
                     agent.update(state, action, reward, next_state, next_action, terminated)
@@ -187,16 +188,21 @@ def soq(course, agent, state, max_steps, greedy_mode):
                 break
             state, action = next_state, next_action
     finally:
-        agent.rng.setstate(state_of(words))
+        agent.rng.setstate([g0, g1, g2, g3])
         agent.updates = updates
     return total, steps, terminated
 
 
-def _untried(table, state, draw):
-    """``UntriedFirst.select_best``'s exploring step on whole words from ``draw``: an action
-    not yet tried in ``state``, else any."""
+def _untried(table, state, g0, g1, g2, g3):
+    """``UntriedFirst.select_best``'s exploring step on whole words: (an action not yet
+    tried in ``state``, else any; g0, g1, g2, g3)."""
     untried = table.untried(state)
-    return untried[below(len(untried), draw)] if untried else below(table.n_actions, draw)
+    if untried:
+        pick, g0, g1, g2, g3 = below(len(untried), g0, g1, g2, g3)
+        action = untried[pick]
+    else:
+        action, g0, g1, g2, g3 = below(table.n_actions, g0, g1, g2, g3)
+    return action, g0, g1, g2, g3
 
 
 class Learner:
@@ -296,5 +302,7 @@ class Learner:
             self.agent.traces = self.Z.tolist()
 
 
-q_learning = inline.inlined(q_learning, epsilon_greedy=epsilon_greedy, td_target=td_target, moved=moved)
-soq = inline.inlined(soq, td_target=td_target, update_best=update_best, moved=moved, mark_tried=mark_tried)
+q_learning = inline.inlined(q_learning, epsilon_greedy=epsilon_greedy, below=below, word=word, td_target=td_target,
+                            moved=moved)
+soq = inline.inlined(soq, word=word, _untried=_untried, below=below, td_target=td_target, update_best=update_best,
+                     moved=moved, mark_tried=mark_tried)

@@ -45,7 +45,9 @@ def inlined(loop, **kernels):
             loop.__qualname__, ", ".join(loop.__code__.co_freevars)))
     try:
         tree = _function_def(loop)
-        parsed = {name: _Kernel(name, fn) for name, fn in kernels.items()}
+        parsed = {}
+        for name, fn in kernels.items():
+            parsed[name] = _Kernel(name, fn, parsed)
     except OSError:
         return loop
     names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
@@ -100,10 +102,11 @@ def _bound(tree):
 
 
 class _Kernel:
-    """One kernel's parameters, body and final return value, from its source."""
+    """One kernel's parameters, body and final return value, from its source; ``every``:
+    all the loop's kernels (those this one calls are inlined in it too)."""
 
-    def __init__(self, name, fn):
-        self.name, self.fn = name, fn
+    def __init__(self, name, fn, every):
+        self.name, self.fn, self.every = name, fn, every
         outer = _function_def(fn)
         last = outer.body[-1]
         inner = {node.name: node for node in outer.body if isinstance(node, ast.FunctionDef)}
@@ -241,8 +244,9 @@ def _inline(statement, found, kernels, space, prefix, depth):
         if value is None and name not in kernel.fn.__globals__:
             raise KernelError("kernel {} uses {}, which is not defined".format(kernel.name, name))
         space[named + name] = value
-    nested = {named + n: kernels[n] for n in kernel.globals
-              if n in kernels and kernels[n].factory is None and kernel.fn.__globals__.get(n) is kernels[n].fn}
+    every = kernel.every
+    nested = {named + n: every[n] for n in kernel.globals
+              if n in every and every[n].factory is None and kernel.fn.__globals__.get(n) is every[n].fn}
     out.extend(_expand(body, nested, space, prefix, depth + 1) if nested and depth < 4 else body)
     if targets is not None and result is not None:
         out, targets, result = _into_targets(out, targets, result, named)
