@@ -25,7 +25,7 @@ from .brick import SimBrick
 from .mats import make_mat
 from .robots import robot_spec
 from .sensors import LightModel
-from .track import SPACING_MM
+from .track import SPACING_MM, nearest
 from .world import World
 
 CALIBRATION_SAMPLES = 20
@@ -47,11 +47,11 @@ def look(track, x, y, at_s, at_x, at_y, progress):
 def looker(track):
     """``look`` on one track, its maps and sizes bound once: a function (x, y, at_s, at_x,
     at_y, progress), for loops that look every step."""
-    locate, width, L = track.locate, track.width, track.length
+    maps, cols, rows, width, L = track.maps, track.grid_cols, track.grid_rows, track.width, track.length
     half_width, half_L, half_pi, hypot = width / 2, L / 2, _HALF_PI, _hypot
 
     def look_(x, y, at_s, at_x, at_y, progress):
-        s, d = locate(x, y)
+        s, d = nearest(maps, cols, rows, x, y)
         on_line = d <= half_width
         located = d <= width
         lap = None

@@ -36,6 +36,17 @@ class Bend:
     turn: float  # degrees, + left
 
 
+
+def nearest(maps, cols, rows, x, y):
+    """``Track.locate`` on a track's ``maps`` (arc, distance) of ``cols`` x ``rows`` cells."""
+    cx = int(x / CELL_MM)
+    cy = int(y / CELL_MM)
+    # min(max(c, 0), n - 1), without the calls
+    k = (0 if cy < 0 else (rows - 1 if cy >= rows else cy)) * cols + (0 if cx < 0 else (cols - 1 if cx >= cols else cx))
+    arc, dist = maps
+    s = arc[k]
+    return (None if s != s else s), dist[k]
+
 class Track:
     """A closed centerline: ``points``, a list of (x, y) in mm ``SPACING_MM`` apart,
     ``seg_len`` and ``s`` (lists: each segment's length and the arc length at each
@@ -97,15 +108,7 @@ class Track:
     def locate(self, x, y):
         """(arc length of the nearest centerline position, distance to it), in mm, to
         within a cell (``CELL_MM``); (None, inf) far from the line. Two array lookups."""
-        cols, rows = self.grid_cols, self.grid_rows
-        cx = int(x / CELL_MM)
-        cy = int(y / CELL_MM)
-        # min(max(c, 0), n - 1), without the calls
-        k = (0 if cy < 0 else (rows - 1 if cy >= rows else cy)) * cols \
-            + (0 if cx < 0 else (cols - 1 if cx >= cols else cx))
-        arc, dist = self.maps
-        s = arc[k]
-        return (None if s != s else s), dist[k]
+        return nearest(self.maps, self.grid_cols, self.grid_rows, x, y)
 
     def bends_before(self, progress, start):
         """Bends whose end lies within ``progress`` mm of travel forward from ``start``."""

@@ -171,6 +171,6 @@ RECORD = {
     "env": ("brickrl/BeaconSeek-v0", "brickrl.sim.envs.beacon_seek:BeaconSeekEnv", 500, 5.0),
     "robot": "brickrl.core.tasks.beacon:robot",
     "spec": "brickrl.experiments.tasks.beacon:SPEC",
-    "fused": "brickrl.experiments.engines.fused:fused_loop",
+    "fused": "brickrl.experiments.engines.fused:beacon_loop",
     "batch": "brickrl.experiments.engines.batch_line_follow:supports",
 }

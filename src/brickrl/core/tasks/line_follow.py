@@ -156,6 +156,6 @@ RECORD = {
     "env": ("brickrl/LineFollow-v0", "brickrl.sim.envs.line_follow:LineFollowEnv", 5000, 0.99),
     "robot": "brickrl.core.tasks.line_follow:robot",
     "spec": "brickrl.experiments.tasks.line_follow:SPEC",
-    "fused": "brickrl.experiments.engines.fused:fused_loop",
+    "fused": "brickrl.experiments.engines.fused:line_follow_loop",
     "batch": "brickrl.experiments.engines.batch_line_follow:supports",
 }

@@ -22,13 +22,20 @@ from brickrl.core.rng import Random
 from brickrl.core.soq import SOQ
 from brickrl.core.step_sizes import Constant, Decaying, InverseVisits
 from brickrl.core.tables import BestActionTable, QTable
+from brickrl.core.tasks.beacon import BeaconTask
+from brickrl.core.tasks.line_follow import LineFollowTask
+from brickrl.core.tasks.walker import WalkerTask
+from brickrl.sim.beacon import BeaconSim
 from brickrl.sim.brick import SimBrick
+from brickrl.sim.line_follow import LineFollowSim
 from brickrl.sim.mats import Mat
 from brickrl.sim.motors import MotorModel
 from brickrl.sim.robots import RobotSpec
 from brickrl.sim.sensors import InfraredModel
 from brickrl.sim.timing import Timing
 from brickrl.sim.track import Track
+from brickrl.sim.walker import WalkerSim
+from brickrl.sim.walker_world import WalkerBrick, WalkerSpec, WalkerWorld
 from brickrl.sim.world import World
 
 from ..taskview import TaskView
@@ -58,9 +65,6 @@ def _world_parts(sim, world_types=(World,), brick_types=(SimBrick,)):
 
 def line_follow(view):
     """Why the line-follow engines do not cover this task view, or None."""
-    from brickrl.core.tasks.line_follow import LineFollowTask
-    from brickrl.sim.line_follow import LineFollowSim
-
     sim = view.task
     why = odd_one([("task view", view, (TaskView,)), ("task", sim, (LineFollowSim,))])
     if why:
@@ -76,9 +80,6 @@ def line_follow(view):
 
 def beacon(view):
     """Why the beacon engines do not cover this task view, or None."""
-    from brickrl.core.tasks.beacon import BeaconTask
-    from brickrl.sim.beacon import BeaconSim
-
     sim = view.task
     return odd_one([("task view", view, (TaskView,)), ("task", sim, (BeaconSim,))]) or odd_one(
         _world_parts(sim) + [("infrared model", sim.world.infrared, (InfraredModel,)),
@@ -93,10 +94,6 @@ def walker(view):
 
 def walker_sim(sim):
     """Why the walker engines do not cover this simulator, or None."""
-    from brickrl.core.tasks.walker import WalkerTask
-    from brickrl.sim.walker import WalkerSim
-    from brickrl.sim.walker_world import WalkerBrick, WalkerSpec, WalkerWorld
-
     why = odd_one([("task", sim, (WalkerSim,))])
     if why:
         return why

@@ -42,6 +42,7 @@ from brickrl.sim.kinematics import along, mover, turn, wrapped
 from brickrl.sim.line_follow import looker
 from brickrl.sim.mats import inside
 from brickrl.sim.sensors import InfraredModel, light_reader
+from brickrl.sim.track import nearest
 
 from . import covers, fused_agents, inline
 from .fused_walker import walker_loop
@@ -58,14 +59,22 @@ def _ideal_world(world):
 def fused_loop(view, agent):
     """The fused loop for this task view and agent, or None when there is none: only
     for objects exactly of the types a loop covers (``covers``), and ideal worlds."""
-    task = view.task
-    if covers.line_follow(view) is None and _ideal_world(task.world) and not task.world.robot.slip \
+    return line_follow_loop(view, agent) or beacon_loop(view, agent) or walker_loop(view, agent)
+
+
+def line_follow_loop(view, agent):
+    """``fused_loop`` of the line follower (its record's finder)."""
+    if covers.line_follow(view) is None and _ideal_world(view.task.world) and not view.task.world.robot.slip \
             and covers.linear_sarsa(agent, view) is None:
         return _line_follow_sarsa
-    if covers.beacon(view) is None and _ideal_world(task.world) \
-            and covers.tabular(agent, view) is None:
+    return None
+
+
+def beacon_loop(view, agent):
+    """``fused_loop`` of the beacon search (its record's finder)."""
+    if covers.beacon(view) is None and _ideal_world(view.task.world) and covers.tabular(agent, view) is None:
         return _beacon_tabular
-    return walker_loop(view, agent)
+    return None
 
 
 def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
@@ -193,7 +202,7 @@ def _line_follow_course(view):
 
 
 _line_follow_course = inline.inlined(_line_follow_course, along=along, wrapped=wrapped, left=light_reader,
-                                     right=light_reader, look=looker, inside=inside,
+                                     right=light_reader, look=looker, nearest=nearest, inside=inside,
                                      forward_on_track=forward_on_track, on_track=on_track)
 
 _CELLS = {}

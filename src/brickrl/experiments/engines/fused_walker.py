@@ -20,14 +20,12 @@ from brickrl.sim.sensors import light_reader
 from brickrl.sim.mats import inside
 from brickrl.sim.walker_world import extension_at, mechanics, pressed, rise, walk, wrapped_degrees
 
-from . import fused_agents, inline
+from . import covers, fused_agents, inline
 
 
 def walker_loop(view, agent):
     """The fused loop for this walker task view and agent, or None when there is none
     (only for objects exactly of the types it covers, ``covers``)."""
-    from . import covers
-
     if covers.walker(view) is not None or covers.linear_sarsa(agent, view) is not None:
         return None
     task, world = view.task.task, view.task.world
