@@ -152,7 +152,7 @@ def test_the_motion_split_is_the_motion():
     """``turn`` then ``along``: a straight move is the mean travel along the heading, a
     turn ends on its circle (the chord at the mean heading)."""
     dth, chord, half = turn(10.0, 10.0, 120.0, 1.0, False)
-    assert (dth, chord, half) == (0.0, 10.0, None)
+    assert (dth, chord, half) == (0.0, 10.0, 0.0)
     assert along(0.0, 0.0, 0.0, dth, chord, half) == (10.0, 0.0, 0.0)
     dth, chord, half = turn(0.0, 60.0, 120.0, 1.0, False)  # left still: a circle of radius 60 about the left track
     x, y, th = along(0.0, 0.0, 0.0, dth, chord, half)

@@ -48,7 +48,7 @@ def mover(n_sub, slip, rand, axle_mm, turn_efficiency, radius_skid):
 
 def turn(a, b, axle_mm, turn_efficiency, radius_skid):
     """A sub-step's turn of sides travelling ``a`` and ``b`` mm: (dth, chord, half), the
-    heading's change, the centre's travel (the chord) and half the turn (None for a
+    heading's change, the centre's travel (the chord) and half the turn (0.0 for a
     straight move, whose chord is the mean travel)."""
     if radius_skid and b != a:
         loss = (1.0 - turn_efficiency) * abs(b - a) / (abs(b - a) + abs(a + b))
@@ -56,7 +56,7 @@ def turn(a, b, axle_mm, turn_efficiency, radius_skid):
     else:
         dth = (b - a) / axle_mm * turn_efficiency
     if -STRAIGHT < dth < STRAIGHT:  # abs(dth) < STRAIGHT, without the call
-        chord, half = (a + b) / 2.0, None
+        chord, half = (a + b) / 2.0, 0.0
     else:
         # The chord 2 ds / dth sin(dth / 2), with 2 ds as a + b: halving and doubling are
         # exact for any travel above 2**-1021 mm, so the same float.
@@ -66,14 +66,11 @@ def turn(a, b, axle_mm, turn_efficiency, radius_skid):
 
 
 def along(x, y, th, dth, chord, half):
-    """The pose (x, y, th) after a ``turn``: the chord at the mean heading."""
-    if half is None:
-        x += chord * cos(th)
-        y += chord * sin(th)
-    else:
-        mean = half + th
-        x += chord * cos(mean)
-        y += chord * sin(mean)
+    """The pose (x, y, th) after a ``turn``: the chord at the mean heading, ``half`` + th
+    (th itself, to the float, for a straight move)."""
+    mean = half + th
+    x += chord * cos(mean)
+    y += chord * sin(mean)
     return x, y, th + dth
 
 
