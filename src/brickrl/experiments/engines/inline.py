@@ -24,6 +24,7 @@ calling its kernels: the same floats, slower.
 
 import ast
 import builtins
+import collections
 import copy
 import inspect
 import itertools
@@ -55,8 +56,9 @@ def inlined(loop, **kernels):
     if clash:
         raise KernelError("{} uses the inliner's prefix: {}".format(loop.__name__, ", ".join(clash)))
     space, prefix = loop.__globals__, "{}{}_".format(PREFIX, next(_SERIAL))
+    local = _bound(tree)
     for name, kernel in parsed.items():
-        if kernel.factory is None and space.get(name) is not kernel.fn and name not in _bound(tree):
+        if kernel.factory is None and space.get(name) is not kernel.fn and name not in local:
             raise KernelError("{} calls {} as another function".format(loop.__name__, name))
     hoisted = {}
     body = _expand(tree.body, parsed, hoisted, prefix, depth=0)
@@ -268,24 +270,26 @@ def _into_targets(out, targets, result, named):
     pairs = list(zip(targets.elts, result.elts)) if tuples else [(targets, result)]
     if not all(isinstance(t, ast.Name) for t, _ in pairs):
         return out, targets, result
-    locals_ = [v.id for _, v in pairs if isinstance(v, ast.Name) and v.id.startswith(named)]
-    kept = []
+    seen = collections.Counter(n.id for node in out + [v for _, v in pairs] for n in ast.walk(node)
+                               if isinstance(n, ast.Name))
+    results = collections.Counter(v.id for _, v in pairs if isinstance(v, ast.Name))
+    wanted = collections.Counter(t.id for t, _ in pairs)
+    copies = {s.targets[0].id: s for s in out if isinstance(s, ast.Assign) and isinstance(s.targets[0], ast.Name)
+              and isinstance(s.value, ast.Name)}
+    into, dropped, kept = {}, set(), []
     for t, v in pairs:
-        r = v.id if isinstance(v, ast.Name) else None
-        if r is None or not r.startswith(named) or locals_.count(r) > 1 or [x.id for x, _ in pairs].count(t.id) > 1:
+        r = v.id if isinstance(v, ast.Name) and v.id.startswith(named) else None
+        copy_in = copies.get(r)
+        copy_in = copy_in if copy_in is not None and copy_in.value.id == t.id else None
+        if r is None or results[r] > 1 or wanted[t.id] > 1 or seen[t.id] != (copy_in is not None):
             kept.append((t, v))
             continue
-        copy_in = [s for s in out if isinstance(s, ast.Assign) and isinstance(s.targets[0], ast.Name)
-                   and s.targets[0].id == r and isinstance(s.value, ast.Name) and s.value.id == t.id]
-        rest = [s for s in out if s not in copy_in[:1]]
-        others = [w for w, _ in kept] + [v for _, v in kept] + [v2 for t2, v2 in pairs if t2 is not t]
-        if any(n.id == t.id for node in rest + others for n in ast.walk(node) if isinstance(n, ast.Name)):
-            kept.append((t, v))
-            continue
-        renamer = _Renamer({r: ast.Name(t.id)})
-        out = [renamer.visit(node) for node in rest]
-        pairs = [(t2, renamer.visit(v2)) for t2, v2 in pairs]
-        kept = [(t2, renamer.visit(v2)) for t2, v2 in kept]
+        into[r] = ast.Name(t.id)
+        if copy_in is not None:
+            dropped.add(id(copy_in))
+    renamer = _Renamer(into)
+    out = [renamer.visit(node) for node in out if id(node) not in dropped]
+    kept = [(t, renamer.visit(v)) for t, v in kept]
     if not kept:
         return out, None, None
     if len(kept) == 1:
