@@ -1,6 +1,7 @@
 """The inliner: a loop compiled with its kernels' bodies gives the loop's own results, and
 refuses what it cannot compile as the same code."""
 
+import importlib
 import math
 import traceback
 
@@ -146,6 +147,39 @@ def test_a_loop_without_source_runs_as_written():
     space = {"swap": swap}
     exec("def uses(a, b):\n    a, b = swap(a, b)\n    return a - b\n", space)
     assert inlined(space["uses"], swap=swap) is space["uses"]
+
+
+def test_a_compiled_loop_is_cached_and_a_damaged_entry_rebuilt(tmp_path, monkeypatch):
+    """The first compilation writes the cache; a later one reads it; an entry with any
+    byte changed is not trusted but compiled again and rewritten."""
+    monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path))
+    kernels = dict(swap=swap, clamp=clamp, norm=norm, scale=scaler)
+    assert inlined(loop, **kernels)(7, -1.5) == loop(7, -1.5)
+    (entry,) = tmp_path.glob("inlined-*.bin")
+    key = inline._key(loop, kernels)
+    assert inline._read(str(entry), key) is not None
+    data = entry.read_bytes()
+    for at in (0, 20, len(data) // 2, len(data) - 1):
+        damaged = bytearray(data)
+        damaged[at] ^= 0x40
+        entry.write_bytes(bytes(damaged))
+        assert inline._read(str(entry), key) is None
+        assert inlined(loop, **kernels)(7, -1.5) == loop(7, -1.5)
+        assert inline._read(str(entry), key) is not None
+
+
+def test_a_kernel_changed_on_disk_is_compiled_anew(tmp_path, monkeypatch):
+    monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    source = tmp_path / "inline_kernel_case.py"
+    text = "def bump(v):\n    out = v + {}\n    return out\n\n\ndef uses(v):\n    r = bump(v)\n    return r\n"
+    source.write_text(text.format(1))
+    module = importlib.import_module("inline_kernel_case")
+    assert inlined(module.uses, bump=module.bump)(1) == 2
+    source.write_text(text.format(100))
+    importlib.reload(module)
+    assert inlined(module.uses, bump=module.bump)(1) == 101
+    assert len(list((tmp_path / "cache").glob("inlined-*.bin"))) == 2
 
 
 def test_the_motion_split_is_the_motion():

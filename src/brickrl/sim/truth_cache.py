@@ -232,17 +232,22 @@ def _views(header, payload):
 
 
 def _save(path, header, payload):
+    line = json.dumps(header, separators=(",", ":")).encode() + b"\n"
+    write_whole(path, [MAGIC + b"%08x\n" % zlib.crc32(payload, zlib.crc32(line)), line, payload])
+
+
+def write_whole(path, chunks):
+    """``path`` holding the bytes ``chunks``, written whole or not at all (a temporary file
+    renamed over it); nothing when the directory cannot be written."""
     import tempfile
 
-    line = json.dumps(header, separators=(",", ":")).encode() + b"\n"
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as f:
-                f.write(MAGIC + b"%08x\n" % zlib.crc32(payload, zlib.crc32(line)))
-                f.write(line)
-                f.write(payload)
+                for chunk in chunks:
+                    f.write(chunk)
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)

@@ -26,12 +26,22 @@ import ast
 import builtins
 import collections
 import copy
+import hashlib
 import inspect
-import itertools
+import json
+import linecache
+import marshal
+import os
+import sys
 import textwrap
+import zlib
+
+from brickrl.sim import truth_cache
 
 PREFIX = "_in_"
-_SERIAL = itertools.count()  # each compilation's names apart in the loop's module
+VERSION = 1
+"""Bump when the generated code's meaning changes: cached loops of other versions miss."""
+MAGIC = b"brickrl-inline 1 "
 
 
 class KernelError(ValueError):
@@ -44,28 +54,100 @@ def inlined(loop, **kernels):
     if loop.__code__.co_freevars:
         raise KernelError("{} is not a module-level function (it reads {})".format(
             loop.__qualname__, ", ".join(loop.__code__.co_freevars)))
-    try:
-        tree = _function_def(loop)
-        parsed = {}
-        for name, fn in kernels.items():
-            parsed[name] = _Kernel(name, fn, parsed)
-    except OSError:
+    key = _key(loop, kernels)
+    if key is None:
         return loop
+    prefix = "{}{}_".format(PREFIX, key[:12])
+    path = os.path.join(truth_cache.cache_dir(), "inlined-{}.bin".format(key))
+    found = _read(path, key)
+    if found is None:
+        found = _compiled(loop, kernels, prefix)
+        _write(path, key, *found)
+    code, hoisted = found
+    space = loop.__globals__
+    space[PREFIX + "cells"] = _cells
+    for name, (kernel, what, inner) in hoisted.items():
+        space[PREFIX + "g" + name] = _value(kernels[kernel], what, inner)
+    exec(code, space)
+    made = space.pop(prefix + loop.__name__)
+    made.__name__, made.__qualname__, made.__doc__ = loop.__name__, loop.__qualname__, loop.__doc__
+    made.__wrapped__ = loop
+    return made
+
+
+def _key(loop, kernels):
+    """A digest of everything the compiled loop depends on (the Python, the inliner, the
+    loop's and kernels' names and the text of their files), or None without a source."""
+    h = hashlib.sha256("inline {} {}\n".format(VERSION, sys.version).encode())
+    files = {__file__, loop.__code__.co_filename}
+    h.update("{}:{}\n".format(loop.__module__, loop.__qualname__).encode())
+    for name, fn in sorted(kernels.items()):
+        h.update("{}={}:{}\n".format(name, fn.__module__, fn.__qualname__).encode())
+        files.add(fn.__code__.co_filename)
+    for file in sorted(files):
+        linecache.checkcache(file)  # the text on disk now, as ``inspect`` reads it
+        lines = linecache.getlines(file)
+        if not lines:
+            return None
+        h.update("{}\n{}".format(file, "".join(lines)).encode())
+    return h.hexdigest()
+
+
+def _read(path, key):
+    """(code, hoisted) from the cache file at ``path``, or None when it is missing, damaged
+    (its CRC) or of another key."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+        head, line, payload = data.split(b"\n", 2)
+        if head != MAGIC + b"%08x" % zlib.crc32(payload, zlib.crc32(line)):
+            return None
+        header = json.loads(line)
+        if header.get("key") != key:
+            return None
+        return marshal.loads(payload), {name: tuple(spec) for name, spec in header["hoisted"].items()}
+    except (OSError, ValueError, EOFError, TypeError, KeyError, AttributeError):
+        return None
+
+
+def _write(path, key, code, hoisted):
+    """The compiled loop into the cache, as Python keeps compiled modules (marshal)."""
+    payload = marshal.dumps(code)
+    line = json.dumps({"key": key, "hoisted": hoisted}, separators=(",", ":")).encode()
+    truth_cache.write_whole(path, [MAGIC + b"%08x" % zlib.crc32(payload, zlib.crc32(line)), b"\n", line, b"\n",
+                                   payload])
+
+
+def _value(fn, what, inner):
+    """A hoisted name's value: kernel ``fn``'s global ``what``, or (``what`` None) its code,
+    the nested function's ``inner`` for a factory."""
+    if what is None:
+        return fn.__code__ if inner is None else next(
+            c for c in fn.__code__.co_consts if inspect.iscode(c) and c.co_name == inner)
+    return fn.__globals__[what] if what in fn.__globals__ else getattr(builtins, what)
+
+
+def _compiled(loop, kernels, prefix):
+    """(code, hoisted): the module defining ``prefix + loop``'s name, the loop with its
+    kernels inlined, and {local: (kernel, global or None for its code, nested name)} of
+    the names it takes from the module (``_value``)."""
+    tree = _function_def(loop)
+    parsed = {}
+    for name, fn in kernels.items():
+        parsed[name] = _Kernel(name, fn, parsed)
     names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
     clash = sorted(n for n in names if n.startswith(PREFIX))
     if clash:
         raise KernelError("{} uses the inliner's prefix: {}".format(loop.__name__, ", ".join(clash)))
-    space, prefix = loop.__globals__, "{}{}_".format(PREFIX, next(_SERIAL))
     local = _bound(tree)
     for name, kernel in parsed.items():
-        if kernel.factory is None and space.get(name) is not kernel.fn and name not in local:
+        if kernel.factory is None and loop.__globals__.get(name) is not kernel.fn and name not in local:
             raise KernelError("{} calls {} as another function".format(loop.__name__, name))
     hoisted = {}
     body = _expand(tree.body, parsed, hoisted, prefix, depth=0)
     # The kernels' globals and codes as the loop's locals, bound once per call: a local
     # is the cheapest name to read.
     prologue = ["{} = {}g{}".format(name, PREFIX, name) for name in sorted(hoisted)]
-    space.update(("{}g{}".format(PREFIX, name), value) for name, value in hoisted.items())
     docstring = tree.body[:1] if tree.body and _is_docstring(tree.body[0]) else []
     tree.body = docstring + [_located(ast.parse(line).body[0], tree.body[0]) for line in prologue] \
         + body[len(docstring):]
@@ -74,12 +156,7 @@ def inlined(loop, **kernels):
     module = ast.Module(body=[tree], type_ignores=[])
     ast.increment_lineno(module, loop.__code__.co_firstlineno - 1)
     ast.fix_missing_locations(module)
-    space[PREFIX + "cells"] = _cells
-    exec(compile(module, loop.__code__.co_filename, "exec"), space)
-    made = space.pop(tree.name)
-    made.__name__, made.__qualname__, made.__doc__ = loop.__name__, loop.__qualname__, loop.__doc__
-    made.__wrapped__ = loop
-    return made
+    return compile(module, loop.__code__.co_filename, "exec"), hoisted
 
 
 def _cells(instance, code):
@@ -114,11 +191,11 @@ class _Kernel:
         inner = {node.name: node for node in outer.body if isinstance(node, ast.FunctionDef)}
         if isinstance(last, ast.Return) and isinstance(last.value, ast.Name) and last.value.id in inner:
             self.factory, node = fn, inner[last.value.id]
-            self.code = next(c for c in fn.__code__.co_consts
-                             if inspect.iscode(c) and c.co_name == node.name)
-            self.free = self.code.co_freevars
+            self.inner = node.name
         else:
-            self.factory, node, self.code, self.free = None, outer, fn.__code__, ()
+            self.factory, node, self.inner = None, outer, None
+        self.code = _value(fn, None, self.inner)
+        self.free = self.code.co_freevars if self.factory is not None else ()
         self._check(node)
         body = node.body[1:] if _is_docstring(node.body[0]) else node.body
         self.params = [a.arg for a in node.args.args]
@@ -222,7 +299,7 @@ def _unpacks(statement, kernels, space, prefix):
     for name in sorted(bound & set(kernels)):
         kernel = kernels[name]
         named = "{}{}_".format(prefix, name)
-        space[named + "code"] = kernel.code
+        space[named + "code"] = (name, None, kernel.inner)
         targets = ", ".join(named + f for f in kernel.free) + ("," if len(kernel.free) == 1 else "")
         text = "{}{}cells({}, {}code)".format(targets + " = " if kernel.free else "", PREFIX, name, named)
         out.append(_located(ast.parse(text).body[0], statement))
@@ -242,10 +319,9 @@ def _inline(statement, found, kernels, space, prefix, depth):
     named = "{}{}_".format(prefix, kernel.name)
     out, body, result = kernel.rename(named, args)
     for name in kernel.globals:
-        value = kernel.fn.__globals__.get(name, getattr(builtins, name, None))
-        if value is None and name not in kernel.fn.__globals__:
+        if name not in kernel.fn.__globals__ and not hasattr(builtins, name):
             raise KernelError("kernel {} uses {}, which is not defined".format(kernel.name, name))
-        space[named + name] = value
+        space[named + name] = (kernel.name, name, None)
     every = kernel.every
     nested = {named + n: every[n] for n in kernel.globals
               if n in every and every[n].factory is None and kernel.fn.__globals__.get(n) is every[n].fn}
