@@ -36,6 +36,12 @@ def norm(a, b):
     return math.sqrt(s)
 
 
+def lift(a, b):
+    a += 1.0
+    c = a + b
+    return a, c
+
+
 def loop(n, gain):
     scale = scaler(gain, 0.25)
     a, b, total = 1.0, -2.0, 0.0
@@ -45,11 +51,13 @@ def loop(n, gain):
         w = scale(b, 0.5)
         r = norm(v, w)
         total += r + clamp(w - v)  # a call inside an expression stays a call
+        total, u = lift(total, total)  # the copy in of ``a`` is not the only read of total
+        total += u * 1e-3
     return a, b, total
 
 
 def test_the_inlined_loop_gives_the_loop_s_floats():
-    fast = inlined(loop, swap=swap, clamp=clamp, norm=norm, scale=scaler)
+    fast = inlined(loop, swap=swap, clamp=clamp, norm=norm, scale=scaler, lift=lift)
     assert fast is not loop and fast.__wrapped__ is loop
     for n, gain in ((0, 1.0), (1, 3.0), (7, -1.5), (40, 0.1)):
         assert fast(n, gain) == loop(n, gain)
@@ -153,7 +161,7 @@ def test_a_compiled_loop_is_cached_and_a_damaged_entry_rebuilt(tmp_path, monkeyp
     """The first compilation writes the cache; a later one reads it; an entry with any
     byte changed is not trusted but compiled again and rewritten."""
     monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path))
-    kernels = dict(swap=swap, clamp=clamp, norm=norm, scale=scaler)
+    kernels = dict(swap=swap, clamp=clamp, norm=norm, scale=scaler, lift=lift)
     assert inlined(loop, **kernels)(7, -1.5) == loop(7, -1.5)
     (entry,) = tmp_path.glob("inlined-*.bin")
     key = inline._key(loop, kernels)
