@@ -5,19 +5,22 @@ core task, ``SimBrick``, ``World``), and every layer checks its arguments; on th
 PC's simulator those checks and calls cost about as much as the physics and the
 learning together. Here a fused loop is a course (the task's steps, a generator: sent
 an action, it yields the observation, the reward and whether the episode ended) and an
-agent's loop over it (``fused_agents``). Both are compositions of the layers' own
+agent's loop over it (``fused_agents``). Both are written as calls of the layers' own
 functions, in the same order and with the same draws from the same generators: the
-motion (``sim.kinematics.mover``, ``wrapped``), the light and IR
+motion (``sim.kinematics.turn``, ``along``, ``mover``, ``wrapped``), the light and IR
 readings (``sim.sensors.light_reader``, ``InfraredModel.reader``), the calibration
 (``Calibration.scale``, tabulated over the 101 readings), the truth and the lap
-(``sim.line_follow.looker``), the mat's edges (``Mat.contains``). What a layer recomputes
-every step from constants (a command's wheel speeds and travels, the IR model's
-settings) a course takes once per episode.
+(``sim.line_follow.looker``, ``sim.track.nearest``), the mat's edges (``mats.inside``),
+the built-in rewards; and compiled with those functions' bodies in place of the calls
+(``inline``). What a layer recomputes every step from constants (a command's wheel
+speeds, travels and turn without slip, the IR model's settings) a course takes once per
+episode.
 
-The arguments are checked once, at the episode boundary, by choosing the loop
-(``fused_loop``): only objects exactly of the types a loop covers (``covers``), in an
-ideal world; anything else (a subclass, motor ramps, I/O time, height terms, other
-agents or policies, a real robot, recording a trace) is played by ``core.run_episode``.
+The arguments are checked once, at the episode boundary, by choosing the loop (each
+task's finder, ``line_follow_loop``, ``beacon_loop``; ``fused_loop`` tries them all):
+only objects exactly of the types a loop covers (``covers``), in an ideal world;
+anything else (a subclass, motor ramps, I/O time, height terms, other agents or
+policies, a real robot, recording a trace) is played by ``core.run_episode``.
 
 Covered: the simulated line follower with ``LinearSarsa`` (TD(0) or traces, raw or
 tile-coded readings), the simulated beacon search with ``QLearning`` or ``SOQ``, the
@@ -139,12 +142,10 @@ def _line_follow_course(view):
     task, world, look = sim.task, sim.world, looker(sim.track)
     r, period = world.robot, task.period_ms
     targets, sub = _moves(r.motors, tuple(task.commands), period, 1, world.mm_per_deg)
-    # No slip: each command's turn is the same every step.
-    turns = [turn(sl, sr, r.axle_mm, r.turn_efficiency, world.radius_skid) for _, _, sl, sr in sub]
-    left = light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm, *world.light_spots["left"],
-                        world.light_noise)
-    right = light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm, *world.light_spots["right"],
-                         world.light_noise)
+    moves = [(dl, dr) + turn(sl, sr, r.axle_mm, r.turn_efficiency, world.radius_skid)  # no slip: the same
+             for dl, dr, sl, sr in sub]                                                   # turn every step
+    left, right = (light_reader(world.light_rows, world.n_rows, world.n_cols, world.px_per_mm,
+                                *world.light_spots[role], world.light_noise) for role in ("left", "right"))
     scaled = [task.calibration.scale(v) for v in range(101)]  # a reading is a whole 0..100
     (f1, l1), (f2, l2) = r.light_sensors["left"], r.light_sensors["right"]
     tf, tl = (f1 + f2) / 2.0, (l1 + l2) / 2.0  # the truth point between the sensors
@@ -152,18 +153,16 @@ def _line_follow_course(view):
     reward_fn = task.reward
     paid = 1 if reward_fn is forward_on_track else (2 if reward_fn is on_track else 0)  # 0: a user's
     x, y, th, c, s, time_ms = world.x, world.y, world.theta, world.cos_theta, world.sin_theta, world.time_ms
-    a0, a1 = world.angles
+    (a0, a1), prev = world.angles, task.obs
     progress, best, lap, on_count = sim.progress, sim.best_progress, sim.lap, sim.on_track_decisions
     at_s, (at_x, at_y), on_line = sim.truth_s, sim.truth_at, sim.on_track
-    prev = task.obs
-    steps, action = 0, (yield prev)
+    last, action = None, (yield prev)
     try:
         while True:
             last = action
-            dl, dr, _, _ = sub[action]
+            dl, dr, dth, chord, half = moves[action]
             a0 += dl
             a1 += dr
-            dth, chord, half = turns[action]
             x, y, th = along(x, y, th, dth, chord, half)
             th = wrapped(th)
             c, s = cos(th), sin(th)
@@ -171,26 +170,23 @@ def _line_follow_course(view):
             seen_left = left(x, y, c, s, None, wrand())
             seen_right = right(x, y, c, s, None, wrand())
             readings = [scaled[seen_left], scaled[seen_right]]
-            sensed = readings[0] + readings[1] < ON_TRACK_THRESHOLD
-            on_count += sensed  # LineFollowSim.step's count
+            on_count += readings[0] + readings[1] < ON_TRACK_THRESHOLD  # LineFollowSim.step's count
             if paid == 1:
                 reward = forward_on_track(prev, action, readings)
             elif paid == 2:
                 reward = on_track(prev, action, readings)
             else:
-                reward = reward_fn(prev, action, readings)
-                checks.number("reward", reward)
+                reward = checks.number("reward", reward_fn(prev, action, readings))
             prev = readings
             tx, ty = x + c * tf - s * tl, y + s * tf + c * tl
             on_line, located, arc_s, progress, now_lap = look(tx, ty, at_s, at_x, at_y, progress)
             if located:
                 at_s, at_x, at_y, lap = arc_s, tx, ty, now_lap
                 best = progress if progress > best else best
-            steps += 1
             on_mat = inside(x, y, 0.0, width, 0.0, height)
             action = yield readings, reward, not on_mat or lap
     finally:
-        if steps:  # leave the world, task and truth as the layered loop would
+        if last is not None:  # leave the world, task and truth as the layered loop would
             world.x, world.y, world.theta, world.cos_theta, world.sin_theta = x, y, th, c, s
             world.angles[0], world.angles[1] = a0, a1
             world.time_ms, world.powers = time_ms, (float(task.commands[last][0]), float(task.commands[last][1]))

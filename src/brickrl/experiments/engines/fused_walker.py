@@ -3,7 +3,8 @@ with linear Sarsa, the glue left out (see ``fused.py`` for the idea and its guar
 
 A course does what ``TaskView``, ``WalkerTask.step``, ``WalkerBrick`` and
 ``WalkerWorld.advance`` do, by their functions (``walker_world.walk``, ``rise``,
-``sensors.light_reader``): the same draws from the world's generator (two motor
+``pressed``, ``sensors.light_reader``, ``core.tasks.walker.observation``, ``mats.inside``,
+compiled inline: ``inline``): the same draws from the world's generator (two motor
 jitters and one light noise per decision), the same world and task; the agent is
 ``fused_agents.linear_sarsa3``. Covered: both observations (3 step-count features, or 9
 with ``encoders``), TD(0) or traces, any step size, ``EpsilonGreedy`` or ``Greedy``, the
@@ -15,7 +16,7 @@ Anything else (I/O time, the heuristic, recorded episodes) is played by
 import math
 
 from brickrl.core import checks
-from brickrl.core.tasks.walker import crank_angle, observation
+from brickrl.core.tasks.walker import FULL, MOTORS_ON, BrightnessChange, crank_angle, observation
 from brickrl.sim.sensors import light_reader
 from brickrl.sim.mats import inside
 from brickrl.sim.walker_world import extension_at, mechanics, pressed, rise, walk, wrapped_degrees
@@ -52,8 +53,6 @@ def _walker_sarsa(view, agent, obs, max_steps, greedy_mode):
 def _walker_course(view):
     """The walker's steps (drive, wait the period, count, touch, read, observe; then
     ``WalkerSim.episode_over``) as a course of feature lists."""
-    from brickrl.core.tasks.walker import FULL, MOTORS_ON, BrightnessChange
-
     sim = view.task
     task, world = sim.task, sim.world
     legs, mat, period = world.legs, world.mat, task.period_ms
@@ -65,8 +64,7 @@ def _walker_course(view):
     light = world.front_light()
     read = light_reader(light.rows, len(light.rows), len(light.rows[0]), light.px, light.forward_px, light.left_px,
                         light.noise)
-    c, s = world.heading()
-    pf, pl = world.robot.light_sensors["front"]
+    (c, s), (pf, pl) = world.heading(), world.robot.light_sensors["front"]
     cpf, spl, spf, cpl = c * pf, s * pl, s * pf, c * pl  # World.point's terms
     width, height_mm = mat.width, mat.height  # Mat.contains's bounds
     crank_mm, contact, height_gain = legs.crank_mm, legs.contact_deg, light.height_gain
@@ -89,17 +87,11 @@ def _walker_course(view):
             c0 = _counted(c0, on0, k0, contact)
             c1 = _counted(c1, on1, k1, contact)
             dim = max(0.0, 1.0 - height_gain * height) if height_gain else None
-            u = wrand()
-            value = read(x, y, c, s, dim, u)
+            value = read(x, y, c, s, dim, wrand())
             reward = checks.number("reward", reward_fn(bright, value)) if dead_band is None \
                 else (1.0 if value - bright > dead_band else (-1.0 if value - bright < -dead_band else 0.0))
             bright = value
-            if encoders:
-                z0 = crank_angle(int(round(a0)), zero0, gear)
-                z1 = crank_angle(int(round(a1)), zero1, gear)
-                feats = observation((c0, c1), max_count, (z0, z1))
-            else:
-                feats = observation((c0, c1), max_count, None)
+            feats = _features(c0, c1, a0, a1, encoders, max_count, zero0, zero1, gear)
             steps += 1
             on_mat = inside(x, y, 0.0, width, 0.0, height_mm)
             if on_mat:
@@ -119,9 +111,22 @@ def _walker_course(view):
 def _counted(count, on, crank, contact):
     """A side's step count after a decision (``WalkerTask.step``): one more when its motor
     ran, 0 when its contact sensor is pressed (``WalkerWorld.touch``)."""
-    return 0 if pressed(crank, contact) else count + 1 if on else count
+    touching = pressed(crank, contact)
+    return 0 if touching else count + 1 if on else count
 
 
-_walker_course = inline.inlined(_walker_course, walk=walk, rise=rise, extension_at=extension_at, _counted=_counted,
-                                pressed=pressed, wrapped_degrees=wrapped_degrees, read=light_reader, crank_angle=crank_angle,
-                                observation=observation, inside=inside)
+def _features(c0, c1, a0, a1, encoders, max_count, zero0, zero1, gear):
+    """``WalkerTask.observe`` of the counts and, with ``encoders``, the motors' readings
+    (whole degrees)."""
+    angles = None
+    if encoders:
+        z0 = crank_angle(int(round(a0)), zero0, gear)
+        z1 = crank_angle(int(round(a1)), zero1, gear)
+        angles = z0, z1
+    obs = observation((c0, c1), max_count, angles)
+    return obs
+
+
+_walker_course = inline.inlined(_walker_course, walk=walk, wrapped_degrees=wrapped_degrees, rise=rise,
+                                extension_at=extension_at, _counted=_counted, pressed=pressed, read=light_reader,
+                                _features=_features, crank_angle=crank_angle, observation=observation, inside=inside)
