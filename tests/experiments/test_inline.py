@@ -11,160 +11,86 @@ from brickrl.experiments.engines import fused, fused_agents, fused_walker, inlin
 from brickrl.experiments.engines.inline import KernelError, inlined
 from brickrl.sim.kinematics import along, turn
 
-
-def scaler(gain, offset):
-    def scale(v, dim):
-        v = v * gain + offset
-        if dim is not None:
-            v *= dim
-        return v
-
-    return scale
-
-
-def swap(a, b):
-    return b, a
-
-
-def clamp(v, low=0.0):
-    out = v if v > low else low
-    return out
-
-
-def norm(a, b):
-    s = clamp(a * a + b * b)  # a kernel calling a kernel
-    return math.sqrt(s)
-
-
-def lift(a, b):
-    a += 1.0
-    c = a + b
-    return a, c
-
-
-def loop(n, gain):
-    scale = scaler(gain, 0.25)
-    a, b, total = 1.0, -2.0, 0.0
-    for i in range(n):
-        a, b = swap(a, b)  # the result reads the names it assigns
-        v = scale(a, None)
-        w = scale(b, 0.5)
-        r = norm(v, w)
-        total += r + clamp(w - v)  # a call inside an expression stays a call
-        total, u = lift(total, total)  # the copy in of ``a`` is not the only read of total
-        total += u * 1e-3
-    return a, b, total
+from . import inline_cases as cases
 
 
 def test_the_inlined_loop_gives_the_loop_s_floats():
-    fast = inlined(loop, swap=swap, clamp=clamp, norm=norm, scale=scaler, lift=lift)
-    assert fast is not loop and fast.__wrapped__ is loop
+    """Factories, nested, recursive and defaulted kernels, results that read the names
+    they assign, a global returned, statements like a copy in, names that could meet."""
+    fast = inlined(cases.loop, **cases.KERNELS)
+    assert fast is not cases.loop and fast.__wrapped__ is cases.loop
+    assert fast.__code__.co_name.startswith(inline.PREFIX)
     for n, gain in ((0, 1.0), (1, 3.0), (7, -1.5), (40, 0.1)):
-        assert fast(n, gain) == loop(n, gain)
-
-
-def other(gain, offset):
-    def scale(v, dim):
-        return v
-
-    return scale
-
-
-def uses_other(gain):
-    scale = other(gain, 0.0)
-    v = scale(1.0, None)
-    return v
+        assert fast(n, gain) == cases.loop(n, gain)
 
 
 def test_a_kernel_instance_of_other_code_is_refused_when_bound():
-    fast = inlined(uses_other, scale=scaler)
+    fast = inlined(cases.uses_other, scale=cases.scaler)
     with pytest.raises(KernelError, match="not the kernel the loop was compiled with"):
         fast(2.0)
 
 
-def early(v):
-    if v > 0:
-        return v
-    return -v
-
-
-def starred(*v):
-    return v
-
-
-def defines(v):
-    def inner():
-        return v
-
-    return inner() + 1
-
-
-def uses_each(v):
-    r = early(v)
-    r = starred(r)
-    r = defines(r)
-    return r
+def test_a_kernel_instance_the_loop_does_not_bind_is_refused():
+    with pytest.raises(KernelError, match="without binding it"):
+        inlined(cases.given_instance, scale=cases.scaler)
 
 
 @pytest.mark.parametrize("kernel, message", [
-    (early, "returns before its last statement"),
-    (starred, "only plain parameters"),
-    (defines, "defines a function"),
+    (cases.early, "returns before its last statement"),
+    (cases.starred, "only plain parameters"),
+    (cases.defines, "defines a function"),
+    (cases.tries, "uses try"),
+    (cases.deletes, "uses delete"),
 ])
 def test_kernels_it_cannot_compile_as_the_same_code_are_refused(kernel, message):
     with pytest.raises(KernelError, match=message):
-        inlined(uses_each, **{kernel.__name__: kernel})
+        inlined(cases.uses_each, **{kernel.__name__: kernel})
 
 
-def test_a_loop_with_a_closure_is_refused():
+def test_loops_it_cannot_compile_as_the_same_code_are_refused():
     gain = 2.0
 
-    def uses(v):
-        r = swap(v, gain)
+    def closure(v):
+        r = cases.swap(v, gain)
         return r
 
     with pytest.raises(KernelError, match="module-level"):
-        inlined(uses, swap=swap)
-
-
-def uses_prefix(v):
-    _in_x = swap(v, v)
-    return _in_x
-
-
-def test_a_loop_using_the_inliner_s_prefix_is_refused():
+        inlined(closure, swap=cases.swap)
+    with pytest.raises(KernelError, match="rebinds a name"):
+        inlined(cases.rebinds, clamp=cases.clamp)
     with pytest.raises(KernelError, match="prefix"):
-        inlined(uses_prefix, swap=swap)
-
-
-def uses_norm(v):
-    r = norm(v, 0.0)
-    return r
+        inlined(cases.uses_prefix, swap=cases.swap)
 
 
 def test_an_error_inside_a_kernel_points_at_its_call_in_the_loop():
-    fast = inlined(uses_norm, norm=norm, clamp=clamp)
+    fast = inlined(cases.uses_norm, norm=cases.norm, clamp=cases.clamp)
     with pytest.raises(TypeError) as caught:
         fast("text")
     frame = traceback.extract_tb(caught.tb)[-1]
-    assert frame.filename == __file__
+    assert frame.filename == cases.__file__
     assert frame.line == "r = norm(v, 0.0)"
 
 
-def test_a_loop_without_source_runs_as_written():
-    space = {"swap": swap}
+def test_a_loop_without_source_or_whose_source_changed_runs_as_written(tmp_path, monkeypatch):
+    space = {"swap": cases.swap}
     exec("def uses(a, b):\n    a, b = swap(a, b)\n    return a - b\n", space)
-    assert inlined(space["uses"], swap=swap) is space["uses"]
+    assert inlined(space["uses"], swap=cases.swap) is space["uses"]
+    monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    source = tmp_path / "inline_stale_case.py"
+    source.write_text("def bump(v):\n    out = v + 1\n    return out\n\n\ndef uses(v):\n    r = bump(v)\n    return r\n")
+    module = importlib.import_module("inline_stale_case")
+    source.write_text(source.read_text().replace("v + 1", "v + 100"))  # edited after the import
+    assert inlined(module.uses, bump=module.bump) is module.uses
 
 
 def test_a_compiled_loop_is_cached_and_a_damaged_entry_rebuilt(tmp_path, monkeypatch):
     """The first compilation writes the cache; a later one reads it; an entry with any
     byte changed is not trusted but compiled again and rewritten."""
     monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path))
-    kernels = dict(swap=swap, clamp=clamp, norm=norm, scale=scaler, lift=lift)
-    assert inlined(loop, **kernels)(7, -1.5) == loop(7, -1.5)
+    assert inlined(cases.loop, **cases.KERNELS)(7, -1.5) == cases.loop(7, -1.5)
     (entry,) = tmp_path.glob("inlined-*.bin")
-    key = inline._key(loop, kernels)
+    key = inline._key(cases.loop, cases.KERNELS)
     assert inline._read(str(entry), key) is not None
     data = entry.read_bytes()
     for at in (0, 20, len(data) // 2, len(data) - 1):
@@ -172,7 +98,7 @@ def test_a_compiled_loop_is_cached_and_a_damaged_entry_rebuilt(tmp_path, monkeyp
         damaged[at] ^= 0x40
         entry.write_bytes(bytes(damaged))
         assert inline._read(str(entry), key) is None
-        assert inlined(loop, **kernels)(7, -1.5) == loop(7, -1.5)
+        assert inlined(cases.loop, **cases.KERNELS)(7, -1.5) == cases.loop(7, -1.5)
         assert inline._read(str(entry), key) is not None
 
 

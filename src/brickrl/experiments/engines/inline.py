@@ -1,32 +1,39 @@
 """Kernel calls written into a fused loop's source: the layers' one copy of the arithmetic,
 at the speed of the formulas written out.
 
-A fused loop is written as a plain Python function calling the layers' kernels
-(``kinematics.mover``'s ``move``, ``sensors.light_reader``'s ``read``, ``core.agent.td_target``,
-...). Each Python call costs a loop of a dozen calls per step one to two percent of its
-time. ``inlined(loop, kernels)`` compiles the same loop once with every call that is a
-whole statement (``targets = kernel(args)`` or ``kernel(args)``) replaced by the kernel's
-own body, read from its source: the arguments assigned to its parameters, its names
-renamed apart (``_in_<kernel>_<name>``), its final ``return`` assigned to the targets.
+A fused loop is written as a plain module-level Python function calling the layers'
+kernels (``kinematics.along``, ``sensors.light_reader``'s ``read``,
+``core.agent.td_target``, ...). Each Python call costs a loop of a dozen calls per step
+one to two percent of its time. ``inlined(loop, **kernels)`` compiles the same loop with
+every call that is a whole statement (``targets = kernel(args)`` or ``kernel(args)``)
+replaced by the kernel's own body, read from its source: its names renamed apart
+(``_in_<digest>_<length><kernel>_<name>``), the arguments assigned to its parameters (a
+parameter the body never assigns, given a name, reads that name), its final ``return``
+assigned to the targets, or its result computed straight into a target name that
+nothing else in the body reads. A kernel's globals and codes become the loop's locals.
 
 A kernel is a function, or a factory whose last statement returns the function it
-defines (then the loop binds the instance, say ``move = mover(...)``, and right after
-that statement the generated code takes the instance's closure constants, checking that
-it is the kernel's code). A kernel's globals are read when the loop is compiled; a
-kernel called by a kernel, both named, is inlined too. A kernel may not ``return``
-before its last statement, take ``*args`` or defaults other than constants, nor define
-functions.
+defines (then the loop binds the instance by an assignment, say ``look =
+looker(track)``, and right after it the compiled loop takes the instance's closure
+constants, checking that it is the kernel's code). A kernel called by a kernel, both
+named, is inlined too, but never into itself. A kernel may not ``return`` before its
+last statement, take ``*args`` or defaults other than constants, define functions,
+nor use ``try``, ``del``, ``import``, ``global``, ``nonlocal``, ``yield``; a loop may not
+rebind its names from a nested scope (``nonlocal``, ``:=``). A kernel that raises leaves
+the targets it computes into as far as it got (a fused loop's exception ends its episode
+anyway). Anything else is refused (``KernelError``) when the loop is compiled.
 
 So the layered code and the fused loops run the same source: a change (or a planted
-mutant) in a kernel reaches both. Where no source can be read, the loop runs as written,
-calling its kernels: the same floats, slower.
+mutant) in a kernel reaches both. Where no source can be read, or the source on disk is
+no longer the running code (the file changed since it was imported), the loop runs as
+written, calling its kernels: the same floats, slower.
 
-Compiling (``inline_ast``) takes about 0.3 s for the six loops, more than a short run's
-learning, so each compiled loop is kept as Python keeps compiled modules (``marshal``)
-in the user's cache directory (``sim.truth_cache.cache_dir``), under a digest of
-everything it depends on: the Python, the inliner and the text of every file the loop
-and its kernels come from. An entry whose CRC-32 or digest does not match is compiled
-again and rewritten; one that cannot be written is skipped.
+Compiling (``inline_ast``) takes longer than a short run's learning, so each compiled
+loop is kept as Python keeps compiled modules (``marshal``) in the user's cache
+directory (``sim.truth_cache.cache_dir``), under a digest of everything it depends on:
+the Python, the inliner's source, the loop's and kernels' running code (``fingerprint``)
+and which kernels each calls by name. An entry whose CRC-32 or digest does not match is
+compiled again and rewritten; one that cannot be written is skipped.
 """
 
 import builtins
@@ -85,20 +92,36 @@ def inlined(loop, **kernels):
 
 
 def _key(loop, kernels):
-    """A digest of everything the compiled loop depends on (the Python, the inliner, the
-    loop's and kernels' names and the text of their files), or None without a source."""
-    h = hashlib.sha256("inline {} {}\n".format(VERSION, sys.version).encode())
-    files = {__file__, _COMPILER, loop.__code__.co_filename}
-    h.update("{}:{}\n".format(loop.__module__, loop.__qualname__).encode())
-    for name, fn in sorted(kernels.items()):
-        h.update("{}={}:{}\n".format(name, fn.__module__, fn.__qualname__).encode())
-        files.add(fn.__code__.co_filename)
-    for file in sorted(files):
-        linecache.checkcache(file)  # the text on disk now, as ``inspect`` reads it
-        lines = linecache.getlines(file)
-        if not lines:
+    """A digest of everything the compiled loop depends on: the Python, the inliner's
+    source, the loop's and kernels' running code (``fingerprint``) and which kernels
+    each calls by name; None when a source cannot be read (then nothing is compiled)."""
+    h = hashlib.sha256("inline {} {} {}\n".format(VERSION, sys.version, sys.flags.optimize).encode())
+    for file in (__file__, _COMPILER):
+        linecache.checkcache(file)
+        h.update("".join(linecache.getlines(file)).encode())
+    for name, fn in [("", loop)] + sorted(kernels.items()):
+        if not linecache.getlines(fn.__code__.co_filename):
             return None
-        h.update("{}\n{}".format(file, "".join(lines)).encode())
+        calls = [other for other, kernel in sorted(kernels.items()) if fn.__globals__.get(other) is kernel]
+        h.update("{}={}:{} calls {}\n".format(name, fn.__module__, fn.__qualname__, calls).encode())
+        h.update(fingerprint(fn.__code__).encode())
+    return h.hexdigest()
+
+
+def fingerprint(code):
+    """A digest of a code object as compiled (its bytecode, names, constants, nested code
+    and lines), the same in every process that runs the same code."""
+    h = hashlib.sha256()
+    h.update(code.co_code)
+    h.update(repr((code.co_names, code.co_varnames, code.co_freevars, code.co_cellvars, code.co_argcount,
+                   code.co_kwonlyargcount, code.co_firstlineno, code.co_filename)).encode())
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            h.update(fingerprint(const).encode())
+        elif isinstance(const, frozenset):  # its order follows the hash seed
+            h.update(repr(sorted(map(repr, const))).encode())
+        else:
+            h.update(repr(const).encode())
     return h.hexdigest()
 
 

@@ -5,10 +5,16 @@ import ast
 import builtins
 import collections
 import copy
+import dis
 import inspect
 import textwrap
 
 from .inline import PREFIX, KernelError, value_of
+
+_REFUSED = (ast.Global, ast.Nonlocal, ast.Yield, ast.YieldFrom, ast.Await, ast.Delete, ast.Import, ast.ImportFrom,
+            ast.Try, getattr(ast, "TryStar", ast.Try), ast.Match)
+"""What a kernel may not use: statements binding or unbinding names other than by
+assignment, or suspending it."""
 
 
 def compiled(loop, kernels, prefix):
@@ -19,6 +25,9 @@ def compiled(loop, kernels, prefix):
     parsed = {}
     for name, fn in kernels.items():
         parsed[name] = _Kernel(name, fn, parsed)
+    rebinds = [node for node in ast.walk(tree) if isinstance(node, (ast.Nonlocal, ast.NamedExpr))]
+    if rebinds:  # a name a kernel's body reads could change under it, which a call's argument cannot
+        raise KernelError("{} rebinds a name from a nested scope (line {})".format(loop.__name__, rebinds[0].lineno))
     names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
     clash = sorted(n for n in names if n.startswith(PREFIX))
     if clash:
@@ -27,11 +36,14 @@ def compiled(loop, kernels, prefix):
     for name, kernel in parsed.items():
         if kernel.factory is None and loop.__globals__.get(name) is not kernel.fn and name not in local:
             raise KernelError("{} calls {} as another function".format(loop.__name__, name))
-    hoisted = {}
-    body = _expand(tree.body, parsed, hoisted, prefix, depth=0)
+    job = _Job(prefix)
+    body = _expand(tree.body, parsed, job)
+    unbound = sorted(job.inlined - job.bound)
+    if unbound:
+        raise KernelError("{} calls {} without binding it by an assignment".format(loop.__name__, ", ".join(unbound)))
     # The kernels' globals and codes as the loop's locals, bound once per call: a local
     # is the cheapest name to read.
-    prologue = ["{} = {}g{}".format(name, PREFIX, name) for name in sorted(hoisted)]
+    prologue = ["{} = {}g{}".format(name, PREFIX, name) for name in sorted(job.hoisted)]
     docstring = tree.body[:1] if tree.body and _is_docstring(tree.body[0]) else []
     tree.body = docstring + [_located(ast.parse(line).body[0], tree.body[0]) for line in prologue] \
         + body[len(docstring):]
@@ -40,16 +52,31 @@ def compiled(loop, kernels, prefix):
     module = ast.Module(body=[tree], type_ignores=[])
     ast.increment_lineno(module, loop.__code__.co_firstlineno - 1)
     ast.fix_missing_locations(module)
-    return compile(module, loop.__code__.co_filename, "exec"), hoisted
+    return compile(module, loop.__code__.co_filename, "exec"), job.hoisted
 
 
 def _function_def(fn):
-    """``fn``'s ``def`` as parsed from its source, its first line at 1."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
-    node = tree.body[0]
+    """``fn``'s ``def`` as parsed from its source, its first line at 1; OSError when that
+    source is not the code running (the file changed since it was imported)."""
+    source = textwrap.dedent(inspect.getsource(fn))
+    node = ast.parse(source).body[0]
     if not isinstance(node, ast.FunctionDef):
         raise KernelError("{} is not a plain def".format(fn.__qualname__))
+    space = {}
+    exec(compile("\n" * (fn.__code__.co_firstlineno - 1) + source, fn.__code__.co_filename, "exec"), space)
+    if _instructions(space[node.name].__code__) != _instructions(fn.__code__):
+        raise OSError("the source of {} is not its code".format(fn.__qualname__))
     return node
+
+
+def _instructions(code):
+    """``code``'s instructions and those of the code it nests, without what a def compiled
+    alone may lay out apart from the same def in its module: jump targets, and whether a
+    method is loaded as an attribute (CPython 3.11 does both by context)."""
+    out = [("LOAD_ATTR" if i.opname == "LOAD_METHOD" else i.opname,
+            None if i.opcode in dis.hasjrel or i.opcode in dis.hasjabs or inspect.iscode(i.argval) else repr(i.argval))
+           for i in dis.get_instructions(code)]
+    return out + [_instructions(c) for c in code.co_consts if inspect.iscode(c)]
 
 
 def _bound(tree):
@@ -77,9 +104,10 @@ class _Kernel:
         body = node.body[1:] if _is_docstring(node.body[0]) else node.body
         self.params = [a.arg for a in node.args.args]
         self.defaults = node.args.defaults
-        self.body, self.result = (body[:-1], body[-1].value) if isinstance(body[-1], ast.Return) else (body, None)
-        local = set(self.params) | _bound(node)
-        self.globals = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name)} - local - set(self.free))
+        self.body, self.result = (body[:-1], body[-1].value) if body and isinstance(body[-1], ast.Return) \
+            else (body, None)
+        self.locals = set(self.params) | _bound(node)
+        self.globals = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name)} - self.locals - set(self.free))
 
     def _check(self, node):
         a = node.args
@@ -90,7 +118,7 @@ class _Kernel:
         for inner in ast.walk(node):
             if inner is not node and isinstance(inner, (ast.FunctionDef, ast.Lambda, ast.ClassDef)):
                 raise KernelError("kernel {} defines a function".format(self.name))
-            if isinstance(inner, (ast.Global, ast.Nonlocal, ast.Yield, ast.YieldFrom)):
+            if isinstance(inner, _REFUSED):
                 raise KernelError("kernel {} uses {}".format(self.name, type(inner).__name__.lower()))
             if isinstance(inner, ast.Return) and inner is not body[-1]:
                 raise KernelError("kernel {} returns before its last statement (line {})".format(
@@ -112,6 +140,12 @@ class _Kernel:
         body = [renamer.visit(copy.deepcopy(s)) for s in self.body]
         result = renamer.visit(copy.deepcopy(self.result)) if self.result is not None else None
         return assigns, body, result
+
+
+def _named(prefix, kernel):
+    """The prefix of a kernel's names in the loop: its name's length first, so that no two
+    (kernel, name) pairs meet (``k`` + ``a_b`` and ``k_a`` + ``b``)."""
+    return "{}{}{}_".format(prefix, len(kernel), kernel)
 
 
 def _bound_in(statements):
@@ -148,26 +182,35 @@ def _call_of(statement, kernels):
     return None
 
 
-def _expand(statements, kernels, space, prefix, depth):
+class _Job:
+    """One loop's compilation: its names' ``prefix``, the ``hoisted`` names it takes from
+    its module (``compiled``), the factories whose instances it binds and inlines."""
+
+    def __init__(self, prefix):
+        self.prefix, self.hoisted, self.bound, self.inlined = prefix, {}, set(), set()
+
+
+def _expand(statements, kernels, job, stack=()):
     """``statements`` with every whole-statement kernel call replaced by the kernel's body,
-    and each factory's closure taken after the statement that binds its instance."""
+    and each factory's closure taken after the statement that binds its instance;
+    ``stack``: the kernels being inlined (none is inlined into itself)."""
     out = []
     for statement in statements:
         for field in ("body", "orelse", "finalbody"):
             if isinstance(getattr(statement, field, None), list) and not isinstance(statement, ast.FunctionDef):
-                setattr(statement, field, _expand(getattr(statement, field), kernels, space, prefix, depth))
+                setattr(statement, field, _expand(getattr(statement, field), kernels, job, stack))
         for handler in getattr(statement, "handlers", ()):
-            handler.body = _expand(handler.body, kernels, space, prefix, depth)
+            handler.body = _expand(handler.body, kernels, job, stack)
         found = _call_of(statement, kernels)
         if found is None:
             out.append(statement)
-            out.extend(_unpacks(statement, kernels, space, prefix))
+            out.extend(_unpacks(statement, kernels, job))
         else:
-            out.extend(_inline(statement, found, kernels, space, prefix, depth))
+            out.extend(_inline(statement, found, kernels, job, stack))
     return out
 
 
-def _unpacks(statement, kernels, space, prefix):
+def _unpacks(statement, kernels, job):
     """After a statement that binds a kernel's instance: its closure's constants."""
     if not isinstance(statement, ast.Assign):
         return []
@@ -175,15 +218,16 @@ def _unpacks(statement, kernels, space, prefix):
     out = []
     for name in sorted(bound & set(kernels)):
         kernel = kernels[name]
-        named = "{}{}_".format(prefix, name)
-        space[named + "code"] = (name, None, kernel.inner)
+        named = _named(job.prefix, name)
+        job.hoisted[named + "code"] = (name, None, kernel.inner)
+        job.bound.add(name)
         targets = ", ".join(named + f for f in kernel.free) + ("," if len(kernel.free) == 1 else "")
         text = "{}{}cells({}, {}code)".format(targets + " = " if kernel.free else "", PREFIX, name, named)
         out.append(_located(ast.parse(text).body[0], statement))
     return out
 
 
-def _inline(statement, found, kernels, space, prefix, depth):
+def _inline(statement, found, kernels, job, stack):
     """The kernel's body in place of ``statement``, a whole-statement call."""
     targets, call = found
     kernel = kernels[call.func.id]
@@ -193,18 +237,21 @@ def _inline(statement, found, kernels, space, prefix, depth):
         raise KernelError("{} takes {} arguments, called with {} (line {})".format(
             kernel.name, len(kernel.params), len(args), statement.lineno))
     args += [copy.deepcopy(d) for d in kernel.defaults[len(kernel.defaults) - missing:]]
-    named = "{}{}_".format(prefix, kernel.name)
-    out, body, result = kernel.rename(named, args)
+    named = _named(job.prefix, kernel.name)
+    copies_in, body, result = kernel.rename(named, args)
+    if kernel.factory is not None:
+        job.inlined.add(call.func.id)
     for name in kernel.globals:
         if name not in kernel.fn.__globals__ and not hasattr(builtins, name):
             raise KernelError("kernel {} uses {}, which is not defined".format(kernel.name, name))
-        space[named + name] = (kernel.name, name, None)
-    every = kernel.every
-    nested = {named + n: every[n] for n in kernel.globals
-              if n in every and every[n].factory is None and kernel.fn.__globals__.get(n) is every[n].fn}
-    out.extend(_expand(body, nested, space, prefix, depth + 1) if nested and depth < 4 else body)
+        job.hoisted[named + name] = (kernel.name, name, None)
+    every, stack = kernel.every, stack + (kernel.name,)
+    nested = {named + n: every[n] for n in kernel.globals if n in every and n not in stack
+              and every[n].factory is None and kernel.fn.__globals__.get(n) is every[n].fn}
+    out = copies_in + (_expand(body, nested, job, stack) if nested else body)
     if targets is not None and result is not None:
-        out, targets, result = _into_targets(out, targets, result, named)
+        own = {named + n for n in kernel.locals}
+        out, targets, result = _into_targets(out, copies_in, targets, result, own)
     if targets is None:
         if result is not None:
             out.append(ast.Expr(result))
@@ -215,10 +262,11 @@ def _inline(statement, found, kernels, space, prefix, depth):
     return [_located(s, statement) for s in out]
 
 
-def _into_targets(out, targets, result, named):
+def _into_targets(out, copies_in, targets, result, own):
     """The kernel's statements ``out`` computing straight into the call's target names
-    where the result is the kernel's own local, which no other statement reads (its
-    argument's copy in is dropped): (statements, targets left, result left)."""
+    where the result is one of the kernel's ``own`` locals and no other statement reads
+    the target (the parameter's copy in, one of ``copies_in``, is then dropped):
+    (statements, targets left, result left)."""
     tuples = isinstance(targets, ast.Tuple) and isinstance(result, ast.Tuple) and len(targets.elts) == len(result.elts)
     pairs = list(zip(targets.elts, result.elts)) if tuples else [(targets, result)]
     if not all(isinstance(t, ast.Name) for t, _ in pairs):
@@ -227,11 +275,10 @@ def _into_targets(out, targets, result, named):
                                if isinstance(n, ast.Name))
     results = collections.Counter(v.id for _, v in pairs if isinstance(v, ast.Name))
     wanted = collections.Counter(t.id for t, _ in pairs)
-    copies = {s.targets[0].id: s for s in out if isinstance(s, ast.Assign) and isinstance(s.targets[0], ast.Name)
-              and isinstance(s.value, ast.Name)}
+    copies = {s.targets[0].id: s for s in copies_in if isinstance(s.value, ast.Name)}
     into, dropped, kept = {}, set(), []
     for t, v in pairs:
-        r = v.id if isinstance(v, ast.Name) and v.id.startswith(named) else None
+        r = v.id if isinstance(v, ast.Name) and v.id in own else None
         copy_in = copies.get(r)
         copy_in = copy_in if copy_in is not None and copy_in.value.id == t.id else None
         if r is None or results[r] > 1 or wanted[t.id] > 1 or seen[t.id] != (copy_in is not None):
