@@ -3,7 +3,9 @@ refuses what it cannot compile as the same code."""
 
 import importlib
 import math
+import os
 import traceback
+import types
 
 import pytest
 
@@ -100,6 +102,23 @@ def test_a_compiled_loop_is_cached_and_a_damaged_entry_rebuilt(tmp_path, monkeyp
         assert inline._read(str(entry), key) is None
         assert inlined(cases.loop, **cases.KERNELS)(7, -1.5) == cases.loop(7, -1.5)
         assert inline._read(str(entry), key) is not None
+
+
+def test_a_cache_entry_that_is_not_a_file_is_passed_over(tmp_path, monkeypatch):
+    """A named pipe in an entry's place is not waited on, a directory not read."""
+    monkeypatch.setenv("BRICKRL_CACHE_DIR", str(tmp_path))
+    path = tmp_path / "inlined-{}.bin".format(inline._key(cases.loop, cases.KERNELS))
+    os.mkfifo(str(path))
+    assert inlined(cases.loop, **cases.KERNELS)(7, -1.5) == cases.loop(7, -1.5)
+    path.unlink()
+    path.mkdir()
+    assert inlined(cases.loop, **cases.KERNELS)(7, -1.5) == cases.loop(7, -1.5)
+
+
+def test_the_key_follows_the_defaults():
+    edited = types.FunctionType(cases.clamp.__code__, cases.clamp.__globals__, "clamp", (1.0,))
+    assert inline._key(cases.uses_norm, dict(norm=cases.norm, clamp=cases.clamp)) \
+        != inline._key(cases.uses_norm, dict(norm=cases.norm, clamp=edited))
 
 
 def test_a_kernel_changed_on_disk_is_compiled_anew(tmp_path, monkeypatch):

@@ -236,6 +236,20 @@ def _save(path, header, payload):
     write_whole(path, [MAGIC + b"%08x\n" % zlib.crc32(payload, zlib.crc32(line)), line, payload])
 
 
+def read_whole(path, limit):
+    """The bytes of the regular file at ``path``, when it holds at most ``limit`` of them;
+    else None (missing, unreadable, too large, or a pipe or device in its place, which is
+    opened without blocking and not read)."""
+    try:
+        with open(os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)), "rb") as f:
+            st = os.fstat(f.fileno())
+            if not stat.S_ISREG(st.st_mode) or st.st_size > limit:
+                return None
+            return f.read(limit + 1)
+    except OSError:
+        return None
+
+
 def write_whole(path, chunks):
     """``path`` holding the bytes ``chunks``, written whole or not at all (a temporary file
     renamed over it); nothing when the directory cannot be written."""

@@ -88,7 +88,7 @@ def play_fused(loop, view, agent, rng, max_steps, greedy_mode):
     agent.reset_episode()
     obs = view.reset(rng)
     # Only ``Learner`` uses NumPy: a loop without it runs without importing NumPy.
-    numpy_used = loop is _line_follow_sarsa and not _inlined(view, agent)
+    numpy_used = loop is _line_follow_sarsa and not _on_lists(view, agent)
     try:
         with _numpy_quiet() if numpy_used else contextlib.nullcontext():
             total, steps, terminated = loop(view, agent, obs, max_steps, greedy_mode)
@@ -104,7 +104,7 @@ def _numpy_quiet():
     return np.errstate(over="ignore", invalid="ignore")
 
 
-def _inlined(view, agent):
+def _on_lists(view, agent):
     """Whether ``_line_follow_sarsa`` plays the agent on the plain lists (raw readings,
     3 actions, a constant step size), with no ``Learner``."""
     return view.spec["kind"] == "raw" and not agent.step_size.counts and agent.table.n_features == 2 \
@@ -117,7 +117,7 @@ def _line_follow_sarsa(view, agent, obs, max_steps, greedy_mode):
     course = _line_follow_course(view)
     readings = next(course)
     try:
-        if _inlined(view, agent):
+        if _on_lists(view, agent):
             return fused_agents.linear_sarsa3(course, agent, list(obs), max_steps, greedy_mode)
         coder = TileCoder.from_dict(view.spec["coder"]) if view.spec["kind"] != "raw" else None
         learner = fused_agents.Learner(agent, coder)

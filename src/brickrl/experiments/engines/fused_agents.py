@@ -82,7 +82,7 @@ def _linear_sarsa3(course, agent, feats, max_steps, greedy_mode):
 
 
 def learner_sarsa(course, agent, learner, readings, max_steps, greedy_mode):
-    """``LinearSarsa`` over ``course`` through a ``_Learner`` (traces, tiles, counted step
+    """``LinearSarsa`` over ``course`` through a ``Learner`` (tiles, counted step
     sizes), from the task's readings ``readings``."""
     eps_words = 0 if greedy_mode else agent.epsilon * 4294967296.0
     learn, send = not greedy_mode, course.send
@@ -207,7 +207,8 @@ def _untried(table, state, g0, g1, g2, g3):
 
 class Learner:
     """``LinearSarsa``'s values and update over NumPy copies of its weights and traces,
-    for the cases the loop does not inline whole (traces, tiles, counted step sizes).
+    for the cases ``linear_sarsa3`` does not play on plain lists (tile-coded features,
+    counted step sizes, other feature or action counts).
 
     Bit for bit the agent's own: elementwise NumPy operations round as Python's do,
     and a value is summed in the agent's order over the nonzero features only, which

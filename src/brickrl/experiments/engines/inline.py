@@ -1,27 +1,33 @@
 """Kernel calls written into a fused loop's source: the layers' one copy of the arithmetic,
-at the speed of the formulas written out.
+at nearly the speed of the formulas written out.
 
 A fused loop is written as a plain module-level Python function calling the layers'
 kernels (``kinematics.along``, ``sensors.light_reader``'s ``read``,
-``core.agent.td_target``, ...). Each Python call costs a loop of a dozen calls per step
-one to two percent of its time. ``inlined(loop, **kernels)`` compiles the same loop with
-every call that is a whole statement (``targets = kernel(args)`` or ``kernel(args)``)
-replaced by the kernel's own body, read from its source: its names renamed apart
-(``_in_<digest>_<length><kernel>_<name>``), the arguments assigned to its parameters (a
-parameter the body never assigns, given a name, reads that name), its final ``return``
-assigned to the targets, or its result computed straight into a target name that
-nothing else in the body reads. A kernel's globals and codes become the loop's locals.
+``core.agent.td_target``, ...). A step of a dozen Python calls spends a fifth of its time
+on the calls alone, so ``inlined(loop, **kernels)`` compiles the same loop with every
+call that is a whole statement (``targets = kernel(args)`` or ``kernel(args)``, no
+keywords or ``*args``) replaced by the kernel's own body, read from its source: its names
+renamed apart (``_in_<digest>_<length><kernel>_<name>``), the arguments assigned to its
+parameters (a parameter the body never assigns, given a name, reads that name), its
+final ``return`` assigned to the targets, or its result computed straight into a target
+name that nothing else in the body reads. A kernel's globals and codes become the loop's
+locals. Any other call (inside an expression, an augmented or chained assignment) stays
+a call.
 
-A kernel is a function, or a factory whose last statement returns the function it
-defines (then the loop binds the instance by an assignment, say ``look =
-looker(track)``, and right after it the compiled loop takes the instance's closure
-constants, checking that it is the kernel's code). A kernel called by a kernel, both
-named, is inlined too, but never into itself. A kernel may not ``return`` before its
-last statement, take ``*args`` or defaults other than constants, define functions,
-nor use ``try``, ``del``, ``import``, ``global``, ``nonlocal``, ``yield``; a loop may not
-rebind its names from a nested scope (``nonlocal``, ``:=``). A kernel that raises leaves
-the targets it computes into as far as it got (a fused loop's exception ends its episode
-anyway). Anything else is refused (``KernelError``) when the loop is compiled.
+``kernels`` are keyed by the name the loop calls: a module function under its own name
+(``td_target=td_target``), a factory's instance under the loop's name for it
+(``look=looker`` where the loop says ``look = looker(track)``). A kernel is a function,
+or a factory whose last statement returns the function it defines; a kernel the loop
+binds by an assignment (a factory's instance, or ``values_of = ...``) is checked right
+after it to be the code compiled in, and a factory's closure constants are taken from
+it. A kernel called by a kernel, both named, is inlined too, but never into itself. A
+kernel may not ``return`` before its last statement, take ``*args``, keyword-only
+parameters or defaults other than constants, define functions, lambdas or classes, nor
+use ``try``, ``del``, ``import``, ``global``, ``nonlocal``, ``yield``, ``await`` or
+``match``; a loop may not use ``nonlocal`` or ``:=``, which could rebind a name a
+kernel's body reads. A kernel that raises leaves the targets it computes into as far as
+it got (a fused loop's exception ends its episode anyway). Anything else is refused
+(``KernelError``) when the loop is compiled.
 
 So the layered code and the fused loops run the same source: a change (or a planted
 mutant) in a kernel reaches both. Where no source can be read, or the source on disk is
@@ -32,8 +38,9 @@ Compiling (``inline_ast``) takes longer than a short run's learning, so each com
 loop is kept as Python keeps compiled modules (``marshal``) in the user's cache
 directory (``sim.truth_cache.cache_dir``), under a digest of everything it depends on:
 the Python, the inliner's source, the loop's and kernels' running code (``fingerprint``)
-and which kernels each calls by name. An entry whose CRC-32 or digest does not match is
-compiled again and rewritten; one that cannot be written is skipped.
+and defaults, and which kernels each calls by name. An entry that is not a regular file,
+or whose CRC-32 or digest does not match, is compiled again and rewritten; one that
+cannot be written is skipped.
 """
 
 import builtins
@@ -52,6 +59,7 @@ PREFIX = "_in_"
 VERSION = 1
 """Bump when the generated code's meaning changes: cached loops of other versions miss."""
 MAGIC = b"brickrl-inline 1 "
+_MAX_ENTRY = 1 << 22  # a compiled loop is tens of kB
 _COMPILER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "inline_ast.py")
 
 
@@ -87,6 +95,7 @@ def inlined(loop, **kernels):
     exec(code, space)
     made = space.pop(prefix + loop.__name__)
     made.__name__, made.__qualname__, made.__doc__ = loop.__name__, loop.__qualname__, loop.__doc__
+    made.__defaults__, made.__kwdefaults__ = loop.__defaults__, loop.__kwdefaults__
     made.__wrapped__ = loop
     return made
 
@@ -103,7 +112,8 @@ def _key(loop, kernels):
         if not linecache.getlines(fn.__code__.co_filename):
             return None
         calls = [other for other, kernel in sorted(kernels.items()) if fn.__globals__.get(other) is kernel]
-        h.update("{}={}:{} calls {}\n".format(name, fn.__module__, fn.__qualname__, calls).encode())
+        h.update("{}={}:{} calls {} defaults {!r} {!r}\n".format(name, fn.__module__, fn.__qualname__, calls,
+                                                                 fn.__defaults__, fn.__kwdefaults__).encode())
         h.update(fingerprint(fn.__code__).encode())
     return h.hexdigest()
 
@@ -128,9 +138,10 @@ def fingerprint(code):
 def _read(path, key):
     """(code, hoisted) from the cache file at ``path``, or None when it is missing, damaged
     (its CRC) or of another key."""
+    data = truth_cache.read_whole(path, _MAX_ENTRY)
+    if data is None:
+        return None
     try:
-        with open(path, "rb") as f:
-            data = f.read()
         head, line, payload = data.split(b"\n", 2)
         if head != MAGIC + b"%08x" % zlib.crc32(payload, zlib.crc32(line)):
             return None

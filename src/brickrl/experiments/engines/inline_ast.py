@@ -64,7 +64,8 @@ def _function_def(fn):
         raise KernelError("{} is not a plain def".format(fn.__qualname__))
     space = {}
     exec(compile("\n" * (fn.__code__.co_firstlineno - 1) + source, fn.__code__.co_filename, "exec"), space)
-    if _instructions(space[node.name].__code__) != _instructions(fn.__code__):
+    compiled_fn = space[node.name]
+    if _instructions(compiled_fn.__code__) != _instructions(fn.__code__) or compiled_fn.__defaults__ != fn.__defaults__:
         raise OSError("the source of {} is not its code".format(fn.__qualname__))
     return node
 

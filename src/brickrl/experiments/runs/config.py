@@ -63,8 +63,8 @@ class RunConfig:
                           "every test, or all (for reward-lab).",
                           choices=RECORD, option="--record")
     engine: str = setting("scalar", "scalar: episodes one at a time, as on the brick (bit for bit); batch: "
-                          "many seeds in lockstep with NumPy (line-follow with linear-sarsa; other random "
-                          "numbers, the same statistics).", choices=ENGINES, option="--engine")
+                          "many seeds in lockstep with NumPy (line-follow and walker with linear-sarsa, beacon "
+                          "with soq or q-learning; other random numbers, the same statistics).", choices=ENGINES, option="--engine")
     robot: str = setting(None, "A real robot instead of the simulator: remote:HOST:PORT (brickrl serve), or a "
                          "stock EV3: ev3:usb, ev3:bt:MAC, ev3:wifi:HOST.",
                          option="--robot", sweep=False)
