@@ -27,7 +27,7 @@ def compiled(loop, kernels, prefix):
         parsed[name] = _Kernel(name, fn, parsed)
     rebinds = [node for node in ast.walk(tree) if isinstance(node, (ast.Nonlocal, ast.NamedExpr))]
     if rebinds:  # a name a kernel's body reads could change under it, which a call's argument cannot
-        raise KernelError("{} rebinds a name from a nested scope (line {})".format(loop.__name__, rebinds[0].lineno))
+        raise KernelError("{} rebinds a name by nonlocal or := (line {})".format(loop.__name__, rebinds[0].lineno))
     names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
     clash = sorted(n for n in names if n.startswith(PREFIX))
     if clash:
@@ -62,7 +62,7 @@ def _function_def(fn):
     node = ast.parse(source).body[0]
     if not isinstance(node, ast.FunctionDef):
         raise KernelError("{} is not a plain def".format(fn.__qualname__))
-    space = {}
+    space = dict(fn.__globals__)  # for its defaults
     exec(compile("\n" * (fn.__code__.co_firstlineno - 1) + source, fn.__code__.co_filename, "exec"), space)
     compiled_fn = space[node.name]
     if _instructions(compiled_fn.__code__) != _instructions(fn.__code__) or compiled_fn.__defaults__ != fn.__defaults__:
